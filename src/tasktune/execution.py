@@ -1,0 +1,89 @@
+"""execute(task, params, scenario) -> ExecutionResult: the one operation everything builds on."""
+
+from __future__ import annotations
+
+import time
+from typing import Mapping
+
+import numpy as np
+from py_trees.common import Status
+
+from .errors import ParameterError
+from .result import ExecutionResult
+from .sim.cell import Cell
+from .task.context import ExecutionContext, ForceRecorder
+from .task.loader import TaskDefinition
+from .task.outcome import judge_action
+from .task.tree import bind, build_tree
+
+
+class Executor:
+    """Executes one task, again and again, in its own simulated cell.
+
+    Every execution starts from the same initial state, so its result depends only on the
+    parameters and the vision error, never on what was executed before.
+    """
+
+    def __init__(self, task: TaskDefinition, gui: bool = False):
+        self.task = task
+        self.cell = Cell(task.spec, gui=gui)
+        self.root = build_tree(task.spec)
+
+    def parameters(self, params: Mapping[str, float] | None) -> dict[str, float]:
+        """Defaults completed with the given values, which must be known and within bounds."""
+        values = self.task.space.defaults
+        values.update(self.task.space.check(params or {}, where="parameters"))
+        return values
+
+    def execute(
+        self, params: Mapping[str, float] | None = None, vision_error: tuple[float, float] = (0.0, 0.0),
+        camera=None,
+    ) -> ExecutionResult:
+        values = self.parameters(params)
+        vision = (float(vision_error[0]), float(vision_error[1]))
+        if not all(np.isfinite(vision)):
+            raise ParameterError(f"vision error must be finite, got {vision}")
+        start = time.perf_counter()
+        cell, physics = self.cell, self.task.spec.physics
+        cell.reset()
+        recorder = ForceRecorder(cell, physics.force_sample_rate)
+        ctx = ExecutionContext(cell, values, vision, recorder)
+        if camera is not None:
+            camera.attach(cell)
+        try:
+            bind(self.root, ctx)
+            max_steps = int(physics.max_sim_time / physics.time_step)
+            while True:
+                self.root.tick_once()
+                if self.root.status != Status.RUNNING:
+                    break
+                if cell.world.steps > max_steps:
+                    ctx.fail(self.root.tip().name, f"timeout after {physics.max_sim_time:g} s of simulated time")
+                    self.root.stop(Status.FAILURE)
+                    break
+            for _ in range(int(0.1 / physics.time_step)):  # let a released object settle
+                cell.world.step()
+        finally:
+            recorder.detach()
+            if camera is not None:
+                camera.detach(cell)
+        outcomes = [judge_action(cell, a, ctx.actions.get(a.name), self.task.spec.reward) for a in self.task.spec.actions]
+        poses = {}
+        for name, obj in cell.objects.items():
+            if not obj.fixed:
+                pos, orn = cell.base_pose(name)
+                poses[name] = {"position": [round(float(v), 6) for v in pos], "orientation": [round(float(v), 6) for v in orn]}
+        return ExecutionResult(
+            params=values, vision_error=vision, actions=outcomes, failure=ctx.failure, object_poses=poses,
+            forces=recorder.histories, force_sample_rate=physics.force_sample_rate,
+            sim_steps=cell.world.steps, sim_time_s=cell.world.time, wall_time_s=time.perf_counter() - start,
+        )
+
+    def close(self) -> None:
+        self.cell.close()
+
+    def __enter__(self) -> "Executor":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

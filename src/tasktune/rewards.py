@@ -1,0 +1,56 @@
+"""Rewards as pure functions of measured distances: equations (6) and (7) of the paper."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+# Saturation limits of eq. (6), metres.
+D_OT_MAX, D_HGO_MAX, D_FO_MAX, D_GO_MAX = 0.7, 0.3, 0.3, 0.7
+
+
+@dataclass(frozen=True)
+class Distances:
+    """The distances of eq. (6), saturated at the paper's limits.
+
+    d_go:  grasp position to the object's centre (3-D).
+    d_hgo: the same, in the horizontal plane only.
+    d_fo:  height of the grasp position above the floor (the table), which the collision
+           region rewards: "it must move centrally and above the object".
+    d_ot:  object (base centre) to its target (the hole's floor centre) at the end.
+    """
+
+    d_go: float
+    d_hgo: float
+    d_fo: float
+    d_ot: float
+
+    @classmethod
+    def saturated(cls, d_go: float, d_hgo: float, d_fo: float, d_ot: float) -> "Distances":
+        return cls(
+            float(np.clip(d_go, 0, D_GO_MAX)), float(np.clip(d_hgo, 0, D_HGO_MAX)),
+            float(np.clip(d_fo, 0, D_FO_MAX)), float(np.clip(d_ot, 0, D_OT_MAX)),
+        )
+
+    def as_dict(self) -> dict[str, float]:
+        return asdict(self)
+
+
+def eq6_reward(grasped: bool, collided: bool, d: Distances) -> float:
+    """Eq. (6): [0.3, 1] grasped, [-0.3, 0.3] collision, [-1, -0.3] otherwise."""
+    if grasped:
+        return 1.0 - d.d_ot
+    if collided:
+        return 0.0 - d.d_hgo + d.d_fo
+    return -0.3 - d.d_go
+
+
+def eq7_reward(in_known_range: bool, d_correct: float, d_theoretical: float) -> float:
+    """Eq. (7) of the force models: [0, 1] inside the recorded area, [-1, 0] outside."""
+    if in_known_range:
+        return 1.0 - float(np.clip(d_correct, 0, 1))
+    return 0.0 - float(np.clip(d_theoretical, 0, 1))
+
+
+REWARDS = {"eq6": eq6_reward}

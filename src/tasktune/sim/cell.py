@@ -1,0 +1,105 @@
+"""The simulated work cell of one task: world, table, robot and objects, reset to one initial state."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as pb
+
+from ..task.schema import Hole, ObjectSpec, TaskSpec
+from .robot import Panda
+from .shapes import build_shapes
+from .world import World
+
+TABLE_HALF_EXTENTS = (0.75, 0.75, 0.02)
+TABLE_CENTER = (0.35, 0.0, -0.02)
+SETTLE_TIME = 0.1  # s simulated after a reset
+
+
+@dataclass
+class SimObject:
+    name: str
+    spec: ObjectSpec
+    collision: int
+    visual: int
+    origin_height: float  # of the body origin (centre of mass) above the table
+    body: int = -1
+
+    @property
+    def fixed(self) -> bool:
+        return isinstance(self.spec, Hole)
+
+    @property
+    def frame(self) -> np.ndarray:
+        """The true frame at the start: base centre on the table, or a hole's opening centre."""
+        x, y = self.spec.position
+        return np.array([x, y, self.origin_height if self.fixed else 0.0])
+
+
+class Cell:
+    """World + robot + objects. Every execution starts from `reset()`, the same initial state.
+
+    `reset` re-creates the movable objects instead of restoring a saved state: PyBullet's
+    restoreState keeps contact-solver caches of the previous execution, which made results
+    depend on what ran before.
+    """
+
+    def __init__(self, spec: TaskSpec, gui: bool = False):
+        self.spec = spec
+        self.world = World(spec.physics, gui=gui)
+        b = self.bullet = self.world.bullet
+        col = b.createCollisionShape(pb.GEOM_BOX, halfExtents=TABLE_HALF_EXTENTS)
+        vis = b.createVisualShape(pb.GEOM_BOX, halfExtents=TABLE_HALF_EXTENTS, rgbaColor=[0.85, 0.8, 0.7, 1])
+        self.table = b.createMultiBody(0, col, vis, TABLE_CENTER)
+        b.changeDynamics(self.table, -1, lateralFriction=spec.physics.table_friction)
+        self.robot = Panda(b, spec.physics)
+        self.wrench = np.zeros(6)  # wrist F/T reading of the last step, read once per step
+        self.world.step_hooks.append(self._sense)
+        self.objects: dict[str, SimObject] = {}
+        for name, obj in spec.objects.items():
+            collision, visual, height = build_shapes(b, obj)
+            self.objects[name] = SimObject(name, obj, collision, visual, height)
+            self._spawn(self.objects[name])
+        self.reset()
+
+    def _spawn(self, obj: SimObject) -> None:
+        x, y = obj.spec.position
+        orn = pb.getQuaternionFromEuler([0, 0, obj.spec.yaw])
+        mass = 0.0 if obj.fixed else obj.spec.mass
+        obj.body = self.bullet.createMultiBody(mass, obj.collision, obj.visual, [x, y, obj.origin_height], orn)
+        self.bullet.changeDynamics(obj.body, -1, lateralFriction=obj.spec.friction)
+
+    def reset(self) -> None:
+        self.robot.reset()
+        for obj in self.objects.values():
+            if not obj.fixed:
+                self.bullet.removeBody(obj.body)
+                self._spawn(obj)
+        self.world.steps = 0
+        for _ in range(max(1, round(SETTLE_TIME / self.world.dt))):  # valid sensor reading, arm at rest
+            self.world.step()
+
+    def _sense(self) -> None:
+        self.wrench = self.robot.wrench()
+
+    def body_names(self) -> dict[int, str]:
+        names = {o.body: n for n, o in self.objects.items()}
+        names[self.table] = "table"
+        names[self.robot.body] = "robot"
+        return names
+
+    def base_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """Current position of an object's base centre and its orientation quaternion."""
+        obj = self.objects[name]
+        pos, orn = self.bullet.getBasePositionAndOrientation(obj.body)
+        rot = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        return np.array(pos) - rot[:, 2] * obj.origin_height, np.array(orn)
+
+    def tilt_deg(self, name: str) -> float:
+        _, orn = self.bullet.getBasePositionAndOrientation(self.objects[name].body)
+        up = np.array(pb.getMatrixFromQuaternion(orn))[8]
+        return float(np.degrees(np.arccos(np.clip(up, -1.0, 1.0))))
+
+    def close(self) -> None:
+        self.world.close()

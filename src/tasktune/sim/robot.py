@@ -1,0 +1,108 @@
+"""The Franka Panda from pybullet_data: IK, a coupled parallel gripper and a wrist F/T sensor."""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet as pb
+
+from ..task.schema import Physics
+
+TOOL_DOWN = np.array(pb.getQuaternionFromEuler([np.pi, 0.0, 0.0]))  # fingers close along world y
+
+
+class Panda:
+    ARM_JOINTS = (0, 1, 2, 3, 4, 5, 6)
+    FINGER_JOINTS = (9, 10)
+    WRIST_JOINT = 8  # the fixed joint before the hand carries the force/torque sensor
+    TCP_LINK = 11  # panda_grasptarget, between the finger pads
+    HAND_LINKS = (8, 9, 10)
+    HOME = (0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785)
+    ARM_FORCES = (87.0,) * 4 + (12.0,) * 3
+    MAX_OPENING = 0.08
+    # Null-space IK needs limits for every movable joint, fingers included.
+    _LOWER = (-2.9, -1.76, -2.9, -3.07, -2.9, -0.02, -2.9, 0.0, 0.0)
+    _UPPER = (2.9, 1.76, 2.9, -0.07, 2.9, 3.75, 2.9, 0.04, 0.04)
+    _RANGES = tuple(u - l for l, u in zip(_LOWER, _UPPER))
+    _REST = HOME + (0.04, 0.04)
+
+    def __init__(self, bullet, physics: Physics):
+        self.bullet = bullet
+        self.gain = physics.arm_position_gain
+        self.body = bullet.loadURDF("franka_panda/panda.urdf", [0, 0, 0], useFixedBase=True)
+        # PyBullet ignores the URDF mimic joint: couple the fingers with a gear constraint,
+        # or the peg slides in the hand during transport (DESIGN.md).
+        gear = bullet.createConstraint(
+            self.body, 9, self.body, 10, pb.JOINT_GEAR, [1, 0, 0], [0, 0, 0], [0, 0, 0]
+        )
+        bullet.changeConstraint(gear, gearRatio=-1, erp=0.1, maxForce=50)
+        bullet.enableJointForceTorqueSensor(self.body, self.WRIST_JOINT, True)
+        for finger in self.FINGER_JOINTS:
+            bullet.changeDynamics(self.body, finger, lateralFriction=1.0)
+        self.reset()
+
+    def reset(self) -> None:
+        for joint, q in zip(self.ARM_JOINTS, self.HOME):
+            self.bullet.resetJointState(self.body, joint, q, 0.0)
+        for joint in self.FINGER_JOINTS:
+            self.bullet.resetJointState(self.body, joint, self.MAX_OPENING / 2, 0.0)
+        self.command_joints(self.HOME)
+        self.tcp_target = self.tcp_pose()  # the last commanded TCP pose, where the next move starts
+        self.command_gripper(self.MAX_OPENING, force=40.0)
+
+    # ------------------------------------------------------------------ state
+
+    def tcp_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        state = self.bullet.getLinkState(self.body, self.TCP_LINK, computeForwardKinematics=1)
+        return np.array(state[4]), np.array(state[5])
+
+    def opening(self) -> float:
+        states = self.bullet.getJointStates(self.body, self.FINGER_JOINTS)
+        return states[0][0] + states[1][0]
+
+    def finger_speed(self) -> float:
+        states = self.bullet.getJointStates(self.body, self.FINGER_JOINTS)
+        return abs(states[0][1]) + abs(states[1][1])
+
+    def wrench(self) -> np.ndarray:
+        """Wrist force/torque (Fx, Fy, Fz, Tx, Ty, Tz) expressed in the world frame."""
+        reaction = self.bullet.getJointState(self.body, self.WRIST_JOINT)[2]
+        orn = self.bullet.getLinkState(self.body, self.WRIST_JOINT)[5]
+        rot = np.array(self.bullet.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        return np.concatenate([rot @ reaction[:3], rot @ reaction[3:]])
+
+    def contacts(self) -> list[tuple[int, int]]:
+        """(link of the robot, other body) for every contact the robot makes."""
+        return [(c[3], c[2]) for c in self.bullet.getContactPoints(bodyA=self.body)]
+
+    def touches_with_both_fingers(self, body: int) -> bool:
+        links = {c[3] for c in self.bullet.getContactPoints(bodyA=self.body, bodyB=body)}
+        return set(self.FINGER_JOINTS) <= links
+
+    # ------------------------------------------------------------------ commands
+
+    def solve_ik(self, position, orientation) -> tuple[float, ...]:
+        q = self.bullet.calculateInverseKinematics(
+            self.body, self.TCP_LINK, list(position), list(orientation),
+            lowerLimits=self._LOWER, upperLimits=self._UPPER, jointRanges=self._RANGES,
+            restPoses=self._REST, maxNumIterations=20, residualThreshold=1e-4,
+        )
+        return tuple(q[:7])
+
+    def command_joints(self, q) -> None:
+        self.q_cmd = np.asarray(q, dtype=float)
+        self.bullet.setJointMotorControlArray(
+            self.body, self.ARM_JOINTS, pb.POSITION_CONTROL, targetPositions=list(q),
+            forces=self.ARM_FORCES, positionGains=[self.gain] * 7,
+        )
+
+    def track(self, position, orientation) -> tuple[float, ...]:
+        """Joint targets for a TCP pose, remembered as the commanded TCP pose."""
+        self.tcp_target = (np.asarray(position, dtype=float), np.asarray(orientation, dtype=float))
+        return self.solve_ik(position, orientation)
+
+    def command_gripper(self, width: float, force: float) -> None:
+        half = float(np.clip(width, 0.0, self.MAX_OPENING)) / 2
+        self.bullet.setJointMotorControlArray(
+            self.body, self.FINGER_JOINTS, pb.POSITION_CONTROL, targetPositions=[half, half],
+            forces=[force, force],
+        )

@@ -1,0 +1,50 @@
+"""One PyBullet physics client per World: no module-level state, so many coexist in a process."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import pybullet as pb
+import pybullet_data
+from pybullet_utils.bullet_client import BulletClient
+
+from ..task.schema import Physics
+
+
+class World:
+    """A PyBullet client with the task's physics settings and a step counter.
+
+    Step hooks (force recorders, the video camera) run after every simulation step.
+    """
+
+    def __init__(self, physics: Physics, gui: bool = False):
+        self.physics = physics
+        self.bullet = BulletClient(connection_mode=pb.GUI if gui else pb.DIRECT)
+        self.bullet.setAdditionalSearchPath(pybullet_data.getDataPath())
+        if gui:
+            self.bullet.configureDebugVisualizer(pb.COV_ENABLE_GUI, 0)
+        self.bullet.setGravity(0, 0, -9.81)
+        self.bullet.setPhysicsEngineParameter(
+            fixedTimeStep=physics.time_step,
+            numSolverIterations=physics.solver_iterations,
+            deterministicOverlappingPairs=1,
+        )
+        self.dt = physics.time_step
+        self.steps = 0
+        self.step_hooks: list[Callable[[], None]] = []
+
+    @property
+    def time(self) -> float:
+        return self.steps * self.dt
+
+    def step(self) -> None:
+        self.bullet.stepSimulation()
+        self.steps += 1
+        for hook in self.step_hooks:
+            hook()
+
+    def close(self) -> None:
+        try:
+            self.bullet.disconnect()
+        except pb.error:
+            pass

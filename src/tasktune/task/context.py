@@ -1,0 +1,116 @@
+"""What the skills of one execution share: cell, parameter values, perceived frames, observations."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..sim.cell import Cell
+
+
+@dataclass
+class ForceRecorder:
+    """Records the wrist wrench after every simulation step, per skill, resampled at a fixed rate."""
+
+    cell: Cell
+    sample_rate: float
+    histories: dict[str, np.ndarray] = field(default_factory=dict)
+    _times: list[float] = field(default_factory=list)
+    _samples: list[np.ndarray] = field(default_factory=list)
+    _skill: str | None = None
+
+    def __post_init__(self) -> None:
+        self.cell.world.step_hooks.append(self._record)
+
+    def _record(self) -> None:
+        if self._skill is not None:
+            self._times.append(self.cell.world.time)
+            self._samples.append(self.cell.wrench)
+
+    def begin(self, skill: str) -> None:
+        self._skill, self._times, self._samples = skill, [], []
+
+    def end(self) -> None:
+        if self._skill is None:
+            return
+        self.histories[self._skill] = resample(np.array(self._times), np.array(self._samples), self.sample_rate)
+        self._skill = None
+
+    def detach(self) -> None:
+        self.end()
+        self.cell.world.step_hooks.remove(self._record)
+
+
+def resample(times: np.ndarray, samples: np.ndarray, rate: float) -> np.ndarray:
+    """Linear resampling of (n, 6) samples onto a grid of `rate` Hz from the first sample."""
+    if len(times) == 0:
+        return np.zeros((0, 6))
+    grid = np.arange(times[0], times[-1] + 1e-9, 1.0 / rate)
+    return np.stack([np.interp(grid, times, samples[:, k]) for k in range(samples.shape[1])], axis=1)
+
+
+@dataclass
+class ActionRecord:
+    """What was observed during one action."""
+
+    name: str
+    grasp_target: np.ndarray | None = None  # the commanded TCP position where the gripper closed
+    grasped: bool = False
+    collided: bool = False
+    collisions: list[str] = field(default_factory=list)
+
+
+@dataclass
+class ExecutionContext:
+    cell: Cell
+    params: dict[str, float]
+    vision_error: tuple[float, float]
+    recorder: ForceRecorder
+    actions: dict[str, ActionRecord] = field(default_factory=dict)
+    action: ActionRecord | None = None
+    action_object: str | None = None
+    holding: str | None = None
+    failure: str | None = None
+    failed_skill: str | None = None
+
+    def value(self, v: float | str) -> float:
+        return float(self.params[v]) if isinstance(v, str) else float(v)
+
+    def detected_frame(self, name: str) -> tuple[np.ndarray, float]:
+        """Position and yaw of a frame as the robot believes it (vision error included)."""
+        if name == "world":
+            return np.zeros(3), 0.0
+        obj = self.cell.objects[name]
+        frame = obj.frame.copy()
+        if name == self.cell.spec.scenario.vision_object or (
+            self.cell.spec.scenario.vision_object is None and name == self._first_object()
+        ):
+            frame[:2] += self.vision_error
+        return frame, obj.spec.yaw
+
+    def _first_object(self) -> str | None:
+        return next((a.object for a in self.cell.spec.actions if a.object), None)
+
+    def begin_action(self, name: str, obj: str | None) -> None:
+        self.action = self.actions.setdefault(name, ActionRecord(name))
+        self.action_object = obj
+
+    def fail(self, skill: str, reason: str) -> None:
+        if self.failure is None:
+            self.failure, self.failed_skill = f"{skill}: {reason}", skill
+
+    def note_collision(self, description: str) -> None:
+        if self.action is not None:
+            self.action.collided = True
+            if description not in self.action.collisions:
+                self.action.collisions.append(description)
+
+    def update_grasp(self) -> None:
+        """The action's object counts as grasped once both fingers hold it clear of the table."""
+        obj = self.action_object
+        if self.action is None or obj is None or self.holding != obj:
+            return
+        base, _ = self.cell.base_pose(obj)
+        if base[2] > 0.01 and self.cell.robot.touches_with_both_fingers(self.cell.objects[obj].body):
+            self.action.grasped = True

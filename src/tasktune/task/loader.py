@@ -1,0 +1,201 @@
+"""Read a task file (built-in name or path), apply `--set` overrides, validate, cross-check."""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any, Iterable
+
+import yaml
+from pydantic import ValidationError
+
+from ..errors import TaskFileError
+from ..params import Parameter, ParameterSpace
+from .schema import Hole, MoveToSpec, TaskSpec, object_half_width
+
+
+def builtin_tasks() -> list[str]:
+    return sorted(p.name[: -len(".yaml")] for p in resources.files("tasktune.tasks").iterdir() if p.name.endswith(".yaml"))
+
+
+@dataclass(frozen=True)
+class TaskDefinition:
+    """A validated task: its spec, where it came from, and its parameter space."""
+
+    spec: TaskSpec
+    source: str
+    space: ParameterSpace
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+
+def load_task(task: str | Path, overrides: Iterable[str] = ()) -> TaskDefinition:
+    """Load TASK (a built-in name or a path) with FIELD=VALUE overrides applied."""
+    source, raw = _read(task)
+    raw = apply_overrides(raw, overrides, source)
+    return task_from_dict(raw, source)
+
+
+def task_from_dict(raw: dict[str, Any], source: str = "<task>") -> TaskDefinition:
+    try:
+        spec = TaskSpec.model_validate(raw)
+    except ValidationError as exc:
+        raise _first_error(exc, source) from None
+    _cross_check(spec, source)
+    space = ParameterSpace(
+        [Parameter(n, p.default, p.low, p.high, p.delta_max) for n, p in spec.parameters.items()]
+    )
+    return TaskDefinition(spec, source, space)
+
+
+def _read(task: str | Path) -> tuple[str, dict[str, Any]]:
+    path = Path(task)
+    if not path.suffix and str(task) in builtin_tasks():
+        text = resources.files("tasktune.tasks").joinpath(f"{task}.yaml").read_text()
+        source = f"{task}.yaml"
+    elif path.is_file():
+        text, source = path.read_text(), str(path)
+    else:
+        known = ", ".join(builtin_tasks())
+        raise TaskFileError(str(task), None, f"no such task file or built-in task (built-in: {known})")
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}" if mark else None
+        raise TaskFileError(source, where, f"malformed YAML ({getattr(exc, 'problem', exc)})") from None
+    if not isinstance(raw, dict):
+        raise TaskFileError(source, None, "a task file must be a mapping of fields")
+    return source, raw
+
+
+def apply_overrides(raw: dict[str, Any], overrides: Iterable[str], source: str) -> dict[str, Any]:
+    """FIELD=VALUE: a parameter name sets that parameter's value, a dotted path sets a field."""
+    raw = copy.deepcopy(raw)
+    params = raw.get("parameters") or {}
+    for item in overrides:
+        field, sep, text = item.partition("=")
+        field = field.strip()
+        if not sep or not field:
+            raise TaskFileError("--set", item, "expected FIELD=VALUE")
+        value = yaml.safe_load(text) if text.strip() else None
+        if field in params:
+            _set_parameter_value(params[field], field, value)
+        else:
+            _set_field(raw, field, value, source)
+    return raw
+
+
+def _set_parameter_value(param: dict[str, Any], name: str, value: Any) -> None:
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        raise TaskFileError("--set", name, f"expected a number, got {value!r}")
+    low, high = param.get("low"), param.get("high")
+    if low is not None and high is not None and not low <= value <= high:
+        raise TaskFileError("--set", name, f"{value:g} is outside its bounds [{low:g}, {high:g}]")
+    param["default"] = float(value)
+
+
+def _set_field(raw: dict[str, Any], field: str, value: Any, source: str) -> None:
+    node: Any = raw
+    keys = field.split(".")
+    for depth, key in enumerate(keys[:-1]):
+        if isinstance(node, list) and key.isdigit() and int(key) < len(node):
+            node = node[int(key)]
+        elif isinstance(node, dict) and key in node:
+            node = node[key]
+        elif isinstance(node, dict) and key in _NESTED_DEFAULTS and depth == 0:
+            node = node.setdefault(key, {})
+        else:
+            raise TaskFileError("--set", field, f"unknown field (no '{key}' in {source})")
+    last = keys[-1]
+    if isinstance(node, list):
+        if not (last.isdigit() and int(last) < len(node)):
+            raise TaskFileError("--set", field, f"unknown field (no index '{last}' in {source})")
+        node[int(last)] = value
+    elif isinstance(node, dict):
+        node[last] = value  # an unknown key is reported by validation (extra fields are forbidden)
+    else:
+        raise TaskFileError("--set", field, "is not a field that holds other fields")
+
+
+_NESTED_DEFAULTS = {"physics", "scenario", "camera"}
+
+
+def _first_error(exc: ValidationError, source: str) -> TaskFileError:
+    errors = exc.errors()
+    first = errors[0]
+    loc = ".".join(str(part) for part in first["loc"] if not _is_union_tag(part))
+    message = first["msg"]
+    if first["type"] == "extra_forbidden":
+        message = "unknown field"
+    more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+    return TaskFileError(source, loc or None, message + more)
+
+
+def _is_union_tag(part: Any) -> bool:
+    return part in {"cylinder", "box", "cone", "sphere", "hole", "move_to", "gripper", "tactile"}
+
+
+def _cross_check(spec: TaskSpec, source: str) -> None:
+    """References between sections must resolve; an object must fit the hole it goes into."""
+    objects, params = spec.objects, spec.parameters
+    for a, action in enumerate(spec.actions):
+        for role in ("object", "target"):
+            name = getattr(action, role)
+            if name is not None and name not in objects:
+                raise TaskFileError(source, f"actions.{a}.{role}", f"unknown object '{name}'")
+        if action.target is not None:
+            hole = objects[action.target]
+            if not isinstance(hole, Hole):
+                raise TaskFileError(source, f"actions.{a}.target", f"'{action.target}' is not a hole")
+            if action.object is not None:
+                obj = objects[action.object]
+                if isinstance(obj, Hole):
+                    raise TaskFileError(source, f"actions.{a}.object", f"'{action.object}' is a hole")
+                if object_half_width(obj) >= hole.radius:
+                    raise TaskFileError(
+                        source,
+                        f"objects.{action.target}.radius",
+                        f"{hole.radius:g} leaves no clearance for '{action.object}' "
+                        f"(half-width {object_half_width(obj):g})",
+                    )
+        for name in action.parameters or []:
+            if name not in params:
+                raise TaskFileError(source, f"actions.{a}.parameters", f"unknown parameter '{name}'")
+        for s, skill in enumerate(action.skills):
+            where = f"actions.{a}.skills.{s}"
+            if isinstance(skill, MoveToSpec) and skill.frame != "world" and skill.frame not in objects:
+                raise TaskFileError(source, f"{where}.frame", f"unknown frame '{skill.frame}'")
+            for field, values in _value_fields(skill):
+                for v in values:
+                    if isinstance(v, str) and v not in params:
+                        raise TaskFileError(source, f"{where}.{field}", f"unknown parameter '{v}'")
+    vision = spec.scenario.vision_object
+    if vision is not None and vision not in objects:
+        raise TaskFileError(source, "scenario.vision_object", f"unknown object '{vision}'")
+    for name in spec.scenario.programming_error:
+        if name not in params:
+            raise TaskFileError(source, "scenario.programming_error", f"unknown parameter '{name}'")
+
+
+def _value_fields(skill) -> list[tuple[str, tuple]]:
+    """The arguments of a skill that may name a parameter instead of giving a number."""
+    if isinstance(skill, MoveToSpec):
+        return [("offset", skill.offset), ("rotation", skill.rotation)]
+    return []
+
+
+def referenced_parameters(spec: TaskSpec, action_index: int) -> list[str]:
+    """The parameters an action tunes: its explicit list or those its skills reference."""
+    action = spec.actions[action_index]
+    if action.parameters is not None:
+        return list(action.parameters)
+    names: list[str] = []
+    for skill in action.skills:
+        for _, values in _value_fields(skill):
+            names += [v for v in values if isinstance(v, str) and v not in names]
+    return names

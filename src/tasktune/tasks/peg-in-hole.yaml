@@ -1,0 +1,52 @@
+# The paper's case study (section III-C): pick a cylinder and insert it into a hole with
+# 2 mm radial clearance, as one TOF action `object_peg_in_hole`.
+# Frames: an object's frame is the centre of its base on the table; a hole's frame is the
+# centre of its opening. Grasp parameters are relative to the *detected* peg frame, insertion
+# parameters to the hole frame, so a vision error must be corrected through them.
+name: peg-in-hole
+description: Pick a cylinder and insert it into a hole with 2 mm clearance.
+
+objects:
+  peg:
+    shape: cylinder
+    radius: 0.03
+    height: 0.10
+    mass: 0.2
+    position: [0.5, -0.15]
+  hole:
+    shape: hole
+    radius: 0.032
+    depth: 0.07
+    position: [0.5, 0.15]
+
+parameters:            # metres
+  grasp.x:  {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
+  grasp.y:  {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
+  grasp.z:  {default: 0.085, low: 0.05,  high: 0.12, delta_max: 0.01}
+  insert.x: {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
+  insert.y: {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
+  insert.z: {default: 0.10,  low: 0.07,  high: 0.16, delta_max: 0.01}
+
+actions:
+  - name: object_peg_in_hole
+    object: peg
+    target: hole
+    skills:
+      - {skill: move_to, name: approach_grasp, frame: peg, offset: [grasp.x, grasp.y, grasp.z], approach: 0.06}
+      - {skill: gripper, name: close, command: close, force: 40}
+      - {skill: move_to, name: move_above_hole, frame: hole, offset: [insert.x, insert.y, insert.z]}
+      - {skill: tactile, name: insert, direction: [0, 0, -1], speed: 0.1, force_limit: 10, max_distance: 0.15}
+      - {skill: gripper, name: release, command: open}
+
+reward: eq6
+
+scenario:
+  vision_object: peg
+  vision_error: 0.005          # detected peg pose = true pose + U(-5 mm, 5 mm) per axis
+  programming_error:           # programmed defaults = defaults + U(-e, e)
+    grasp.x: 0.015
+    grasp.y: 0.015
+    grasp.z: 0.01
+    insert.x: 0.01
+    insert.y: 0.01
+    insert.z: 0.02
