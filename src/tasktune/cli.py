@@ -111,7 +111,7 @@ def demo() -> None:
 @bench_app.command("sim")
 def bench_sim(
     runs: int = typer.Option(20, min=3, help="Executions timed per kind."),
-    offsets: int = typer.Option(60, min=10, help="Random offsets compared against the fine reference."),
+    offsets: int = typer.Option(120, min=10, help="Boundary offsets compared against the fine reference."),
     seed: int = typer.Option(0),
     json_out: bool = typer.Option(False, "--json"),
 ) -> None:

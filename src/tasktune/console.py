@@ -22,7 +22,10 @@ def _route_c_stdout_to_stderr() -> None:
 
 def main(argv: list[str] | None = None) -> int:
     _route_c_stdout_to_stderr()
-    import click
+    try:  # typer >= 0.20 vendors click
+        from typer._click import exceptions as click_exceptions
+    except ImportError:  # pragma: no cover
+        from click import exceptions as click_exceptions
 
     from .errors import TaskTuneError
 
@@ -30,17 +33,17 @@ def main(argv: list[str] | None = None) -> int:
         from .cli import app
 
         result = app(args=argv, prog_name="tasktune", standalone_mode=False)
-    except click.exceptions.UsageError as exc:
+    except click_exceptions.UsageError as exc:
         where = f" ({exc.ctx.command_path})" if exc.ctx is not None else ""
         print(f"error{where}: {exc.format_message()}", file=sys.stderr)
         return _exit(2)
     except TaskTuneError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return _exit(2)
-    except (KeyboardInterrupt, click.exceptions.Abort):
+    except (KeyboardInterrupt, click_exceptions.Abort):
         print("interrupted", file=sys.stderr)
         return _exit(130)
-    except click.exceptions.Exit as exc:
+    except click_exceptions.Exit as exc:
         return _exit(exc.exit_code)
     return _exit(result if isinstance(result, int) else 0)
 

@@ -61,7 +61,7 @@ class Executor:
                     ctx.fail(self.root.tip().name, f"timeout after {physics.max_sim_time:g} s of simulated time")
                     self.root.stop(Status.FAILURE)
                     break
-            for _ in range(int(0.1 / physics.time_step)):  # let a released object settle
+            for _ in range(round(physics.settle_time / physics.time_step)):  # released objects come to rest
                 cell.world.step()
         finally:
             recorder.detach()

@@ -22,13 +22,13 @@ class Parameter:
 
     def __post_init__(self) -> None:
         if not self.low < self.high:
-            raise ParameterError(f"parameter {self.name}: low ({self.low}) must be below high ({self.high})")
+            raise ParameterError(f"parameter {self.name}: low ({self.low:g}) must be below high ({self.high:g})")
         if not self.low <= self.default <= self.high:
             raise ParameterError(
-                f"parameter {self.name}: default {self.default} outside [{self.low}, {self.high}]"
+                f"parameter {self.name}: default {self.default:g} outside [{self.low:g}, {self.high:g}]"
             )
         if not self.delta_max > 0:
-            raise ParameterError(f"parameter {self.name}: delta_max must be positive, got {self.delta_max}")
+            raise ParameterError(f"parameter {self.name}: delta_max must be positive, got {self.delta_max:g}")
 
 
 class ParameterSpace:

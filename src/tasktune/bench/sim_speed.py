@@ -10,8 +10,10 @@ import numpy as np
 from rich.progress import track
 
 from ..execution import Executor
+from ..scenario import scenarios
 from ..task.loader import load_task
 
+# The fine reference the fast defaults (dt 1/240, 30 solver iterations) are checked against.
 REFERENCE = ["physics.time_step=0.004166666666666667", "physics.solver_iterations=150"]
 
 
@@ -35,40 +37,52 @@ def median_wall_time(executor: Executor, runs: int) -> dict[str, float]:
 
 
 def boundary_offsets(count: int, seed: int) -> list[dict[str, float]]:
-    """Offsets spread over the region where outcomes change (grasp window, 2 mm insertion clearance)."""
+    """Offsets spread where outcomes change: half probe the grasp window (fingers 10 mm from the
+    peg, pads near its top), half the 2 mm insertion clearance (the peg is held off-centre by
+    grasp.x along the finger pads, so insert.x - grasp.x and insert.y decide)."""
     rng = np.random.default_rng(seed)
     offsets = []
-    for _ in range(count):
-        offsets.append({
-            "grasp.x": rng.uniform(-0.015, 0.015), "grasp.y": rng.uniform(-0.015, 0.015),
-            "grasp.z": 0.085 + rng.uniform(-0.025, 0.02),
-            "insert.x": rng.uniform(-0.005, 0.005), "insert.y": rng.uniform(-0.005, 0.005),
-            "insert.z": 0.10 + rng.uniform(-0.025, 0.04),
-        })
+    for i in range(count):
+        if i % 2 == 0:
+            gx, gy, gz = rng.uniform(-0.015, 0.015), rng.uniform(-0.014, 0.014), rng.uniform(0.06, 0.105)
+            ix, iy = gx + rng.uniform(-0.002, 0.002), rng.uniform(-0.002, 0.002)
+        else:
+            gx, gy, gz = rng.uniform(-0.008, 0.008), rng.uniform(-0.006, 0.006), rng.uniform(0.075, 0.095)
+            ix, iy = gx + rng.uniform(-0.004, 0.004), rng.uniform(-0.004, 0.004)
+        offsets.append({"grasp.x": gx, "grasp.y": gy, "grasp.z": gz, "insert.x": ix, "insert.y": iy,
+                        "insert.z": rng.uniform(0.08, 0.13)})
     return offsets
 
 
-def agreement(offsets: list[dict[str, float]], progress: bool) -> dict:
+def scenario_cases(count: int, seed: int) -> list[tuple[dict[str, float], tuple[float, float]]]:
+    """Programmed parameters and vision errors as the optimizer benchmark draws them."""
+    task = load_task("peg-in-hole")
+    return [(s.programmed_parameters(task.space), s.vision_error) for s in scenarios(task, count, seed)]
+
+
+def agreement(cases, progress: bool, label: str) -> dict:
+    """How often the fast settings and the fine reference agree on grasped and inserted."""
     fast = Executor(load_task("peg-in-hole"))
     fine = Executor(load_task("peg-in-hole", REFERENCE))
     rows = []
-    items = track(offsets, description="fast vs reference") if progress else offsets
-    for params in items:
-        a, b = fast.execute(params), fine.execute(params)
+    items = track(cases, description=f"fast vs reference, {label}") if progress else cases
+    for params, vision in items:
+        a, b = fast.execute(params, vision), fine.execute(params, vision)
         rows.append((a.grasped == b.grasped, a.inserted == b.inserted, a.inserted, b.inserted))
     fast.close()
     fine.close()
     n = len(rows)
     return {
-        "offsets": n,
+        "cases": n,
         "grasped_agreement": sum(r[0] for r in rows) / n,
         "inserted_agreement": sum(r[1] for r in rows) / n,
         "outcome_agreement": sum(r[0] and r[1] for r in rows) / n,
-        "inserted_fast": sum(r[2] for r in rows), "inserted_reference": sum(r[3] for r in rows),
+        "inserted_fast": sum(r[2] for r in rows),
+        "inserted_reference": sum(r[3] for r in rows),
     }
 
 
-def run_sim_benchmark(runs: int = 20, offsets: int = 60, seed: int = 0, progress: bool = True) -> dict:
+def run_sim_benchmark(runs: int = 20, offsets: int = 120, seed: int = 0, progress: bool = True) -> dict:
     core = pin_to_one_core()
     with Executor(load_task("peg-in-hole")) as full, Executor(load_task("peg-grasp")) as grasp:
         report = {
@@ -79,21 +93,24 @@ def run_sim_benchmark(runs: int = 20, offsets: int = 60, seed: int = 0, progress
         }
     with Executor(load_task("peg-in-hole", REFERENCE)) as fine:
         report["reference_full_execution"] = median_wall_time(fine, max(3, runs // 4))
-    report["agreement"] = agreement(boundary_offsets(offsets, seed), progress)
+    boundary = [(params, (0.0, 0.0)) for params in boundary_offsets(offsets, seed)]
+    report["agreement_boundary"] = agreement(boundary, progress, "boundary offsets")
+    report["agreement_scenarios"] = agreement(scenario_cases(max(50, offsets // 2), seed), progress, "scenarios")
     report["markdown"] = to_markdown(report)
     return report
 
 
 def to_markdown(r: dict) -> str:
-    ag = r["agreement"]
+    b, s = r["agreement_boundary"], r["agreement_scenarios"]
     return "\n".join([
         "| measure | value |",
         "|---|---|",
         f"| full peg-in-hole execution, median wall time (1 core) | {r['full_execution']['median_s']:.3f} s |",
         f"| grasp-only execution, median wall time (1 core) | {r['grasp_execution']['median_s']:.3f} s |",
-        f"| fine reference (dt 1/240, 150 iterations), median | {r['reference_full_execution']['median_s']:.3f} s |",
+        f"| fine reference (dt 1/240, 150 iterations), full execution | {r['reference_full_execution']['median_s']:.3f} s |",
         f"| simulation steps of a full execution | {r['full_sim_steps']} |",
-        f"| agreement with the reference, grasped | {100 * ag['grasped_agreement']:.1f} % of {ag['offsets']} offsets |",
-        f"| agreement with the reference, inserted | {100 * ag['inserted_agreement']:.1f} % |",
-        f"| agreement on both outcomes | {100 * ag['outcome_agreement']:.1f} % |",
+        f"| agreement with the reference, {b['cases']} boundary offsets (grasped and inserted) "
+        f"| {100 * b['outcome_agreement']:.1f} % ({b['inserted_reference']} inserted) |",
+        f"| agreement with the reference, {s['cases']} sampled scenarios (grasped and inserted) "
+        f"| {100 * s['outcome_agreement']:.1f} % ({s['inserted_reference']} inserted) |",
     ])

@@ -53,7 +53,7 @@ class Cell:
         vis = b.createVisualShape(pb.GEOM_BOX, halfExtents=TABLE_HALF_EXTENTS, rgbaColor=[0.85, 0.8, 0.7, 1])
         self.table = b.createMultiBody(0, col, vis, TABLE_CENTER)
         b.changeDynamics(self.table, -1, lateralFriction=spec.physics.table_friction)
-        self.robot = Panda(b, spec.physics)
+        self.robot = Panda(b, spec.physics, spec.home)
         self.wrench = np.zeros(6)  # wrist F/T reading of the last step, read once per step
         self.world.step_hooks.append(self._sense)
         self.objects: dict[str, SimObject] = {}

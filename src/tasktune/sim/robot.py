@@ -16,7 +16,7 @@ class Panda:
     WRIST_JOINT = 8  # the fixed joint before the hand carries the force/torque sensor
     TCP_LINK = 11  # panda_grasptarget, between the finger pads
     HAND_LINKS = (8, 9, 10)
-    HOME = (0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785)
+    HOME = (0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785)  # seed of the IK that finds the start pose
     ARM_FORCES = (87.0,) * 4 + (12.0,) * 3
     MAX_OPENING = 0.08
     # Null-space IK needs limits for every movable joint, fingers included.
@@ -25,7 +25,7 @@ class Panda:
     _RANGES = tuple(u - l for l, u in zip(_LOWER, _UPPER))
     _REST = HOME + (0.04, 0.04)
 
-    def __init__(self, bullet, physics: Physics):
+    def __init__(self, bullet, physics: Physics, home_position=(0.5, 0.0, 0.25)):
         self.bullet = bullet
         self.gain = physics.arm_position_gain
         self.body = bullet.loadURDF("franka_panda/panda.urdf", [0, 0, 0], useFixedBase=True)
@@ -38,14 +38,24 @@ class Panda:
         bullet.enableJointForceTorqueSensor(self.body, self.WRIST_JOINT, True)
         for finger in self.FINGER_JOINTS:
             bullet.changeDynamics(self.body, finger, lateralFriction=1.0)
+        self.home = self._joints_for(home_position, TOOL_DOWN)
         self.reset()
 
+    def _joints_for(self, position, orientation, rounds: int = 30) -> tuple[float, ...]:
+        """An accurate IK solution, refined by placing the arm at each estimate (only before use)."""
+        q = self.HOME
+        for _ in range(rounds):
+            for joint, value in zip(self.ARM_JOINTS, q):
+                self.bullet.resetJointState(self.body, joint, value, 0.0)
+            q = self.solve_ik(position, orientation)
+        return q
+
     def reset(self) -> None:
-        for joint, q in zip(self.ARM_JOINTS, self.HOME):
+        for joint, q in zip(self.ARM_JOINTS, self.home):
             self.bullet.resetJointState(self.body, joint, q, 0.0)
         for joint in self.FINGER_JOINTS:
             self.bullet.resetJointState(self.body, joint, self.MAX_OPENING / 2, 0.0)
-        self.command_joints(self.HOME)
+        self.command_joints(self.home)
         self.tcp_target = self.tcp_pose()  # the last commanded TCP pose, where the next move starts
         self.command_gripper(self.MAX_OPENING, force=40.0)
 

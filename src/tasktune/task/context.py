@@ -43,10 +43,15 @@ class ForceRecorder:
 
 
 def resample(times: np.ndarray, samples: np.ndarray, rate: float) -> np.ndarray:
-    """Linear resampling of (n, 6) samples onto a grid of `rate` Hz from the first sample."""
+    """Linear resampling of (n, 6) samples onto a grid of `rate` Hz from the first sample.
+
+    The grid reaches past the last sample (which is held), so the event that ended a skill,
+    such as the contact that stopped a tactile move, is always in its history.
+    """
     if len(times) == 0:
         return np.zeros((0, 6))
-    grid = np.arange(times[0], times[-1] + 1e-9, 1.0 / rate)
+    count = int(np.ceil((times[-1] - times[0]) * rate - 1e-9)) + 1
+    grid = times[0] + np.arange(count) / rate
     return np.stack([np.interp(grid, times, samples[:, k]) for k in range(samples.shape[1])], axis=1)
 
 
@@ -81,6 +86,8 @@ class ExecutionContext:
         """Position and yaw of a frame as the robot believes it (vision error included)."""
         if name == "world":
             return np.zeros(3), 0.0
+        if name == "tcp":  # relative to where the previous move left the gripper
+            return self.cell.robot.tcp_target[0].copy(), 0.0
         obj = self.cell.objects[name]
         frame = obj.frame.copy()
         if name == self.cell.spec.scenario.vision_object or (

@@ -128,7 +128,7 @@ _NESTED_DEFAULTS = {"physics", "scenario", "camera"}
 def _first_error(exc: ValidationError, source: str) -> TaskFileError:
     errors = exc.errors()
     first = errors[0]
-    loc = ".".join(str(part) for part in first["loc"] if not _is_union_tag(part))
+    loc = ".".join(str(p) for i, p in enumerate(first["loc"]) if not _is_union_tag(first["loc"], i))
     message = first["msg"]
     if first["type"] == "extra_forbidden":
         message = "unknown field"
@@ -136,8 +136,12 @@ def _first_error(exc: ValidationError, source: str) -> TaskFileError:
     return TaskFileError(source, loc or None, message + more)
 
 
-def _is_union_tag(part: Any) -> bool:
-    return part in {"cylinder", "box", "cone", "sphere", "hole", "move_to", "gripper", "tactile"}
+def _is_union_tag(loc: tuple, i: int) -> bool:
+    """pydantic puts the discriminator value in the location of a union member: objects.peg.cylinder.radius."""
+    return i >= 2 and loc[i - 2] in ("objects", "skills") and loc[i] in _UNION_TAGS
+
+
+_UNION_TAGS = {"cylinder", "box", "cone", "sphere", "hole", "move_to", "gripper", "tactile"}
 
 
 def _cross_check(spec: TaskSpec, source: str) -> None:
@@ -168,8 +172,11 @@ def _cross_check(spec: TaskSpec, source: str) -> None:
                 raise TaskFileError(source, f"actions.{a}.parameters", f"unknown parameter '{name}'")
         for s, skill in enumerate(action.skills):
             where = f"actions.{a}.skills.{s}"
-            if isinstance(skill, MoveToSpec) and skill.frame != "world" and skill.frame not in objects:
+            if isinstance(skill, MoveToSpec) and skill.frame not in ("world", "tcp") and skill.frame not in objects:
                 raise TaskFileError(source, f"{where}.frame", f"unknown frame '{skill.frame}'")
+            check = getattr(skill, "depth_check", None)
+            if check is not None and check.frame not in objects:
+                raise TaskFileError(source, f"{where}.depth_check.frame", f"unknown frame '{check.frame}'")
             for field, values in _value_fields(skill):
                 for v in values:
                     if isinstance(v, str) and v not in params:

@@ -26,12 +26,13 @@ class Strict(BaseModel):
 class Physics(Strict):
     """Simulation settings; the defaults are the fast settings checked by `tasktune bench sim`."""
 
-    time_step: PositiveFloat = Field(1 / 120, le=0.05)
-    solver_iterations: PositiveInt = 50
+    time_step: PositiveFloat = Field(1 / 240, le=0.05)
+    solver_iterations: PositiveInt = 30
     tick_rate: PositiveFloat = 60.0  # Hz at which the behaviour tree is ticked (IK runs every step)
     arm_position_gain: PositiveFloat = Field(0.3, le=1.0)
     force_sample_rate: PositiveFloat = 60.0  # Hz of the recorded wrist force/torque histories
-    table_friction: PositiveFloat = 0.25
+    table_friction: PositiveFloat = 0.15
+    settle_time: float = Field(0.25, ge=0.0)  # s simulated after the last skill, so released objects come to rest
     max_sim_time: PositiveFloat = 20.0  # seconds of simulated time before an execution is aborted
 
     @property
@@ -135,13 +136,13 @@ class MoveToSpec(_Skill):
     """Move the gripper to a frame plus a relative translation and rotation, collision-free."""
 
     skill: Literal["move_to"]
-    frame: str  # an object name (its detected frame) or "world"
+    frame: str  # an object name (its detected frame), "world", or "tcp" (relative to the current pose)
     offset: tuple[Value, Value, Value] = (0.0, 0.0, 0.0)
     rotation: tuple[Value, Value, Value] = (0.0, 0.0, 0.0)  # roll, pitch, yaw about the tool-down pose
     approach: float = Field(0.0, ge=0.0)  # last stretch travelled straight down from this height
     speed: PositiveFloat = 1.0  # m/s, peak Cartesian speed
     approach_speed: PositiveFloat = 0.3
-    max_acceleration: PositiveFloat = 6.0  # m/s^2, peak; short segments are slowed to respect it
+    max_acceleration: PositiveFloat = 10.0  # m/s^2, peak; short segments are slowed to respect it
     via_height: float | None = None  # lift to this z before travelling sideways (default: scene safe height)
     max_force: PositiveFloat = 25.0  # wrist force guard (N, tared at the start of the move)
     tolerance: PositiveFloat = 0.002  # final TCP position error that still counts as arrived
@@ -156,6 +157,13 @@ class GripperSpec(_Skill):
     timeout: PositiveFloat = 1.0
 
 
+class DepthCheck(Strict):
+    """Where a tactile move must stop: the TCP at most `max_height` above the frame, else it jammed."""
+
+    frame: str
+    max_height: float
+
+
 class TactileSpec(_Skill):
     """Constant-speed move until a force limit is reached, read from the wrist F/T sensor."""
 
@@ -166,6 +174,7 @@ class TactileSpec(_Skill):
     force_limit: PositiveFloat | None = 10.0  # total force (N)
     axis_limits: tuple[float, float, float, float, float, float] | None = None  # |Fx|,|Fy|,|Fz|,|Tx|,|Ty|,|Tz|
     max_distance: PositiveFloat = 0.15  # no contact within this distance fails the skill
+    depth_check: DepthCheck | None = None  # stopping higher fails the skill (nothing is released on a rim)
 
     @model_validator(mode="after")
     def _has_limit(self) -> "TactileSpec":
@@ -218,6 +227,7 @@ class TaskSpec(Strict):
     description: str = ""
     physics: Physics = Physics()
     safe_height: PositiveFloat = 0.25  # z every transfer move travels at
+    home: Vec3 = (0.5, 0.0, 0.25)  # TCP position (tool pointing down) every execution starts from
     objects: dict[str, ObjectSpec]
     parameters: dict[str, ParameterSpec] = {}
     actions: list[ActionSpec] = Field(min_length=1)

@@ -134,7 +134,8 @@ class MoveTo(Skill):
         self.total = float(sum(self.durations))
         self.start_orn, self.goal_orn = tuple(start_orn), tuple(goal_rot.as_quat())
         self.t = 0.0
-        self.start_wrench = self.cell.wrench.copy()
+        self.guard_from = self.total - self.durations[-1]  # the guard watches the final segment only
+        self.tare = None
         self.monitor = ContactMonitor(ctx)
         if ctx.action is not None and ctx.holding is None and self._next_is_close():
             ctx.action.grasp_target = target
@@ -177,7 +178,16 @@ class MoveTo(Skill):
         return pos, pb.getQuaternionSlerp(self.start_orn, self.goal_orn, min(t / self.total, 1.0))
 
     def _guard(self) -> Status | None:
-        force = np.linalg.norm(self.cell.wrench[:3] - self.start_wrench[:3])
+        """Force guard on the final segment, tared as it starts.
+
+        Earlier segments lift a held object off its support, which changes the wrist load by
+        design (and by up to 25 N at fine solver settings); contacts there are still recorded.
+        """
+        if self.t < self.guard_from:
+            return None
+        if self.tare is None:
+            self.tare = self.cell.wrench.copy()
+        force = np.linalg.norm(self.cell.wrench[:3] - self.tare[:3])
         if force <= self.spec.max_force:
             return None
         self.monitor.check()
@@ -270,7 +280,17 @@ class TactileMovement(Skill):
         if not self._limit_reached(self.cell.wrench - self.tare):
             return None
         robot = self.cell.robot
-        robot.command_joints(robot.track(*robot.tcp_pose()))  # stop pushing: hold where it is
+        position, orientation = robot.tcp_pose()
+        robot.command_joints(robot.track(position, orientation))  # stop pushing: hold where it is
+        check = self.spec.depth_check
+        if check is not None:
+            frame, _ = self.ctx.detected_frame(check.frame)
+            height = position[2] - frame[2]
+            if height > check.max_height:
+                return self.failed(
+                    f"jammed: stopped {100 * height:.1f} cm above {check.frame}, "
+                    f"expected at most {100 * check.max_height:.1f} cm"
+                )
         return Status.SUCCESS
 
     def update(self) -> Status:

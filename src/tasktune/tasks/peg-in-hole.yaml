@@ -18,6 +18,7 @@ objects:
     radius: 0.032
     depth: 0.07
     position: [0.5, 0.15]
+    friction: 0.3              # machined block; the peg's 1.0 is for the fingers (PyBullet multiplies them)
 
 parameters:            # metres
   grasp.x:  {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
@@ -35,8 +36,12 @@ actions:
       - {skill: move_to, name: approach_grasp, frame: peg, offset: [grasp.x, grasp.y, grasp.z], approach: 0.06}
       - {skill: gripper, name: close, command: close, force: 40}
       - {skill: move_to, name: move_above_hole, frame: hole, offset: [insert.x, insert.y, insert.z]}
-      - {skill: tactile, name: insert, direction: [0, 0, -1], speed: 0.1, force_limit: 10, max_distance: 0.15}
+      # The gripper must get within 5 cm of the opening (peg at least 3.5 cm deep), else the peg
+      # jammed on the rim and is not released there.
+      - {skill: tactile, name: insert, direction: [0, 0, -1], speed: 0.1, force_limit: 10, max_distance: 0.15,
+         depth_check: {frame: hole, max_height: 0.05}}
       - {skill: gripper, name: release, command: open}
+      - {skill: move_to, name: retreat, frame: tcp, offset: [0.0, 0.0, 0.05]}
 
 reward: eq6
 

@@ -1,0 +1,81 @@
+import pytest
+
+from tasktune.errors import TaskFileError
+from tasktune.task.loader import builtin_tasks, load_task
+
+
+def test_builtin_peg_in_hole_has_the_papers_geometry():
+    task = load_task("peg-in-hole")
+    objects = task.spec.objects
+    assert (objects["peg"].radius, objects["peg"].height) == (0.03, 0.10)
+    assert (objects["hole"].radius, objects["hole"].depth) == (0.032, 0.07)
+    assert task.space.names == ("grasp.x", "grasp.y", "grasp.z", "insert.x", "insert.y", "insert.z")
+    assert "peg-grasp" in builtin_tasks()
+
+
+def test_set_overrides_a_parameter_and_a_field():
+    task = load_task("peg-in-hole", ["grasp.x=0.004", "objects.hole.radius=0.031", "physics.solver_iterations=80"])
+    assert task.space["grasp.x"].default == 0.004
+    assert task.spec.objects["hole"].radius == 0.031
+    assert task.spec.physics.solver_iterations == 80
+
+
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        (["grasp.x=0.5"], r"--set: grasp.x: 0.5 is outside its bounds \[-0.04, 0.04\]"),
+        (["objects.hole.colour=1"], r"peg-in-hole.yaml: objects.hole.colour: unknown field"),
+        (["objects.lid.radius=1"], r"--set: objects.lid.radius: unknown field"),
+        (["objects.hole.radius=0.029"], r"objects.hole.radius: 0.029 leaves no clearance for 'peg'"),
+        (["objects.peg.radius=-1"], r"objects.peg.radius: Input should be greater than 0"),
+        (["grasp.x"], r"--set: grasp.x: expected FIELD=VALUE"),
+    ],
+)
+def test_bad_overrides_name_what_is_wrong(overrides, message):
+    with pytest.raises(TaskFileError, match=message):
+        load_task("peg-in-hole", overrides)
+
+
+def test_malformed_and_missing_files(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: x\nobjects: [unclosed\n")
+    with pytest.raises(TaskFileError, match=r"bad.yaml: line \d+: malformed YAML"):
+        load_task(bad)
+    with pytest.raises(TaskFileError, match="no such task file or built-in task"):
+        load_task(tmp_path / "missing.yaml")
+
+
+def test_a_variant_is_only_a_file(tmp_path, peg_task):
+    text = (
+        "name: wide-peg\n"
+        "objects:\n"
+        "  peg: {shape: cylinder, radius: 0.025, height: 0.09, position: [0.5, -0.15]}\n"
+        "  hole: {shape: hole, radius: 0.028, depth: 0.05, position: [0.45, 0.15]}\n"
+        "parameters:\n"
+        "  g: {default: 0.075, low: 0.05, high: 0.1, delta_max: 0.01}\n"
+        "actions:\n"
+        "  - name: pick_insert\n"
+        "    object: peg\n"
+        "    target: hole\n"
+        "    skills:\n"
+        "      - {skill: move_to, frame: peg, offset: [0, 0, g], approach: 0.05}\n"
+        "      - {skill: gripper, command: close}\n"
+        "      - {skill: move_to, frame: hole, offset: [0, 0, 0.1]}\n"
+        "      - {skill: tactile, force_limit: 10}\n"
+        "      - {skill: gripper, command: open}\n"
+    )
+    path = tmp_path / "wide.yaml"
+    path.write_text(text)
+    task = load_task(path)
+    assert task.space.names == ("g",)
+    assert task.spec.actions[0].skills[1].skill == "gripper"
+
+
+def test_skill_references_are_checked(tmp_path):
+    path = tmp_path / "t.yaml"
+    path.write_text(
+        "name: t\nobjects:\n  peg: {shape: cylinder, radius: 0.03, height: 0.1, position: [0.5, 0]}\n"
+        "actions:\n  - name: a\n    skills:\n      - {skill: move_to, frame: peg, offset: [0, 0, zz]}\n"
+    )
+    with pytest.raises(TaskFileError, match=r"actions.0.skills.0.offset: unknown parameter 'zz'"):
+        load_task(path)
