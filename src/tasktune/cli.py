@@ -100,6 +100,127 @@ def run(
             console().print(f"video: {video}")
 
 
+def parse_programming_error(text: str, space) -> dict[str, float]:
+    errors = {}
+    for item in filter(None, (p.strip() for p in text.split(","))):
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise TaskTuneError(f"--programming-error: expected NAME=VALUE[,NAME=VALUE...], got '{item}'")
+        if name not in space:
+            raise TaskTuneError(f"--programming-error: unknown parameter '{name}' (known: {', '.join(space.names)})")
+        try:
+            errors[name] = float(value)
+        except ValueError:
+            raise TaskTuneError(f"--programming-error: {name}: expected a number, got '{value}'") from None
+    return errors
+
+
+def build_scenario(definition, vision_error: str, programming_error: str, seed: int):
+    """'sample' draws from the task file's scenario section with the seed; 'none' or values otherwise."""
+    from .scenario import Scenario, sample_scenario
+
+    sampled = sample_scenario(definition, np.random.default_rng(seed))
+    if vision_error == "sample":
+        vision = sampled.vision_error
+    elif vision_error == "none":
+        vision = (0.0, 0.0)
+    else:
+        vision = parse_pair(vision_error, "--vision-error")
+    if programming_error == "sample":
+        programming = sampled.programming_error
+    elif programming_error == "none":
+        programming = {}
+    else:
+        programming = parse_programming_error(programming_error, definition.space)
+    return Scenario(vision, programming)
+
+
+@app.command()
+def optimize(
+    task: str = typer.Argument("peg-in-hole", help=TASK_HELP),
+    optimizer: str = typer.Option("hill-climb", "--optimizer", "-o", help="Optimizer (see `tasktune optimizers`)."),
+    seed: int = typer.Option(0, "--seed", help="Seeds the optimizer and a sampled scenario."),
+    budget: int = typer.Option(500, "--budget", min=1, help="Maximum number of executions."),
+    vision_error: str = typer.Option("sample", "--vision-error", help="X,Y in metres, 'sample' or 'none'."),
+    programming_error: str = typer.Option(
+        "sample", "--programming-error", help="NAME=VALUE,... added to the defaults, 'sample' or 'none'."),
+    until: str = typer.Option("success", "--until", help="'success': stop at the first full success; 'budget'."),
+    mode: str = typer.Option(
+        "joint", "--mode", help="'joint': all parameters at once; 'actions': action by action; 'stages': "
+        "each action stage by stage (pick until grasped, then place)."),
+    batch: Optional[int] = typer.Option(None, "--batch", min=1, help="Candidates per ask (default: the optimizer's)."),
+    workers: int = typer.Option(1, "--workers", min=1, help="Parallel executions (a local process pool)."),
+    ray: bool = typer.Option(False, "--ray", help="Evaluate on Ray (local, or RAY_ADDRESS)."),
+    ray_address: Optional[str] = typer.Option(None, "--ray-address", help="Join this Ray cluster."),
+    set_: list[str] = typer.Option([], "--set", help=SET_HELP),
+    out: Optional[Path] = typer.Option(None, "--out", help="Run directory (default runs/<task>-<optimizer>-s<seed>)."),
+    resume: Optional[Path] = typer.Option(None, "--resume", help="Continue the run in this directory."),
+    json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Find parameters that make the task succeed, from a programming error and a vision error."""
+    from .optim.evaluators import make_evaluator
+    from .optim.registry import OPTIMIZERS
+    from .optim.report import LiveProgress, reward_plot
+    from .optim.run import Optimization, RunSpec
+    from .optim.runlog import RunLog
+    from .task.loader import load_task
+
+    if resume is not None:
+        log = RunLog(resume)
+        header, _ = log.read()
+        spec = RunSpec.from_dict(header)
+        spec.budget = max(spec.budget, budget) if budget != 500 else spec.budget
+        definition = spec.load()
+    else:
+        if optimizer not in OPTIMIZERS:
+            raise TaskTuneError(f"--optimizer: unknown '{optimizer}' (known: {', '.join(OPTIMIZERS)})")
+        if until not in ("success", "budget"):
+            raise TaskTuneError(f"--until: expected 'success' or 'budget', got '{until}'")
+        if mode not in ("joint", "actions", "stages"):
+            raise TaskTuneError(f"--mode: expected 'joint', 'actions' or 'stages', got '{mode}'")
+        definition = load_task(task, set_)
+        scenario = build_scenario(definition, vision_error, programming_error, seed)
+        spec = RunSpec(task=task, optimizer=optimizer, seed=seed, budget=budget, until=until, mode=mode,
+                       batch=batch, overrides=list(set_), scenario=scenario.as_dict())
+        run_dir = out or Path("runs") / f"{definition.name}-{optimizer}-s{seed}"
+        log = RunLog(run_dir)
+        if log.exists():
+            raise TaskTuneError(f"{log.path} exists: continue it with --resume {run_dir}, or choose --out")
+    evaluator = make_evaluator(definition, workers, ray, ray_address)
+    try:
+        with LiveProgress(spec.budget, f"{spec.optimizer} on {definition.name}", enabled=not json_out) as bar:
+            run = Optimization(spec, evaluator, log, bar, task=definition)
+            summary = run.resume() if resume is not None else run.run()
+    finally:
+        evaluator.close()
+    plot = reward_plot(summary.records, log.directory / "reward.png", f"{spec.optimizer} on {definition.name}")
+    report = summary.as_dict() | {"run_dir": str(log.directory), "plot": str(plot)}
+    (log.directory / "summary.json").write_text(json.dumps(report, indent=2))
+    if json_out:
+        print_json(report)
+        return
+    reached = lambda n: f"{n}" if n is not None else f"not reached in {summary.executions}"  # noqa: E731
+    table = Table(title=f"{spec.optimizer} on {definition.name} (seed {spec.seed})", show_header=False,
+                  title_justify="left")
+    table.add_row("executions to centering", reached(summary.executions_to_centering))
+    table.add_row("executions to success", reached(summary.executions_to_success))
+    table.add_row("best reward", f"{summary.best_reward:+.4f}")
+    table.add_row("best parameters", "  ".join(f"{k}={v:+.4f}" for k, v in summary.best_params.items()))
+    table.add_row("vision error", "{:+.4f}, {:+.4f} m".format(*spec.scenario["vision_error"]))
+    table.add_row("programming error", "  ".join(f"{k}={v:+.4f}" for k, v in spec.scenario["programming_error"].items()))
+    table.add_row("run directory", f"{log.directory} (runlog.jsonl, reward.png, summary.json)")
+    console().print(table)
+
+
+@app.command()
+def optimizers() -> None:
+    """List the optimizers."""
+    from .optim.registry import OPTIMIZERS
+
+    for name in OPTIMIZERS:
+        typer.echo(name)
+
+
 @app.command()
 def demo() -> None:
     """The main job on the built-in peg-in-hole: a programming error and a vision error, then corrected."""

@@ -18,7 +18,8 @@ class Distances:
     d_hgo: the same, in the horizontal plane only.
     d_fo:  height of the grasp position above the floor (the table), which the collision
            region rewards: "it must move centrally and above the object".
-    d_ot:  object (base centre) to its target (the hole's floor centre) at the end.
+    d_ot:  what the object (its base centre) still has to travel to its target at the end:
+           horizontally to the hole's axis plus vertically to the hole's floor.
     """
 
     d_go: float

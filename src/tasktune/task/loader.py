@@ -13,7 +13,7 @@ from pydantic import ValidationError
 
 from ..errors import TaskFileError
 from ..params import Parameter, ParameterSpace
-from .schema import Hole, MoveToSpec, TaskSpec, object_half_width
+from .schema import GripperSpec, Hole, MoveToSpec, StageSpec, TaskSpec, object_half_width
 
 
 def builtin_tasks() -> list[str]:
@@ -170,6 +170,10 @@ def _cross_check(spec: TaskSpec, source: str) -> None:
         for name in action.parameters or []:
             if name not in params:
                 raise TaskFileError(source, f"actions.{a}.parameters", f"unknown parameter '{name}'")
+        for st, stage in enumerate(action.stages or []):
+            for name in stage.parameters:
+                if name not in params:
+                    raise TaskFileError(source, f"actions.{a}.stages.{st}.parameters", f"unknown parameter '{name}'")
         for s, skill in enumerate(action.skills):
             where = f"actions.{a}.skills.{s}"
             if isinstance(skill, MoveToSpec) and skill.frame not in ("world", "tcp") and skill.frame not in objects:
@@ -194,6 +198,26 @@ def _value_fields(skill) -> list[tuple[str, tuple]]:
     if isinstance(skill, MoveToSpec):
         return [("offset", skill.offset), ("rotation", skill.rotation)]
     return []
+
+
+def action_stages(spec: TaskSpec, action_index: int) -> list[StageSpec]:
+    """How an action is tuned piece by piece: declared stages, or pick (until grasped) then place."""
+    action = spec.actions[action_index]
+    if action.stages is not None:
+        return list(action.stages)
+    names = referenced_parameters(spec, action_index)
+    pick: list[str] = []
+    for skill in action.skills:
+        if isinstance(skill, GripperSpec) and skill.command == "close":
+            break
+        for _, values in _value_fields(skill):
+            pick += [v for v in values if isinstance(v, str) and v in names and v not in pick]
+    else:
+        pick = []  # no grasp in this action: one stage
+    place = [n for n in names if n not in pick]
+    if not pick or not place or action.object is None:
+        return [StageSpec(parameters=names, goal="success")] if names else []
+    return [StageSpec(parameters=pick, goal="grasped"), StageSpec(parameters=place, goal="success")]
 
 
 def referenced_parameters(spec: TaskSpec, action_index: int) -> list[str]:

@@ -37,7 +37,10 @@ def judge_action(cell: Cell, spec: ActionSpec, record: ActionRecord | None, rewa
             hole_obj = cell.objects[spec.target]
             hole: Hole = hole_obj.spec
             seat = np.array([*hole.position, 0.0])  # the hole's floor is the table
-            d_ot = float(np.linalg.norm(base - seat))
+            # The path the object still has to travel: across to the hole's axis, then down to its
+            # floor. The straight-line distance would hide the horizontal error of a peg jammed on
+            # the rim under its 7 cm height (rewards within 0.002 of each other over +-12 mm).
+            d_ot = float(np.linalg.norm(base[:2] - seat[:2]) + abs(base[2] - seat[2]))
             tolerance = spec.success.center_tolerance or radial_clearance(hole, obj.spec)
             centered = bool(np.linalg.norm(base[:2] - seat[:2]) <= tolerance)
             inserted = bool(

@@ -195,6 +195,16 @@ class SuccessSpec(Strict):
     center_tolerance: PositiveFloat | None = None  # default: the radial clearance
 
 
+Goal = Literal["grasped", "centered", "success"]
+
+
+class StageSpec(Strict):
+    """A group of an action's parameters tuned together until `goal` holds (earlier stages kept)."""
+
+    parameters: list[str] = Field(min_length=1)
+    goal: Goal
+
+
 class ActionSpec(Strict):
     name: str
     object: str | None = None  # the object this action picks
@@ -202,6 +212,9 @@ class ActionSpec(Strict):
     parameters: list[str] | None = None  # default: those its skills reference
     skills: list[SkillSpec] = Field(min_length=1)
     success: SuccessSpec = SuccessSpec()
+    # Default stages: the parameters of the skills up to the gripper closing (goal: grasped),
+    # then the rest (goal: success).
+    stages: list[StageSpec] | None = None
 
 
 class ScenarioSpec(Strict):

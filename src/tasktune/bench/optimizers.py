@@ -1,0 +1,132 @@
+"""Table 3 reproduced and extended: every optimizer on the same seeded peg-in-hole scenarios.
+
+Each (optimizer, run) pair is one optimization process with its own programming error and
+vision error (scenario `run` of a seeded list, the same for every optimizer) and seed `run`,
+stopped at the first full success or after `budget` executions. Processes run in a local
+process pool; every finished process is appended to the CSV at once, and a rerun skips the
+pairs already in it, so an interrupted benchmark resumes.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+import numpy as np
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from ..scenario import scenarios
+from ..task.loader import load_task
+
+COLUMNS = ["optimizer", "run", "seed", "vision_error", "programming_error", "success", "executions",
+           "executions_to_success", "executions_to_centering", "best_reward", "wall_time_s"]
+
+_evaluators: dict = {}  # per worker process: task -> SerialEvaluator
+
+
+def run_one(task_name: str, optimizer: str, run: int, scenario: dict, budget: int, options: dict) -> dict:
+    from ..optim.evaluators import SerialEvaluator
+    from ..optim.run import Optimization, RunSpec
+
+    task = load_task(task_name)
+    if task_name not in _evaluators:
+        _evaluators[task_name] = SerialEvaluator(task)
+    spec = RunSpec(task=task_name, optimizer=optimizer, seed=run, budget=budget, scenario=scenario,
+                   options=options)
+    summary = Optimization(spec, _evaluators[task_name], task=task).run()
+    return {
+        "optimizer": optimizer, "run": run, "seed": run,
+        "vision_error": json.dumps(scenario["vision_error"]),
+        "programming_error": json.dumps(scenario["programming_error"]),
+        "success": summary.success, "executions": summary.executions,
+        "executions_to_success": summary.executions_to_success,
+        "executions_to_centering": summary.executions_to_centering,
+        "best_reward": round(summary.best_reward, 6), "wall_time_s": round(summary.wall_time_s, 2),
+    }
+
+
+def read_rows(path: Path) -> list[dict]:
+    if not path.is_file():
+        return []
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def run_benchmark(optimizers: list[str], runs: int = 20, budget: int = 500, seed: int = 2024,
+                  workers: int = 2, out: Path = Path("benchmarks/results/optimizers"),
+                  task_name: str = "peg-in-hole", progress: bool = True, options: dict | None = None) -> dict:
+    out.mkdir(parents=True, exist_ok=True)
+    csv_path = out / "runs.csv"
+    task = load_task(task_name)
+    cases = [s.as_dict() for s in scenarios(task, runs, seed)]
+    done = {(r["optimizer"], int(r["run"])) for r in read_rows(csv_path)}
+    todo = [(o, i) for o in optimizers for i in range(runs) if (o, i) not in done]
+    new_file = not csv_path.is_file()
+    with open(csv_path, "a", newline="") as f, Progress(
+        TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+        disable=not progress,
+    ) as bar:
+        writer = csv.DictWriter(f, COLUMNS)
+        if new_file:
+            writer.writeheader()
+        job = bar.add_task("optimization processes", total=len(todo))
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(workers, mp_context=context) as pool:
+            futures = [pool.submit(run_one, task_name, o, i, cases[i], budget, (options or {}).get(o, {}))
+                       for o, i in todo]
+            for future in as_completed(futures):
+                writer.writerow(future.result())
+                f.flush()
+                bar.advance(job)
+    rows = [r for r in read_rows(csv_path) if r["optimizer"] in optimizers and int(r["run"]) < runs]
+    table = summary_table(rows, optimizers, budget)
+    (out / "table.md").write_text(table + "\n")
+    box_plot(rows, optimizers, budget, out / "executions.png")
+    return {"csv": str(csv_path), "table": table, "plot": str(out / "executions.png")}
+
+
+def _counts(rows: list[dict], key: str, budget: int) -> np.ndarray:
+    """Executions to a goal; a process that never reached it counts as the budget (as in Table 3)."""
+    return np.array([float(r[key]) if r[key] not in ("", "None") else float(budget) for r in rows])
+
+
+def summary_table(rows: list[dict], optimizers: list[str], budget: int) -> str:
+    lines = [
+        "| optimizer | runs | success rate | to centering: mean / median [Q1, Q3] | to success: mean / median [Q1, Q3] |",
+        "|---|---|---|---|---|",
+    ]
+    for name in optimizers:
+        mine = [r for r in rows if r["optimizer"] == name]
+        if not mine:
+            continue
+        rate = np.mean([r["success"] == "True" for r in mine])
+        cells = []
+        for key in ("executions_to_centering", "executions_to_success"):
+            v = _counts(mine, key, budget)
+            q1, med, q3 = np.percentile(v, [25, 50, 75])
+            cells.append(f"{v.mean():.1f} / {med:.1f} [{q1:.0f}, {q3:.0f}]")
+        lines.append(f"| {name} | {len(mine)} | {100 * rate:.0f} % | {cells[0]} | {cells[1]} |")
+    lines.append(f"\nA process that never reached a goal counts as {budget} executions.")
+    return "\n".join(lines)
+
+
+def box_plot(rows: list[dict], optimizers: list[str], budget: int, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = [n for n in optimizers if any(r["optimizer"] == n for r in rows)]
+    data = [_counts([r for r in rows if r["optimizer"] == n], "executions_to_success", budget) for n in names]
+    fig, ax = plt.subplots(figsize=(1.2 * len(names) + 2, 4))
+    ax.boxplot(data, showmeans=True)
+    ax.set_xticks(range(1, len(names) + 1), names, rotation=30, ha="right")
+    ax.set_yscale("log")
+    ax.set_ylabel("executions to full success")
+    ax.set_title(f"peg-in-hole, {len(data[0]) if data else 0} scenarios per optimizer")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

@@ -1,0 +1,154 @@
+"""One batch ask/tell protocol over every optimizer.
+
+`ask(n)` returns up to n candidate parameter vectors (at least one), `tell(candidates, trials)`
+reports what their executions gave, in the same order. The first candidate of every optimizer
+is the starting point (the operator's programmed parameters). Nothing outside this package
+knows which optimizer runs.
+
+State: an optimizer is a deterministic function of (space, start, seed, options) and the
+sequence of trials it was told, so its state is that sequence; `restore` replays it.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import asdict, dataclass
+from typing import Any, Sequence
+
+import numpy as np
+
+from ..params import ParameterSpace
+
+
+@dataclass(frozen=True)
+class Trial:
+    """What an optimizer learns from one execution (small, picklable, JSON-able)."""
+
+    reward: float
+    grasped: bool
+    collided: bool
+    centered: bool
+    inserted: bool
+    success: bool
+    failure: str | None = None
+    wall_time_s: float = 0.0
+
+    def __post_init__(self) -> None:  # plain Python types, whatever produced them (JSON, numpy)
+        for name in ("grasped", "collided", "centered", "inserted", "success"):
+            object.__setattr__(self, name, bool(getattr(self, name)))
+        object.__setattr__(self, "reward", float(self.reward))
+        object.__setattr__(self, "wall_time_s", float(self.wall_time_s))
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> "Trial":
+        return cls(**{k: data[k] for k in cls.__dataclass_fields__ if k in data})
+
+    @classmethod
+    def from_result(cls, result, action: int | None = None) -> "Trial":
+        """From an ExecutionResult, judged on the whole task or on one of its actions."""
+        if action is None:
+            return cls(result.reward, result.grasped, result.collided, result.centered, result.inserted,
+                       result.success, result.failure, result.wall_time_s)
+        a = result.actions[action]
+        return cls(a.reward, a.grasped, a.collided, a.centered, a.inserted, a.success, result.failure,
+                   result.wall_time_s)
+
+
+class Optimizer(ABC):
+    """Maximizes the reward over a ParameterSpace, starting from `start`."""
+
+    name: str = "optimizer"
+
+    def __init__(self, space: ParameterSpace, start: Sequence[float], seed: int = 0, **options: Any):
+        self.space = space
+        self.start = np.clip(np.asarray(start, dtype=float), space.low, space.high)
+        self.seed = int(seed)
+        self.options = options
+        self.rng = np.random.default_rng(self.seed)
+        self.history: list[tuple[np.ndarray, Trial]] = []
+        self._start_asked = False
+        self._pending: list[np.ndarray] = []
+        self.best_x: np.ndarray | None = None
+        self.best_trial: Trial | None = None
+
+    # ------------------------------------------------------------------ protocol
+
+    def ask(self, n: int = 1) -> list[np.ndarray]:
+        if n < 1:
+            raise ValueError("ask at least one candidate")
+        if not self._start_asked:
+            self._start_asked = True
+            return [self.start.copy()]
+        candidates = self._ask(n)
+        return [self.space.clip(c)[0] for c in candidates]
+
+    def tell(self, candidates: Sequence[np.ndarray], trials: Sequence[Trial]) -> None:
+        if len(candidates) != len(trials):
+            raise ValueError("one trial per candidate")
+        for x, trial in zip(candidates, trials):
+            x = np.asarray(x, dtype=float)
+            self.history.append((x.copy(), trial))
+            if self.best_trial is None or trial.reward > self.best_trial.reward:
+                self.best_x, self.best_trial = x.copy(), trial
+        if len(self.history) == len(candidates) and np.allclose(candidates[0], self.start):
+            self._tell_start(np.asarray(candidates[0], dtype=float), trials[0])
+            candidates, trials = candidates[1:], trials[1:]
+        if len(candidates):
+            self._tell([np.asarray(c, dtype=float) for c in candidates], list(trials))
+
+    @property
+    def best(self) -> tuple[np.ndarray, Trial]:
+        if self.best_x is None:
+            raise RuntimeError("nothing has been told yet")
+        return self.best_x, self.best_trial
+
+    # ------------------------------------------------------------------ state
+
+    def state(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "seed": self.seed,
+            "start": self.start.tolist(),
+            "options": self.options,
+            "history": [[x.tolist(), t.as_dict()] for x, t in self.history],
+        }
+
+    def restore(self, history: Sequence[tuple[Sequence[float], Trial]], batch: int = 1) -> None:
+        """Replay a recorded sequence: the optimizer must ask exactly what was recorded."""
+        i = 0
+        while i < len(history):
+            asked = self.ask(batch)
+            told = history[i: i + len(asked)]
+            for a, (x, _) in zip(asked, told):
+                if not np.allclose(a, x, rtol=0, atol=1e-12):
+                    raise ReplayMismatch(f"recorded candidate {i + 1} differs from what {self.name} proposes")
+            if len(told) < len(asked):
+                self._pending = asked[len(told):]
+                self.tell(asked[: len(told)], [t for _, t in told])
+                return
+            self.tell(asked, [t for _, t in told])
+            i += len(asked)
+
+    def take_pending(self) -> list[np.ndarray]:
+        """Candidates asked during a replay whose executions were never recorded (a cut-off batch)."""
+        pending, self._pending = self._pending, []
+        return pending
+
+    # ------------------------------------------------------------------ for subclasses
+
+    def _tell_start(self, x: np.ndarray, trial: Trial) -> None:
+        """The starting point's result; by default treated like any other."""
+        self._tell([x], [trial])
+
+    @abstractmethod
+    def _ask(self, n: int) -> list[np.ndarray]: ...
+
+    @abstractmethod
+    def _tell(self, candidates: list[np.ndarray], trials: list[Trial]) -> None: ...
+
+
+class ReplayMismatch(RuntimeError):
+    """A run log that the optimizer, with its seed, would not have produced."""

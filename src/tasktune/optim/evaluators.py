@@ -1,0 +1,139 @@
+"""Evaluators run executions: serially, in a local process pool, or on Ray actors.
+
+Every worker owns one Executor (one PyBullet client). An execution's result depends only on its
+parameters and vision error, and results come back in submission order, so an optimization
+follows the same trajectory whichever evaluator runs it.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from typing import Protocol, Sequence
+
+from ..execution import Executor
+from ..task.loader import TaskDefinition
+from .base import Trial
+
+Job = tuple[dict[str, float], tuple[float, float]]  # parameters, vision error
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One execution judged on the whole task and on each of its actions."""
+
+    params: dict[str, float]
+    task: Trial
+    actions: tuple[Trial, ...]
+
+    def judged(self, action: int | None) -> Trial:
+        return self.task if action is None else self.actions[action]
+
+
+def evaluate_with(executor: Executor, job: Job) -> Evaluation:
+    params, vision = job
+    result = executor.execute(params, vision)
+    return Evaluation(
+        result.params, Trial.from_result(result),
+        tuple(Trial.from_result(result, i) for i in range(len(result.actions))),
+    )
+
+
+class Evaluator(Protocol):
+    workers: int
+
+    def evaluate(self, jobs: Sequence[Job]) -> list[Evaluation]: ...
+
+    def close(self) -> None: ...
+
+
+class SerialEvaluator:
+    workers = 1
+
+    def __init__(self, task: TaskDefinition):
+        self.executor = Executor(task)
+
+    def evaluate(self, jobs):
+        return [evaluate_with(self.executor, job) for job in jobs]
+
+    def close(self):
+        self.executor.close()
+
+
+_worker_executor: Executor | None = None  # one per worker process
+
+
+def _init_worker(task: TaskDefinition) -> None:
+    global _worker_executor
+    _worker_executor = Executor(task)
+
+
+def _evaluate_in_worker(job: Job) -> Evaluation:
+    return evaluate_with(_worker_executor, job)
+
+
+class PoolEvaluator:
+    """A local process pool; `spawn` so workers never inherit a parent's PyBullet or Ray state."""
+
+    def __init__(self, task: TaskDefinition, workers: int | None = None):
+        self.workers = workers or os.cpu_count() or 1
+        self.pool = ProcessPoolExecutor(
+            self.workers, mp_context=multiprocessing.get_context("spawn"),
+            initializer=_init_worker, initargs=(task,),
+        )
+
+    def evaluate(self, jobs):
+        return list(self.pool.map(_evaluate_in_worker, jobs))
+
+    def close(self):
+        self.pool.shutdown(cancel_futures=True)
+
+
+class RayEvaluator:
+    """Ray actors, each with its own cell; joins RAY_ADDRESS / `address` or starts a local Ray."""
+
+    def __init__(self, task: TaskDefinition, workers: int | None = None, address: str | None = None):
+        try:
+            import ray
+        except ImportError as exc:  # pragma: no cover - depends on the extra
+            from ..errors import TaskTuneError
+
+            raise TaskTuneError("the Ray evaluator needs the extra: pip install 'tasktune[ray]'") from exc
+        self.ray = ray
+        address = address or os.environ.get("RAY_ADDRESS")
+        if not ray.is_initialized():
+            if address:
+                ray.init(address=address, log_to_driver=False)
+            else:  # a local Ray; RAY_TMPDIR points its session files somewhere disposable
+                ray.init(num_cpus=workers or os.cpu_count(), log_to_driver=False, include_dashboard=False,
+                         _temp_dir=os.environ.get("RAY_TMPDIR"))
+        self.workers = workers or int(ray.available_resources().get("CPU", 1))
+        actor = ray.remote(num_cpus=1)(_RayCell)
+        self.actors = [actor.remote(task) for _ in range(self.workers)]
+
+    def evaluate(self, jobs):
+        refs = [self.actors[i % self.workers].evaluate.remote(job) for i, job in enumerate(jobs)]
+        return self.ray.get(refs)
+
+    def close(self):
+        for a in self.actors:
+            self.ray.kill(a)
+        self.actors = []
+
+
+class _RayCell:
+    def __init__(self, task: TaskDefinition):
+        self.executor = Executor(task)
+
+    def evaluate(self, job: Job) -> Evaluation:
+        return evaluate_with(self.executor, job)
+
+
+def make_evaluator(task: TaskDefinition, workers: int = 1, ray: bool = False, ray_address: str | None = None):
+    if ray or ray_address:
+        return RayEvaluator(task, workers if workers > 1 else None, ray_address)
+    if workers > 1:
+        return PoolEvaluator(task, workers)
+    return SerialEvaluator(task)

@@ -1,0 +1,67 @@
+"""Optuna's TPE and Gaussian-process samplers behind the ask/tell protocol (maximize the reward)."""
+
+from __future__ import annotations
+
+import warnings
+
+import optuna
+
+from .base import Optimizer
+
+optuna.logging.set_verbosity(optuna.logging.WARNING)
+
+
+class OptunaOptimizer(Optimizer):
+    name = "optuna"
+
+    def __init__(self, space, start, seed=0, **options):
+        super().__init__(space, start, seed, **options)
+        self.distributions = {
+            n: optuna.distributions.FloatDistribution(float(lo), float(hi))
+            for n, lo, hi in zip(space.names, space.low, space.high)
+        }
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+            self.study = optuna.create_study(direction="maximize", sampler=self.make_sampler())
+        self._trials: list[optuna.trial.Trial] = []
+
+    def make_sampler(self) -> optuna.samplers.BaseSampler:  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    def _ask(self, n):
+        out = []
+        for _ in range(n):
+            trial = self.study.ask(self.distributions)
+            self._trials.append(trial)
+            out.append(self.space.to_vector(trial.params))
+        return out
+
+    def _tell_start(self, x, trial):
+        self.study.add_trial(optuna.trial.create_trial(
+            params=self.space.to_dict(x), distributions=self.distributions, value=trial.reward))
+
+    def _tell(self, candidates, trials):
+        for _, result in zip(candidates, trials):
+            self.study.tell(self._trials.pop(0), result.reward)
+
+
+class TPE(OptunaOptimizer):
+    name = "tpe"
+
+    def __init__(self, space, start, seed=0, n_startup_trials: int = 10, multivariate: bool = True):
+        super().__init__(space, start, seed, n_startup_trials=n_startup_trials, multivariate=multivariate)
+
+    def make_sampler(self):
+        return optuna.samplers.TPESampler(seed=self.seed, **self.options)
+
+
+class GaussianProcess(OptunaOptimizer):
+    """Bayesian optimization with a Gaussian process (Optuna's GPSampler, log EI)."""
+
+    name = "gp"
+
+    def __init__(self, space, start, seed=0, n_startup_trials: int = 6):
+        super().__init__(space, start, seed, n_startup_trials=n_startup_trials)
+
+    def make_sampler(self):
+        return optuna.samplers.GPSampler(seed=self.seed, **self.options)

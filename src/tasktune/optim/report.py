@@ -1,0 +1,68 @@
+"""What an optimization run shows: a live progress bar and a PNG of reward per execution."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from .run import Record
+
+
+class LiveProgress:
+    """A rich progress bar: execution count, best reward, centered / inserted so far."""
+
+    def __init__(self, budget: int, label: str, enabled: bool = True):
+        self.progress = Progress(
+            TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+            TextColumn("{task.fields[status]}"), TimeElapsedColumn(), disable=not enabled, transient=False,
+        )
+        self.task = self.progress.add_task(label, total=budget, status="")
+        self.best = float("-inf")
+
+    def __enter__(self):
+        self.progress.__enter__()
+        return self
+
+    def __exit__(self, *exc):
+        self.progress.__exit__(*exc)
+
+    def __call__(self, record: Record, records: list[Record]) -> None:
+        self.best = max(self.best, record.task.reward)
+        centered = sum(r.task.centered for r in records)
+        inserted = sum(r.task.inserted for r in records)
+        status = f"best {self.best:+.4f}  centered {centered}  inserted {inserted}"
+        self.progress.update(self.task, completed=len(records), status=status)
+
+
+def reward_plot(records: list[Record], path: Path, title: str) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    x = np.array([r.index for r in records])
+    reward = np.array([r.task.reward for r in records])
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    ax.plot(x, np.maximum.accumulate(reward), color="black", lw=1.5, label="best so far")
+    groups = [("inserted", "tab:green", lambda r: r.task.inserted),
+              ("grasped", "tab:blue", lambda r: r.task.grasped and not r.task.inserted),
+              ("collided", "tab:orange", lambda r: r.task.collided and not r.task.grasped),
+              ("missed", "tab:red", lambda r: not (r.task.grasped or r.task.collided))]
+    for label, color, member in groups:
+        mask = np.array([member(r) for r in records], dtype=bool)
+        if mask.any():
+            ax.scatter(x[mask], reward[mask], s=14, color=color, label=label, zorder=3)
+    for level in (-0.3, 0.3):
+        ax.axhline(level, color="grey", lw=0.5, ls=":")
+    ax.set_xlabel("execution")
+    ax.set_ylabel("reward (eq. 6)")
+    ax.set_ylim(-1.05, 1.05)
+    ax.set_title(title)
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

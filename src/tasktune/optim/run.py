@@ -1,0 +1,206 @@
+"""One optimization process: from a scenario's programmed parameters to a successful execution.
+
+`mode="joint"` tunes all parameters at once; `mode="actions"` is the TOF way: action by action in
+task order, each action's parameters tuned (judged on that action) while the earlier actions keep
+their best values; `mode="stages"` goes one level further, tuning each action stage by stage (by
+default its pick parameters until grasped, then its place parameters until it succeeds). A
+one-action task such as peg-in-hole is the degenerate case of "actions".
+
+Every execution is appended to the run log as it finishes; resuming replays the log through a
+fresh optimizer with the same seed (verifying it proposes the same candidates) and goes on.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Any, Callable, Literal
+
+import numpy as np
+
+from ..errors import TaskTuneError
+from ..scenario import Scenario
+from ..task.loader import TaskDefinition, action_stages, load_task, referenced_parameters
+from ..task.schema import StageSpec
+from .base import Trial
+from .evaluators import Evaluator
+from .registry import default_batch, make_optimizer
+from .runlog import RunLog
+
+
+@dataclass
+class RunSpec:
+    """Everything that determines an optimization process (stored in the run log's header)."""
+
+    task: str
+    optimizer: str
+    seed: int = 0
+    budget: int = 500
+    until: Literal["success", "budget"] = "success"
+    mode: Literal["joint", "actions", "stages"] = "joint"
+    batch: int | None = None  # None: the optimizer's natural batch
+    overrides: list[str] = field(default_factory=list)
+    options: dict[str, Any] = field(default_factory=dict)
+    scenario: dict[str, Any] = field(default_factory=dict)
+
+    def load(self) -> TaskDefinition:
+        return load_task(self.task, self.overrides)
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> "RunSpec":
+        return cls(**{k: data[k] for k in cls.__dataclass_fields__ if k in data})
+
+
+@dataclass
+class Record:
+    """One execution of the run, as logged."""
+
+    index: int  # 1-based execution number
+    action: str | None  # the action being tuned (None: joint)
+    params: dict[str, float]
+    trial: Trial  # judged as the optimizer saw it
+    task: Trial  # judged on the whole task
+
+    def as_entry(self) -> dict[str, Any]:
+        return {"i": self.index, "action": self.action, "params": self.params,
+                "trial": self.trial.as_dict(), "task": self.task.as_dict()}
+
+    @classmethod
+    def from_entry(cls, e: dict[str, Any]) -> "Record":
+        return cls(e["i"], e["action"], e["params"], Trial.from_dict(e["trial"]), Trial.from_dict(e["task"]))
+
+
+@dataclass
+class RunSummary:
+    optimizer: str
+    seed: int
+    success: bool
+    executions: int
+    executions_to_success: int | None
+    executions_to_centering: int | None
+    best_reward: float
+    best_params: dict[str, float]
+    scenario: dict[str, Any]
+    wall_time_s: float
+    records: list[Record] = field(repr=False, default_factory=list)
+
+    def as_dict(self) -> dict[str, Any]:
+        data = asdict(self)
+        data.pop("records")
+        return data
+
+
+def summarize(spec: RunSpec, records: list[Record], wall_time: float) -> RunSummary:
+    first = lambda flag: next((r.index for r in records if getattr(r.task, flag)), None)  # noqa: E731
+    best = max(records, key=lambda r: (r.task.success, r.task.reward)) if records else None
+    return RunSummary(
+        optimizer=spec.optimizer, seed=spec.seed, success=first("success") is not None,
+        executions=len(records), executions_to_success=first("success"),
+        executions_to_centering=first("centered"), best_reward=best.task.reward if best else float("nan"),
+        best_params=best.params if best else {}, scenario=spec.scenario, wall_time_s=wall_time,
+        records=records,
+    )
+
+
+Progress = Callable[[Record, list[Record]], None]
+
+
+class Optimization:
+    """Runs one RunSpec with an evaluator, logging to `log` (optional) and reporting `progress`."""
+
+    def __init__(self, spec: RunSpec, evaluator: Evaluator, log: RunLog | None = None,
+                 progress: Progress | None = None, task: TaskDefinition | None = None):
+        self.spec = spec
+        self.task = task or spec.load()
+        self.evaluator = evaluator
+        self.log = log
+        self.progress = progress
+        self.scenario = Scenario.from_dict(spec.scenario)
+        self.records: list[Record] = []
+        self._replay: list[Record] = []
+
+    # ------------------------------------------------------------------ entry points
+
+    def run(self) -> RunSummary:
+        start = time.perf_counter()
+        if self.log is not None and not self.log.exists():
+            self.log.create(self.spec.as_dict())
+        params = self.scenario.programmed_parameters(self.task.space)
+        if self.spec.mode == "joint":
+            self._tune(self.task.space.names, params, action=None, goal="success")
+            return summarize(self.spec, self.records, time.perf_counter() - start)
+        for index in range(len(self.task.spec.actions)):
+            if self.spec.mode == "actions":
+                names = referenced_parameters(self.task.spec, index)
+                stages = [StageSpec(parameters=names, goal="success")] if names else []
+            else:
+                stages = action_stages(self.task.spec, index)
+            if not all(self._tune(s.parameters, params, index, s.goal) for s in stages):
+                break  # a stage that never reached its goal: the later ones cannot
+        return summarize(self.spec, self.records, time.perf_counter() - start)
+
+    def resume(self) -> RunSummary:
+        """Continue the logged run: logged executions are replayed, not redone."""
+        _, entries = self.log.read()
+        self._replay = [Record.from_entry(e) for e in entries]
+        return self.run()
+
+    # ------------------------------------------------------------------ the loop
+
+    def _finished(self) -> bool:
+        spec = self.spec
+        if len(self.records) >= spec.budget:
+            return True
+        return spec.until == "success" and any(r.task.success for r in self.records)
+
+    def _tune(self, names, params: dict[str, float], action: int | None, goal: str) -> bool:
+        """Tune `names` in place in `params` until `goal` holds for the judged action (or task)."""
+        space = self.task.space.subspace(names)
+        start = space.to_vector(params)
+        seed = self.spec.seed + (action or 0) + 100 * len(self.records)
+        optimizer = make_optimizer(self.spec.optimizer, space, start, seed, **self.spec.options)
+        batch = self.spec.batch or default_batch(optimizer)
+        action_name = None if action is None else self.task.spec.actions[action].name
+        last = self.records[-1] if self.records else None
+        if last is not None and last.action == action_name and last.params == params:
+            optimizer.tell(optimizer.ask(1), [last.trial])  # the stage starts where the last one ended
+        while not self._finished():
+            candidates = optimizer.ask(min(batch, self.spec.budget - len(self.records)))
+            jobs = [({**params, **space.to_dict(c)}, self.scenario.vision_error) for c in candidates]
+            outcomes = self._evaluate(jobs, action, action_name)
+            trials = [judged for judged, _ in outcomes]
+            optimizer.tell(candidates, trials)
+            new = [Record(len(self.records) + i + 1, action_name, job[0], judged, task)
+                   for i, (job, (judged, task)) in enumerate(zip(jobs, outcomes))]
+            for record in new:
+                self.records.append(record)
+                if self.progress is not None:
+                    self.progress(record, self.records)
+            fresh = [r.as_entry() for r in new if r.index > len(self._replay)]
+            if self.log is not None and fresh:
+                self.log.append(fresh)
+            reached = [getattr(t, goal) for t in trials]
+            if any(reached):
+                params.update(space.to_dict(candidates[reached.index(True)]))
+                return True
+        params.update(space.to_dict(optimizer.best[0]))
+        return False
+
+    def _evaluate(self, jobs, action: int | None, action_name: str | None) -> list[tuple[Trial, Trial]]:
+        """(judged, whole-task) trials; logged executions come from the log, verified to be the same."""
+        done = len(self.records)
+        logged = self._replay[done: done + len(jobs)]
+        for record, (params, _) in zip(logged, jobs):
+            if record.action != action_name or any(abs(record.params[k] - v) > 1e-12 for k, v in params.items()):
+                raise TaskTuneError(
+                    f"cannot resume: execution {record.index} in the log is not what {self.spec.optimizer} "
+                    f"with seed {self.spec.seed} proposes (was the log edited?)")
+        outcomes = [(r.trial, r.task) for r in logged]
+        if len(logged) < len(jobs):
+            outcomes += [(e.judged(action), e.task) for e in self.evaluator.evaluate(jobs[len(logged):])]
+        return outcomes
+
+
