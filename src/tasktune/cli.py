@@ -244,3 +244,31 @@ def bench_sim(
         print_json(report)
     else:
         console().print(report["markdown"])
+
+
+BENCH_OPTIMIZERS = ("hill-climb,hill-climb-adaptive,hill-climb-recency,hill-climb-adaptive-recency,random,cma,tpe,gp,"
+                    "bobyqa,hill-climb:stages,hill-climb-adaptive-recency:stages,gp:stages,bobyqa:stages")
+
+
+@bench_app.command("optimizers")
+def bench_optimizers(
+    runs: int = typer.Option(20, "--runs", min=1, help="Optimization processes per optimizer."),
+    budget: int = typer.Option(500, "--budget", min=1, help="Maximum executions per process."),
+    optimizers_: str = typer.Option(BENCH_OPTIMIZERS, "--optimizers",
+                                    help="Comma-separated names, each optionally ':joint', ':actions' or ':stages'."),
+    seed: int = typer.Option(2024, "--seed", help="Seed of the scenario list (the same for every optimizer)."),
+    workers: int = typer.Option(2, "--workers", min=1, help="Optimization processes run in parallel."),
+    out: Path = typer.Option(Path("benchmarks/results/optimizers"), "--out", help="Where the CSV, table and plot go."),
+) -> None:
+    """Table 3 of the paper, extended: executions to centering and to success on the same scenarios."""
+    from .bench.optimizers import run_benchmark, split_entry
+    from .optim.registry import OPTIMIZERS
+
+    entries = [e.strip() for e in optimizers_.split(",") if e.strip()]
+    for entry in entries:
+        name, mode = split_entry(entry)
+        if name not in OPTIMIZERS or mode not in ("joint", "actions", "stages"):
+            raise TaskTuneError(f"--optimizers: unknown entry '{entry}' (optimizers: {', '.join(OPTIMIZERS)})")
+    report = run_benchmark(entries, runs=runs, budget=budget, seed=seed, workers=workers, out=out)
+    console().print(report["table"])
+    console().print(f"CSV: {report['csv']}  plot: {report['plot']}")

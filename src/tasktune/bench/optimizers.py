@@ -1,6 +1,7 @@
 """Table 3 reproduced and extended: every optimizer on the same seeded peg-in-hole scenarios.
 
-Each (optimizer, run) pair is one optimization process with its own programming error and
+Entries are optimizer names, optionally with a decomposition mode: `hill-climb:stages`.
+Each (entry, run) pair is one optimization process with its own programming error and
 vision error (scenario `run` of a seeded list, the same for every optimizer) and seed `run`,
 stopped at the first full success or after `budget` executions. Processes run in a local
 process pool; every finished process is appended to the CSV at once, and a rerun skips the
@@ -21,24 +22,31 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from ..scenario import scenarios
 from ..task.loader import load_task
 
-COLUMNS = ["optimizer", "run", "seed", "vision_error", "programming_error", "success", "executions",
+COLUMNS = ["optimizer", "mode", "run", "seed", "vision_error", "programming_error", "success", "executions",
            "executions_to_success", "executions_to_centering", "best_reward", "wall_time_s"]
 
 _evaluators: dict = {}  # per worker process: task -> SerialEvaluator
 
 
-def run_one(task_name: str, optimizer: str, run: int, scenario: dict, budget: int, options: dict) -> dict:
+def split_entry(entry: str) -> tuple[str, str]:
+    """'hill-climb' or 'hill-climb:stages' -> (optimizer, mode)."""
+    name, _, mode = entry.partition(":")
+    return name, mode or "joint"
+
+
+def run_one(task_name: str, entry: str, run: int, scenario: dict, budget: int, options: dict) -> dict:
     from ..optim.evaluators import SerialEvaluator
     from ..optim.run import Optimization, RunSpec
 
     task = load_task(task_name)
     if task_name not in _evaluators:
         _evaluators[task_name] = SerialEvaluator(task)
+    optimizer, mode = split_entry(entry)
     spec = RunSpec(task=task_name, optimizer=optimizer, seed=run, budget=budget, scenario=scenario,
-                   options=options)
+                   options=options, mode=mode)
     summary = Optimization(spec, _evaluators[task_name], task=task).run()
     return {
-        "optimizer": optimizer, "run": run, "seed": run,
+        "optimizer": entry, "mode": mode, "run": run, "seed": run,
         "vision_error": json.dumps(scenario["vision_error"]),
         "programming_error": json.dumps(scenario["programming_error"]),
         "success": summary.success, "executions": summary.executions,

@@ -99,6 +99,9 @@ class Optimizer(ABC):
         if len(candidates):
             self._tell([np.asarray(c, dtype=float) for c in candidates], list(trials))
 
+    def close(self) -> None:
+        """Release what the optimizer holds (a solver thread); it is not used afterwards."""
+
     @property
     def best(self) -> tuple[np.ndarray, Trial]:
         if self.best_x is None:

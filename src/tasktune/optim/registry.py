@@ -5,6 +5,7 @@ from __future__ import annotations
 from functools import partial
 
 from ..errors import TaskTuneError
+from .bobyqa import BOBYQA
 from .cmaes import CMAES
 from .hill_climb import HillClimber
 from .optuna_samplers import TPE, GaussianProcess
@@ -19,6 +20,7 @@ OPTIMIZERS = {
     "cma": CMAES,
     "tpe": TPE,
     "gp": GaussianProcess,
+    "bobyqa": BOBYQA,
 }
 
 def make_optimizer(name: str, space, start, seed: int, **options):

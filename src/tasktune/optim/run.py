@@ -167,6 +167,12 @@ class Optimization:
         last = self.records[-1] if self.records else None
         if last is not None and last.action == action_name and last.params == params:
             optimizer.tell(optimizer.ask(1), [last.trial])  # the stage starts where the last one ended
+        try:
+            return self._search(optimizer, space, params, batch, action, action_name, goal)
+        finally:
+            optimizer.close()
+
+    def _search(self, optimizer, space, params, batch, action, action_name, goal) -> bool:
         while not self._finished():
             candidates = optimizer.ask(min(batch, self.spec.budget - len(self.records)))
             jobs = [({**params, **space.to_dict(c)}, self.scenario.vision_error) for c in candidates]

@@ -1,0 +1,115 @@
+"""Py-BOBYQA (Powell's quadratic-model trust-region method, NAG's implementation) under ask/tell.
+
+Model-based derivative-free optimization is the standard tool for expensive low-dimensional
+black boxes: it interpolates a quadratic model through 2n+1 points and steps within a trust
+region. Py-BOBYQA is a blocking solver that calls an objective function, so it runs in a
+helper thread whose objective waits for `tell`; the hand-over is strictly sequential, so runs
+stay deterministic. When the solver converges it restarts from the best point found.
+"""
+
+from __future__ import annotations
+
+import logging
+import queue
+import threading
+
+import numpy as np
+import pybobyqa
+
+from .base import Optimizer
+
+logging.getLogger("pybobyqa").setLevel(logging.WARNING)
+
+
+class _Stop(Exception):
+    """Raised inside the solver thread to end it when the optimizer is discarded."""
+
+
+class BOBYQA(Optimizer):
+    name = "bobyqa"
+
+    def __init__(self, space, start, seed=0, rhobeg: float = 0.5, rhoend: float = 0.02):
+        super().__init__(space, start, seed, rhobeg=rhobeg, rhoend=rhoend)
+        self.scale = space.delta_max
+        self.lower = (space.low - self.start) / self.scale
+        self.upper = (space.high - self.start) / self.scale
+        self._requests: queue.Queue = queue.Queue()
+        self._replies: queue.Queue = queue.Queue()
+        self._outstanding: np.ndarray | None = None
+        self._known: dict[bytes, float] = {}  # the simulation is deterministic: repeats come from here
+        self._restart_from = np.zeros(space.dim)
+        self._thread: threading.Thread | None = None
+        self._known_gave_up = False
+
+    # ------------------------------------------------------------------ solver thread
+
+    def _objective(self, z: np.ndarray) -> float:
+        self._requests.put(np.array(z, dtype=float))
+        value = self._replies.get()
+        if value is None:
+            raise _Stop
+        return value
+
+    def _solve_forever(self) -> None:
+        """Solve, then restart around the best point; widen the radius when a solve learns nothing."""
+        base = self.options["rhobeg"]
+        widest = max(base, 0.5 * float(np.min(self.upper - self.lower)))
+        rho = base
+        try:
+            while True:
+                seen = len(self._known)
+                x0 = np.clip(self._restart_from, self.lower, self.upper)
+                try:
+                    result = pybobyqa.solve(
+                        self._objective, x0, bounds=(self.lower, self.upper), rhobeg=min(rho, widest),
+                        rhoend=self.options["rhoend"], maxfun=10_000, do_logging=False,
+                        user_params={"init.random_initial_directions": False, "restarts.use_restarts": False},
+                    )
+                    if result.x is not None:
+                        self._restart_from = np.asarray(result.x, dtype=float)
+                except (ValueError, np.linalg.LinAlgError):  # a degenerate model: restart wider
+                    pass
+                rho = base if len(self._known) > seen else rho * 2
+                if rho > 4 * widest:  # nothing new even at the widest radius: let ask() go random
+                    self._requests.put(None)
+                    return
+        except _Stop:
+            pass
+
+    # ------------------------------------------------------------------ protocol
+
+    def _ask(self, n):
+        if self._thread is None and not self._known_gave_up:
+            self._thread = threading.Thread(target=self._solve_forever, daemon=True)
+            self._thread.start()
+        if self._outstanding is not None:
+            raise RuntimeError("BOBYQA is sequential: tell the last candidate before asking again")
+        while True:  # points it has already seen (its start, a restart's centre) are answered here
+            z = self._requests.get() if self._thread is not None else None
+            if z is None:  # the solver gave up: sample around the best point instead
+                self._thread, self._known_gave_up = None, True
+                best = (self.best_x - self.start) / self.scale
+                z = np.clip(best + self.rng.normal(0.0, self.options["rhobeg"], self.space.dim), self.lower, self.upper)
+                self._outstanding = z
+                return [self.start + self.scale * z]
+            if z.tobytes() not in self._known:
+                break
+            self._replies.put(self._known[z.tobytes()])
+        self._outstanding = z
+        return [self.start + self.scale * z]
+
+    def _tell_start(self, x, trial):
+        self._known[np.zeros(self.space.dim).tobytes()] = -trial.reward
+
+    def _tell(self, candidates, trials):
+        value = -trials[0].reward
+        self._known[self._outstanding.tobytes()] = value
+        self._outstanding = None
+        if self._thread is not None:
+            self._replies.put(value)
+
+    def close(self) -> None:
+        if self._thread is not None and self._thread.is_alive():
+            self._replies.put(None)
+            self._thread.join(timeout=5)
+        self._thread = None
