@@ -1,0 +1,125 @@
+"""Calibrate the fictitious cell against PyBullet and report how often the two agree.
+
+Samples mix what training visits (parameters anywhere within two delta_max of the defaults)
+with the neighbourhood of success (grasp window, 4 mm around the insertion), half of them
+with a vision error. The constants are fitted on one seeded sample by coordinate search and
+the agreement is reported on a second, independent one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import yaml
+from rich.progress import track
+
+from ..execution import Executor
+from ..task.loader import load_task
+from .cell_model import CellConstants, ObjectGeometry, judge
+
+FIT_GRID = {
+    "finger_margin": np.arange(-0.003, 0.0031, 0.0005),
+    "graze_margin": np.arange(0.0, 0.0041, 0.0005),
+    "hold_fraction": np.arange(0.4, 1.01, 0.05),
+    "min_overlap": np.arange(0.0, 0.0081, 0.001),
+    "palm_clearance": np.arange(-0.01, 0.0101, 0.002),
+    "insert_tolerance": np.arange(0.001, 0.0036, 0.00025),
+}
+
+
+def sample_cases(task, count: int, seed: int) -> list[tuple[dict[str, float], tuple[float, float]]]:
+    space = task.space
+    rng = np.random.default_rng(seed)
+    defaults = space.to_vector(space.defaults)
+    cases = []
+    for k in range(count):
+        vision = np.zeros(2) if k % 2 == 0 else rng.uniform(-0.005, 0.005, 2)
+        if k % 4 < 2:  # anywhere training goes
+            x = defaults + rng.uniform(-2, 2, space.dim) * space.delta_max
+        else:  # near success: grasp window, insertion within 4 mm of the held object's axis
+            e = rng.uniform(-0.012, 0.012, 2)
+            x = np.array([e[0] - vision[0], e[1] - vision[1], defaults[2] + rng.uniform(-0.02, 0.02),
+                          e[0] + rng.uniform(-0.004, 0.004), rng.uniform(-0.004, 0.004),
+                          defaults[5] + rng.uniform(-0.03, 0.04)])
+        x = np.clip(x, space.low, space.high)
+        cases.append((space.to_dict(x), (float(vision[0]), float(vision[1]))))
+    return cases
+
+
+def collect(count: int, seed: int, progress: bool = True) -> list[dict]:
+    """Execute sampled cases in PyBullet; each record keeps the inputs and the outcome flags."""
+    task = load_task("peg-in-hole")
+    records = []
+    with Executor(task) as executor:
+        cases = sample_cases(task, count, seed)
+        for params, vision in track(cases, description="PyBullet executions") if progress else cases:
+            r = executor.execute(params, vision)
+            records.append({"params": params, "vision": list(vision), "grasped": r.grasped,
+                            "collided": r.collided, "inserted": r.inserted})
+    return records
+
+
+def predict(record: dict, constants: CellConstants, obj: ObjectGeometry, depth: float):
+    p = record["params"]
+    return judge(np.array([p["grasp.x"], p["grasp.y"], p["grasp.z"]]),
+                 np.array([p["insert.x"], p["insert.y"], p["insert.z"]]),
+                 np.asarray(record["vision"], dtype=float), obj, depth, constants)
+
+
+def agreement(records: list[dict], constants: CellConstants) -> dict[str, float]:
+    obj, depth = peg_geometry()
+    hits = np.zeros(4)
+    for record in records:
+        o = predict(record, constants, obj, depth)
+        same = [o.grasped == record["grasped"], o.collided == record["collided"], o.inserted == record["inserted"]]
+        hits += same + [all(same)]
+    n = len(records)
+    return {"cases": n, "grasped": hits[0] / n, "collided": hits[1] / n, "inserted": hits[2] / n,
+            "all_three": hits[3] / n, "inserted_in_pybullet": sum(r["inserted"] for r in records)}
+
+
+def peg_geometry() -> tuple[ObjectGeometry, float]:
+    spec = load_task("peg-in-hole").spec
+    peg, hole = spec.objects["peg"], spec.objects["hole"]
+    return ObjectGeometry("cylinder", peg.radius, peg.height), hole.depth
+
+
+def fit(records: list[dict], rounds: int = 3) -> CellConstants:
+    """Coordinate search: each constant in turn takes the grid value that agrees most often."""
+    best = CellConstants()
+    score = _score(agreement(records, best))
+    for _ in range(rounds):
+        for name, grid in FIT_GRID.items():
+            for value in grid:
+                candidate = replace(best, **{name: float(round(value, 6))})
+                s = _score(agreement(records, candidate))
+                if s > score:
+                    best, score = candidate, s
+    return best
+
+
+def calibrate(fit_cases: int = 600, check_cases: int = 600, seed: int = 0, progress: bool = True,
+              out: Path | None = None) -> dict:
+    fitting = collect(fit_cases, seed, progress)
+    checking = collect(check_cases, seed + 1, progress)
+    constants = fit(fitting)
+    report = {
+        "constants": constants.as_dict(),
+        "fit": agreement(fitting, constants),
+        "check": agreement(checking, constants),
+        "seed": seed,
+    }
+    if out is not None:
+        out.write_text(yaml.safe_dump(report, sort_keys=False))
+    return report
+
+
+def default_calibration_path() -> Path:
+    return Path(__file__).with_name("calibration.yaml")
+
+
+
+def _score(a: dict) -> float:
+    return a["grasped"] + a["collided"] + a["inserted"]

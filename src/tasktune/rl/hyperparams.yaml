@@ -1,0 +1,36 @@
+# TD3 hyperparameters (Stable-Baselines3), as in rl-baselines3-zoo: a default block, one block per
+# model overriding it. `tasktune train MODEL` saves the merged block next to the model (config.yaml).
+default:
+  total_timesteps: 50000
+  learning_rate: 0.001
+  buffer_size: 200000
+  learning_starts: 1000
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.9
+  train_freq: 1
+  gradient_steps: 1
+  policy_delay: 2
+  action_noise_std: 0.2          # Gaussian exploration noise, in action units ([-1, 1])
+  net_arch: [256, 256]
+  # Eq. (6) is positive whenever the object is held, so an agent that never finishes would
+  # collect more than one that succeeds; training rewards are shifted by this constant (the
+  # environment itself returns eq. (6)).
+  reward_offset: -1.0
+  max_steps: 20
+  eval_freq: 2500
+  eval_episodes: 100
+  checkpoint_freq: 10000
+  torch_threads: 1
+
+position:
+  env_id: tasktune/Position-v0
+  env_kwargs: {vision_error: false}   # the paper trains it without vision errors: it cannot see them
+  total_timesteps: 50000
+
+generic-position:
+  env_id: tasktune/GenericPosition-v0
+  env_kwargs: {vision_error: false}
+  total_timesteps: 600000
+  eval_freq: 20000
+  checkpoint_freq: 50000
