@@ -18,6 +18,7 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
 bench_app = typer.Typer(no_args_is_help=True, help="Benchmarks (speed, agreement, optimizers).")
 app.add_typer(bench_app, name="bench")
 
+DEFAULT_OPTIMIZER, DEFAULT_MODE = "bobyqa", "stages"  # the fastest in `tasktune bench optimizers`
 TASK_HELP = "A built-in task name (peg-in-hole, peg-grasp) or a path to a task file."
 SET_HELP = "Override a parameter (grasp.x=0.004) or a task-file field (objects.hole.radius=0.031)."
 
@@ -138,7 +139,7 @@ def build_scenario(definition, vision_error: str, programming_error: str, seed: 
 @app.command()
 def optimize(
     task: str = typer.Argument("peg-in-hole", help=TASK_HELP),
-    optimizer: str = typer.Option("hill-climb", "--optimizer", "-o", help="Optimizer (see `tasktune optimizers`)."),
+    optimizer: str = typer.Option(DEFAULT_OPTIMIZER, "--optimizer", "-o", help="Optimizer (see `tasktune optimizers`)."),
     seed: int = typer.Option(0, "--seed", help="Seeds the optimizer and a sampled scenario."),
     budget: int = typer.Option(500, "--budget", min=1, help="Maximum number of executions."),
     vision_error: str = typer.Option("sample", "--vision-error", help="X,Y in metres, 'sample' or 'none'."),
@@ -146,7 +147,7 @@ def optimize(
         "sample", "--programming-error", help="NAME=VALUE,... added to the defaults, 'sample' or 'none'."),
     until: str = typer.Option("success", "--until", help="'success': stop at the first full success; 'budget'."),
     mode: str = typer.Option(
-        "joint", "--mode", help="'joint': all parameters at once; 'actions': action by action; 'stages': "
+        DEFAULT_MODE, "--mode", help="'joint': all parameters at once; 'actions': action by action; 'stages': "
         "each action stage by stage (pick until grasped, then place)."),
     batch: Optional[int] = typer.Option(None, "--batch", min=1, help="Candidates per ask (default: the optimizer's)."),
     workers: int = typer.Option(1, "--workers", min=1, help="Parallel executions (a local process pool)."),
@@ -155,6 +156,7 @@ def optimize(
     set_: list[str] = typer.Option([], "--set", help=SET_HELP),
     out: Optional[Path] = typer.Option(None, "--out", help="Run directory (default runs/<task>-<optimizer>-s<seed>)."),
     resume: Optional[Path] = typer.Option(None, "--resume", help="Continue the run in this directory."),
+    model: Optional[Path] = typer.Option(None, "--model", help="With --optimizer rl: a trained model's directory."),
     json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Find parameters that make the task succeed, from a programming error and a vision error."""
@@ -180,8 +182,11 @@ def optimize(
             raise TaskTuneError(f"--mode: expected 'joint', 'actions' or 'stages', got '{mode}'")
         definition = load_task(task, set_)
         scenario = build_scenario(definition, vision_error, programming_error, seed)
+        options = {"model": str(model)} if model is not None else {}
+        if optimizer == "rl" and model is None:
+            raise TaskTuneError("--optimizer rl needs --model RUN_DIR (train one with `tasktune train position`)")
         spec = RunSpec(task=task, optimizer=optimizer, seed=seed, budget=budget, until=until, mode=mode,
-                       batch=batch, overrides=list(set_), scenario=scenario.as_dict())
+                       batch=batch, overrides=list(set_), scenario=scenario.as_dict(), options=options)
         run_dir = out or Path("runs") / f"{definition.name}-{optimizer}-s{seed}"
         log = RunLog(run_dir)
         if log.exists():
@@ -223,7 +228,7 @@ def optimizers() -> None:
 
 @app.command()
 def demo() -> None:
-    """The main job on the built-in peg-in-hole: a programming error and a vision error, then corrected."""
+    """The main job: optimize the built-in peg-in-hole from a programming error and a vision error."""
     from .demo import run_demo
 
     run_demo(console())
@@ -244,6 +249,92 @@ def bench_sim(
         print_json(report)
     else:
         console().print(report["markdown"])
+
+
+@app.command()
+def train(
+    model: str = typer.Argument(..., help="position or generic-position"),
+    steps: Optional[int] = typer.Option(None, "--steps", min=1, help="Learning steps (default: the YAML's)."),
+    seed: int = typer.Option(0, "--seed"),
+    out: Optional[Path] = typer.Option(None, "--out", help="Run directory (default runs/train/<model>-s<seed>)."),
+    set_: list[str] = typer.Option([], "--set", help="Override a hyperparameter, e.g. learning_rate=0.0005."),
+) -> None:
+    """Train a TD3 model; an interrupted run resumes from its last checkpoint in the same --out."""
+    import yaml
+
+    from .rl.train import MODELS, train as run_training
+
+    if model not in MODELS:
+        raise TaskTuneError(f"unknown model '{model}' (known: {', '.join(MODELS)})")
+    overrides = {}
+    for item in set_:
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise TaskTuneError(f"--set: expected KEY=VALUE, got '{item}'")
+        overrides[key.strip()] = yaml.safe_load(value)
+    out = out or Path("runs") / "train" / f"{model}-s{seed}"
+    summary = run_training(model, out, steps=steps, seed=seed, overrides=overrides)
+    console().print(f"model: {out / 'model.zip'}  best: {out / 'best_model.zip'}  config: {out / 'config.yaml'}")
+    console().print(f"learning steps to full success: {summary['learning_steps']}  "
+                    f"learning time: {summary.get('learning_time_s') or float('nan'):.0f} s  "
+                    f"this session: {summary['session_wall_time_s']:.0f} s")
+
+
+@app.command()
+def evaluate(
+    run_dir: Path = typer.Argument(..., help="A training run directory."),
+    episodes: int = typer.Option(100, "--episodes", min=1),
+    seed: int = typer.Option(12345, "--seed"),
+    sim: bool = typer.Option(False, "--sim", help="Execute in the PyBullet cell instead of the fictitious one."),
+    vision_error: Optional[bool] = typer.Option(None, "--vision-error/--no-vision-error",
+                                                help="Episodes with vision errors (default: as trained)."),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """Success rate and required steps of a trained model on fresh seeded episodes."""
+    from .rl.evaluate import evaluate as run_evaluation
+
+    report = run_evaluation(run_dir, episodes, seed, sim, vision_error, progress=not json_out)
+    if json_out:
+        print_json(report)
+        return
+    table = Table(title=f"{run_dir} on {report['env_id']}", show_header=False, title_justify="left")
+    table.add_row("episodes", str(report["episodes"]))
+    table.add_row("vision errors", "yes" if report["vision_error"] else "no")
+    table.add_row("success rate", f"{100 * report['success_rate']:.1f} %")
+    for key in ("mean", "median", "max"):
+        value = report[f"required_steps_{key}"]
+        table.add_row(f"required steps ({key})", "-" if value is None else f"{value:g}")
+    console().print(table)
+
+
+@app.command()
+def plot(run_dir: Path = typer.Argument(..., help="A training run directory.")) -> None:
+    """Figures 5-6: success rate, episode length and reward against learning steps (PNG)."""
+    from .rl.plot import plot_training
+
+    console().print(str(plot_training(run_dir)))
+
+
+@app.command()
+def calibrate(
+    cases: int = typer.Option(600, "--cases", min=50, help="PyBullet executions to fit on, and as many to check."),
+    seed: int = typer.Option(0, "--seed"),
+    write: bool = typer.Option(False, "--write", help="Save the fitted constants as the package's calibration."),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """Fit the fictitious cell to PyBullet and report their agreement on grasped / collided / inserted."""
+    from .rl.calibrate import calibrate as run_calibration, default_calibration_path
+
+    report = run_calibration(cases, cases, seed, progress=not json_out,
+                             out=default_calibration_path() if write else None)
+    if json_out:
+        print_json(report)
+        return
+    for name in ("fit", "check"):
+        a = report[name]
+        console().print(f"{name}: {a['cases']} cases ({a['inserted_in_pybullet']} inserted in PyBullet): "
+                        f"grasped {100 * a['grasped']:.1f} %, collided {100 * a['collided']:.1f} %, "
+                        f"inserted {100 * a['inserted']:.1f} %, all three {100 * a['all_three']:.1f} %")
 
 
 BENCH_OPTIMIZERS = ("hill-climb,hill-climb-adaptive,hill-climb-recency,hill-climb-adaptive-recency,random,cma,tpe,gp,"

@@ -28,8 +28,8 @@ class _Stop(Exception):
 class BOBYQA(Optimizer):
     name = "bobyqa"
 
-    def __init__(self, space, start, seed=0, rhobeg: float = 0.5, rhoend: float = 0.02):
-        super().__init__(space, start, seed, rhobeg=rhobeg, rhoend=rhoend)
+    def __init__(self, space, start, seed=0, rhobeg: float = 0.5, rhoend: float = 0.02, restart_gain: float = 0.002):
+        super().__init__(space, start, seed, rhobeg=rhobeg, rhoend=rhoend, restart_gain=restart_gain)
         self.scale = space.delta_max
         self.lower = (space.low - self.start) / self.scale
         self.upper = (space.high - self.start) / self.scale
@@ -51,10 +51,12 @@ class BOBYQA(Optimizer):
         return value
 
     def _solve_forever(self) -> None:
-        """Solve, then restart around the best point; widen the radius when a solve learns nothing."""
+        """Solve, then restart around the best point. A restart that did not raise the best reward by
+        `restart_gain` (2 mm of eq. 6 distance) doubles the next one's radius, so a local trap such
+        as eq. (6)'s collision region (which pays for raising the grasp) is left, not polished."""
         base = self.options["rhobeg"]
         widest = max(base, 0.5 * float(np.min(self.upper - self.lower)))
-        rho = base
+        rho, best = base, np.inf
         try:
             while True:
                 seen = len(self._known)
@@ -69,10 +71,12 @@ class BOBYQA(Optimizer):
                         self._restart_from = np.asarray(result.x, dtype=float)
                 except (ValueError, np.linalg.LinAlgError):  # a degenerate model: restart wider
                     pass
-                rho = base if len(self._known) > seen else rho * 2
-                if rho > 4 * widest:  # nothing new even at the widest radius: let ask() go random
+                found = min(self._known.values()) if self._known else np.inf
+                if len(self._known) == seen and rho > 4 * widest:  # nothing new even at the widest
                     self._requests.put(None)
                     return
+                rho = base if found < best - self.options["restart_gain"] else rho * 2
+                best = min(best, found)
         except _Stop:
             pass
 

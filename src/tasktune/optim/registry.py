@@ -11,6 +11,12 @@ from .hill_climb import HillClimber
 from .optuna_samplers import TPE, GaussianProcess
 from .random_search import RandomSearch
 
+def _policy(space, start, seed, **options):
+    from ..rl.policy_optimizer import PolicyOptimizer  # imports torch: only when asked for
+
+    return PolicyOptimizer(space, start, seed, **options)
+
+
 OPTIMIZERS = {
     "hill-climb": partial(HillClimber),
     "hill-climb-adaptive": partial(HillClimber, adaptive=True),
@@ -21,6 +27,7 @@ OPTIMIZERS = {
     "tpe": TPE,
     "gp": GaussianProcess,
     "bobyqa": BOBYQA,
+    "rl": _policy,
 }
 
 def make_optimizer(name: str, space, start, seed: int, **options):

@@ -1,0 +1,39 @@
+"""PyBullet versions of the generic model's objects: the peg-in-hole task with the peg replaced by
+a box, cylinder, cone or sphere and the hole made to fit it (2 mm radial clearance)."""
+
+from __future__ import annotations
+
+from importlib import resources
+
+import yaml
+
+from ..task.loader import TaskDefinition, task_from_dict
+from .cell_model import ObjectGeometry
+from .envs import hole_depth_for, nominal_parameters
+
+CLEARANCE = 0.002
+
+
+def generic_task(obj: ObjectGeometry) -> TaskDefinition:
+    raw = yaml.safe_load(resources.files("tasktune.tasks").joinpath("peg-in-hole.yaml").read_text())
+    peg = raw["objects"]["peg"]
+    shape = {"shape": obj.shape, "position": peg["position"], "mass": peg["mass"]}
+    if obj.shape == "box":
+        shape["size"] = [2 * (obj.half_x or obj.radius), 2 * obj.radius, obj.height]
+    elif obj.shape == "sphere":
+        shape["radius"] = obj.radius
+    else:
+        shape.update(radius=obj.radius, height=obj.height)
+        if obj.shape == "cone" and obj.top_radius is not None:
+            shape["top_radius"] = obj.top_radius
+    raw["objects"]["peg"] = shape
+    hole = raw["objects"]["hole"]
+    hole.update(radius=obj.radius + CLEARANCE, depth=hole_depth_for(obj),
+                profile="square" if obj.shape == "box" else "round")
+    nominal = nominal_parameters(obj)
+    for name, value in zip(("grasp.x", "grasp.y", "grasp.z", "insert.x", "insert.y", "insert.z"), nominal):
+        p = raw["parameters"][name]
+        p["default"] = float(value)
+        p["low"], p["high"] = min(p["low"], value - 0.03), max(p["high"], value + 0.03)
+    raw["name"] = f"generic-{obj.shape}"
+    return task_from_dict(raw, f"generic-{obj.shape}")
