@@ -301,6 +301,7 @@ def evaluate(
     table.add_row("episodes", str(report["episodes"]))
     table.add_row("vision errors", "yes" if report["vision_error"] else "no")
     table.add_row("success rate", f"{100 * report['success_rate']:.1f} %")
+    table.add_row("success within 5 executions", f"{100 * report['success_rate_within_5']:.1f} %")
     for key in ("mean", "median", "max"):
         value = report[f"required_steps_{key}"]
         table.add_row(f"required steps ({key})", "-" if value is None else f"{value:g}")
@@ -363,3 +364,20 @@ def bench_optimizers(
     report = run_benchmark(entries, runs=runs, budget=budget, seed=seed, workers=workers, out=out)
     console().print(report["table"])
     console().print(f"CSV: {report['csv']}  plot: {report['plot']}")
+
+
+@bench_app.command("rl")
+def bench_rl(
+    run_dirs: list[Path] = typer.Argument(..., help="Training run directories."),
+    episodes: int = typer.Option(200, "--episodes", min=1, help="Fictitious episodes per evaluation."),
+    sim_episodes: int = typer.Option(0, "--sim-episodes", min=0, help="Also evaluate in PyBullet (Position)."),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """Table 2 indices of trained models (learning steps and time, goals, required steps)."""
+    from .bench.rl_models import model_indices, table
+
+    rows = [model_indices(d, episodes, sim_episodes if "generic" not in d.name else 0) for d in run_dirs]
+    if json_out:
+        print_json({"models": rows, "table": table(rows)})
+    else:
+        console().print(table(rows))

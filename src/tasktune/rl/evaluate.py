@@ -63,6 +63,7 @@ def evaluate(run_dir: Path, episodes: int = 100, seed: int = 12345, sim: bool = 
         "env_id": env_id, "episodes": episodes, "seed": seed,
         "vision_error": kwargs.get("vision_error", False),
         "success_rate": float(np.mean(successes)),
+        "success_rate_within_5": float(np.mean([ok and s <= 5 for s, ok in zip(steps, successes)])),
         "required_steps_mean": float(solved.mean()) if solved.size else None,
         "required_steps_median": float(np.median(solved)) if solved.size else None,
         "required_steps_max": int(solved.max()) if solved.size else None,

@@ -32,5 +32,6 @@ generic-position:
   env_id: tasktune/GenericPosition-v0
   env_kwargs: {vision_error: false}
   total_timesteps: 600000
+  net_arch: [128, 128]               # twice the steps per second of [256, 256] on one core
   eval_freq: 20000
   checkpoint_freq: 50000
