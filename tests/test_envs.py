@@ -41,7 +41,7 @@ def test_terminates_on_success_and_truncates_at_the_step_limit():
     _, reward, terminated, truncated, info = env.step(np.zeros(6))
     assert terminated and not truncated and info["is_success"] and reward > 0.99
     env.reset(seed=0, options={"params": {**env.space.defaults, "insert.x": 0.01}})
-    for step in range(4):
+    for _ in range(4):
         _, reward, terminated, truncated, info = env.step(np.zeros(6))
     assert truncated and not terminated and not info["is_success"]
     assert 0.3 <= reward < 0.99  # grasped, jammed on the rim

@@ -45,5 +45,5 @@ def run_demo(console: Console, optimizer: str = "bobyqa", mode: str = "stages") 
                   f"(to centering: {summary.executions_to_centering}), "
                   f"{summary.wall_time_s:.1f} s of optimization")
     path = Path(tempfile.gettempdir()) / "tasktune-demo.gif"
-    console.print(f"watch it: tasktune run peg-in-hole --vision-error 0.004,-0.003 "
+    console.print("watch it: tasktune run peg-in-hole --vision-error 0.004,-0.003 "
                   + " ".join(f"--set {k}={v:.4f}" for k, v in summary.best_params.items()) + f" --video {path}")

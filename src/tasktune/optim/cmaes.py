@@ -53,9 +53,8 @@ class CMAES(Optimizer):
         """The start is the initial mean; CMA-ES learns from its own generations only."""
 
     def _tell(self, candidates, trials):
-        for x, trial in zip(candidates, trials):
-            z = self._asked.pop(0)
-            self._results.append((z, -trial.reward))  # cma minimizes
+        for trial in trials:
+            self._results.append((self._asked.pop(0), -trial.reward))  # cma minimizes
         if not self._generation and not self._asked and self._results:
             solutions, values = zip(*self._results)
             self.es.tell(list(solutions), list(values))

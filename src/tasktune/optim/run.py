@@ -16,7 +16,6 @@ import time
 from dataclasses import asdict, dataclass, field
 from typing import Any, Callable, Literal
 
-import numpy as np
 
 from ..errors import TaskTuneError
 from ..scenario import Scenario
