@@ -95,3 +95,13 @@ def test_resume_refuses_a_log_the_optimizer_would_not_produce(tmp_path, peg_task
     log.path.write_text("\n".join(lines) + "\n")
     with pytest.raises(TaskTuneError, match="cannot resume: execution 3"):
         Optimization(spec(budget=8, until="budget"), AnalyticEvaluator(), log, task=peg_task).resume()
+
+
+def test_a_stage_that_starts_with_no_budget_left_ends_cleanly(peg_task):
+    class NeverGrasped(AnalyticEvaluator):
+        def evaluate(self, jobs):
+            return [Evaluation(e.params, Trial(-0.5, False, False, False, False, False),
+                               (Trial(-0.5, False, False, False, False, False),)) for e in super().evaluate(jobs)]
+
+    summary = Optimization(spec(mode="stages", budget=12, optimizer="cma"), NeverGrasped(), task=peg_task).run()
+    assert summary.executions == 12 and not summary.success

@@ -351,6 +351,7 @@ def bench_optimizers(
     seed: int = typer.Option(2024, "--seed", help="Seed of the scenario list (the same for every optimizer)."),
     workers: int = typer.Option(2, "--workers", min=1, help="Optimization processes run in parallel."),
     out: Path = typer.Option(Path("benchmarks/results/optimizers"), "--out", help="Where the CSV, table and plot go."),
+    model: Optional[Path] = typer.Option(None, "--model", help="The trained model the 'rl' entry uses."),
 ) -> None:
     """Table 3 of the paper, extended: executions to centering and to success on the same scenarios."""
     from .bench.optimizers import run_benchmark, split_entry
@@ -361,7 +362,10 @@ def bench_optimizers(
         name, mode = split_entry(entry)
         if name not in OPTIMIZERS or mode not in ("joint", "actions", "stages"):
             raise TaskTuneError(f"--optimizers: unknown entry '{entry}' (optimizers: {', '.join(OPTIMIZERS)})")
-    report = run_benchmark(entries, runs=runs, budget=budget, seed=seed, workers=workers, out=out)
+    if any(split_entry(e)[0] == "rl" for e in entries) and model is None:
+        raise TaskTuneError("--optimizers rl needs --model RUN_DIR")
+    options = {e: {"model": str(model)} for e in entries if split_entry(e)[0] == "rl"}
+    report = run_benchmark(entries, runs=runs, budget=budget, seed=seed, workers=workers, out=out, options=options)
     console().print(report["table"])
     console().print(f"CSV: {report['csv']}  plot: {report['plot']}")
 

@@ -86,8 +86,13 @@ def run_benchmark(optimizers: list[str], runs: int = 20, budget: int = 500, seed
             futures = [pool.submit(run_one, task_name, o, i, cases[i], budget, (options or {}).get(o, {}))
                        for o, i in todo]
             for future in as_completed(futures):
-                writer.writerow(future.result())
-                f.flush()
+                try:
+                    row = future.result()
+                except Exception as exc:  # one broken process must not stop the others; a rerun retries it
+                    bar.console.print(f"[red]{exc.__class__.__name__}: {exc}[/red]")
+                else:
+                    writer.writerow(row)
+                    f.flush()
                 bar.advance(job)
     rows = [r for r in read_rows(csv_path) if r["optimizer"] in optimizers and int(r["run"]) < runs]
     table = summary_table(rows, optimizers, budget)

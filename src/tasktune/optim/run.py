@@ -157,6 +157,8 @@ class Optimization:
 
     def _tune(self, names, params: dict[str, float], action: int | None, goal: str) -> bool:
         """Tune `names` in place in `params` until `goal` holds for the judged action (or task)."""
+        if self._finished():
+            return False
         space = self.task.space.subspace(names)
         start = space.to_vector(params)
         seed = self.spec.seed + (action or 0) + 100 * len(self.records)
