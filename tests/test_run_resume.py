@@ -98,10 +98,14 @@ def test_resume_refuses_a_log_the_optimizer_would_not_produce(tmp_path, peg_task
 
 
 def test_a_stage_that_starts_with_no_budget_left_ends_cleanly(peg_task):
-    class NeverGrasped(AnalyticEvaluator):
+    class GraspedAtTheLastExecution(AnalyticEvaluator):
         def evaluate(self, jobs):
-            return [Evaluation(e.params, Trial(-0.5, False, False, False, False, False),
-                               (Trial(-0.5, False, False, False, False, False),)) for e in super().evaluate(jobs)]
+            out = []
+            for e in super().evaluate(jobs):
+                t = Trial(0.5, True, False, False, False, False) if self.calls >= 12 else \
+                    Trial(-0.5, False, False, False, False, False)
+                out.append(Evaluation(e.params, t, (t,)))
+            return out
 
-    summary = Optimization(spec(mode="stages", budget=12, optimizer="cma"), NeverGrasped(), task=peg_task).run()
+    summary = Optimization(spec(mode="stages", budget=12), GraspedAtTheLastExecution(), task=peg_task).run()
     assert summary.executions == 12 and not summary.success
