@@ -98,14 +98,18 @@ def test_resume_refuses_a_log_the_optimizer_would_not_produce(tmp_path, peg_task
 
 
 def test_a_stage_that_starts_with_no_budget_left_ends_cleanly(peg_task):
-    class GraspedAtTheLastExecution(AnalyticEvaluator):
+    class GraspedInTheLastBatch(AnalyticEvaluator):
+        """Only execution 10 grasps: CMA-ES's last batch (9-12) grasps in its middle."""
+
         def evaluate(self, jobs):
             out = []
-            for e in super().evaluate(jobs):
-                t = Trial(0.5, True, False, False, False, False) if self.calls >= 12 else \
+            for job in jobs:
+                self.calls += 1
+                t = Trial(0.5, True, False, False, False, False) if self.calls == 10 else \
                     Trial(-0.5, False, False, False, False, False)
-                out.append(Evaluation(e.params, t, (t,)))
+                out.append(Evaluation(dict(job[0]), t, (t,)))
             return out
 
-    summary = Optimization(spec(mode="stages", budget=12), GraspedAtTheLastExecution(), task=peg_task).run()
+    summary = Optimization(spec(mode="stages", budget=12, optimizer="cma"), GraspedInTheLastBatch(),
+                           task=peg_task).run()
     assert summary.executions == 12 and not summary.success
