@@ -10,7 +10,7 @@ from tasktune.params import Parameter, ParameterSpace
 SPACE = ParameterSpace([Parameter(f"p{i}", 0.0, -0.05, 0.05, 0.01) for i in range(3)])
 TARGET = np.array([0.012, -0.008, 0.004])
 START = np.array([-0.01, 0.01, 0.0])
-NAMES = [n for n in OPTIMIZERS]
+NAMES = [n for n in OPTIMIZERS if n != "rl"]  # rl needs a trained model: tests/test_training.py
 
 
 def reward(x):

@@ -146,9 +146,9 @@ def optimize(
     programming_error: str = typer.Option(
         "sample", "--programming-error", help="NAME=VALUE,... added to the defaults, 'sample' or 'none'."),
     until: str = typer.Option("success", "--until", help="'success': stop at the first full success; 'budget'."),
-    mode: str = typer.Option(
-        DEFAULT_MODE, "--mode", help="'joint': all parameters at once; 'actions': action by action; 'stages': "
-        "each action stage by stage (pick until grasped, then place)."),
+    mode: Optional[str] = typer.Option(
+        None, "--mode", help="'joint': all parameters at once; 'actions': action by action; 'stages': "
+        "each action stage by stage (pick until grasped, then place). Default: stages (joint for rl)."),
     batch: Optional[int] = typer.Option(None, "--batch", min=1, help="Candidates per ask (default: the optimizer's)."),
     workers: int = typer.Option(1, "--workers", min=1, help="Parallel executions (a local process pool)."),
     ray: bool = typer.Option(False, "--ray", help="Evaluate on Ray (local, or RAY_ADDRESS)."),
@@ -178,6 +178,7 @@ def optimize(
             raise TaskTuneError(f"--optimizer: unknown '{optimizer}' (known: {', '.join(OPTIMIZERS)})")
         if until not in ("success", "budget"):
             raise TaskTuneError(f"--until: expected 'success' or 'budget', got '{until}'")
+        mode = mode or ("joint" if optimizer == "rl" else DEFAULT_MODE)
         if mode not in ("joint", "actions", "stages"):
             raise TaskTuneError(f"--mode: expected 'joint', 'actions' or 'stages', got '{mode}'")
         definition = load_task(task, set_)
