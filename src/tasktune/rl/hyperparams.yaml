@@ -12,7 +12,7 @@ default:
   gradient_steps: 1
   policy_delay: 2
   action_noise_std: 0.2          # Gaussian exploration noise, in action units ([-1, 1])
-  net_arch: [256, 256]
+  net_arch: [128, 128]           # twice the steps per second of [256, 256] on one core
   # Eq. (6) is positive whenever the object is held, so an agent that never finishes would
   # collect more than one that succeeds; training rewards are shifted by this constant (the
   # environment itself returns eq. (6)).
@@ -26,12 +26,11 @@ default:
 position:
   env_id: tasktune/Position-v0
   env_kwargs: {vision_error: false}   # the paper trains it without vision errors: it cannot see them
-  total_timesteps: 50000
+  total_timesteps: 30000
 
 generic-position:
   env_id: tasktune/GenericPosition-v0
   env_kwargs: {vision_error: false}
   total_timesteps: 600000
-  net_arch: [128, 128]               # twice the steps per second of [256, 256] on one core
   eval_freq: 20000
   checkpoint_freq: 50000
