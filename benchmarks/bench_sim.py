@@ -1,16 +1,9 @@
-"""Speed of one execution and agreement with a fine reference: `python benchmarks/bench_sim.py`.
+"""Speed of one execution and agreement with a fine reference: `python benchmarks/bench_sim.py`
+(= `tasktune bench sim`; writes benchmarks/results/sim.json)."""
 
-Same as `tasktune bench sim`; writes benchmarks/results/sim.json.
-"""
+import sys
 
-import json
-from pathlib import Path
-
-from tasktune.bench.sim_speed import run_sim_benchmark
+from tasktune.console import main
 
 if __name__ == "__main__":
-    report = run_sim_benchmark()
-    out = Path(__file__).parent / "results" / "sim.json"
-    out.parent.mkdir(exist_ok=True)
-    out.write_text(json.dumps(report, indent=2))
-    print(report["markdown"])
+    sys.exit(main(["bench", "sim", *sys.argv[1:]]))

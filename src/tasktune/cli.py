@@ -240,12 +240,15 @@ def bench_sim(
     runs: int = typer.Option(20, min=3, help="Executions timed per kind."),
     offsets: int = typer.Option(120, min=10, help="Boundary offsets compared against the fine reference."),
     seed: int = typer.Option(0),
+    out: Path = typer.Option(Path("benchmarks/results/sim.json"), "--out", help="Where the report is written."),
     json_out: bool = typer.Option(False, "--json"),
 ) -> None:
     """Median wall time of a full and a grasp-only execution, and agreement with a fine reference."""
     from .bench.sim_speed import run_sim_benchmark
 
     report = run_sim_benchmark(runs=runs, offsets=offsets, seed=seed, progress=not json_out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(report, indent=2))
     if json_out:
         print_json(report)
     else:
