@@ -51,3 +51,7 @@ def test_video_is_an_animated_gif(tmp_path):
     with Image.open(path) as gif:
         assert gif.n_frames > 10
         assert gif.size == (320, 240)
+
+
+def test_gui_without_a_display_is_a_clear_error():
+    assert_one_line_error(tasktune("run", "peg-grasp", "--gui", env={"DISPLAY": ""}), "--gui needs a display")

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import os
+import sys
 from typing import Callable
 
 import pybullet as pb
 import pybullet_data
 from pybullet_utils.bullet_client import BulletClient
 
+from ..errors import TaskTuneError
 from ..task.schema import Physics
 
 
@@ -18,6 +21,9 @@ class World:
     """
 
     def __init__(self, physics: Physics, gui: bool = False):
+        if gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+            # PyBullet's GUI calls exit() when it finds no X server; say so before it does.
+            raise TaskTuneError("--gui needs a display, and DISPLAY is not set (run without --gui, or use --video)")
         self.physics = physics
         self.bullet = BulletClient(connection_mode=pb.GUI if gui else pb.DIRECT)
         self.bullet.setAdditionalSearchPath(pybullet_data.getDataPath())
