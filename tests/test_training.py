@@ -42,7 +42,7 @@ def test_an_interrupted_training_resumes_where_it_stopped(run_dir, tmp_path):
     assert summary["timesteps"] == 500  # 300 done before, 200 more, not 500 more
     assert (copy / "logs" / "session_1" / "progress.csv").is_file()
     evaluations = np.load(copy / "evaluations.npz")["timesteps"]
-    assert list(evaluations) == sorted(evaluations) and evaluations[-1] == 500
+    assert list(evaluations) == [100, 200, 300, 400, 500]  # the first session's evaluations are kept
 
 
 def test_evaluate_reports_success_and_required_steps(run_dir):

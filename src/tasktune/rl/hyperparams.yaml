@@ -31,6 +31,6 @@ position:
 generic-position:
   env_id: tasktune/GenericPosition-v0
   env_kwargs: {vision_error: false}
-  total_timesteps: 600000
+  total_timesteps: 200000             # full success from 80,000 (paper: 2,250,000)
   eval_freq: 20000
   checkpoint_freq: 50000

@@ -79,6 +79,7 @@ def train(model: str, out: Path, steps: int | None = None, seed: int = 0, progre
         config = yaml.safe_load(config_path.read_text())
         if steps is not None:
             config["total_timesteps"] = steps
+            config_path.write_text(yaml.safe_dump(config, sort_keys=False))
     else:
         config = load_hyperparameters(model, overrides)
         if steps is not None:
@@ -109,10 +110,14 @@ def train(model: str, out: Path, steps: int | None = None, seed: int = 0, progre
     remaining = int(config["total_timesteps"]) - agent.num_timesteps
     times_path = out / "evaluation_times.json"
     earlier = json.loads(times_path.read_text())[-1][1] if times_path.is_file() else 0.0
+    evaluation = TimedEvalCallback(
+        eval_env, n_eval_episodes=config["eval_episodes"], eval_freq=config["eval_freq"],
+        best_model_save_path=str(out), log_path=str(out), deterministic=True, verbose=0,
+        times_path=times_path, earlier=earlier)
+    if resume is not None:
+        _continue_evaluations(evaluation, out, agent.num_timesteps)
     callbacks = CallbackList([
-        TimedEvalCallback(eval_env, n_eval_episodes=config["eval_episodes"], eval_freq=config["eval_freq"],
-                          best_model_save_path=str(out), log_path=str(out), deterministic=True, verbose=0,
-                          times_path=times_path, earlier=earlier),
+        evaluation,
         CheckpointCallback(config["checkpoint_freq"], str(out / "checkpoints"), name_prefix="td3",
                            save_replay_buffer=True, verbose=0),
     ])
@@ -150,6 +155,27 @@ def _timed_eval_callback():
             return keep_going
 
     return TimedEvalCallback
+
+
+def _continue_evaluations(callback, out: Path, upto: int) -> None:
+    """A resumed run keeps its earlier evaluations (up to the checkpoint) and its best so far;
+    SB3's EvalCallback would otherwise start its history, and its best model, from scratch."""
+    path = out / "evaluations.npz"
+    if path.is_file():
+        data = np.load(path)
+        keep = data["timesteps"] <= upto
+        callback.evaluations_timesteps = data["timesteps"][keep].tolist()
+        callback.evaluations_results = data["results"][keep].tolist()
+        callback.evaluations_length = data["ep_lengths"][keep].tolist()
+        if "successes" in data:
+            callback.evaluations_successes = data["successes"][keep].tolist()
+        if keep.any():
+            callback.best_mean_reward = float(data["results"][keep].mean(axis=1).max())
+    times_path = out / "evaluation_times.json"
+    if times_path.is_file():
+        times = [t for t in json.loads(times_path.read_text()) if t[0] <= upto]
+        times_path.write_text(json.dumps(times))
+        callback.earlier = times[-1][1] if times else 0.0
 
 
 def learning_summary(out: Path) -> dict[str, Any]:
