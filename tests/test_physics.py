@@ -105,3 +105,20 @@ def test_timeout_is_a_recorded_failure():
         result = ex.execute()
     assert not result.inserted
     assert "timeout after 1 s" in result.failure
+
+
+def test_per_axis_force_limits_stop_the_insertion_like_a_total_limit():
+    task = load_task("peg-in-hole", ["actions.0.skills.3.force_limit=null",
+                                      "actions.0.skills.3.axis_limits=[100, 100, 10, 100, 100, 100]"])
+    with Executor(task) as ex:
+        result = ex.execute()
+    assert result.inserted
+    assert abs(result.forces["insert"][-1, 2] - result.forces["insert"][0, 2]) > 10.0
+
+
+def test_a_rotated_tool_centres_the_peg_along_the_other_axis():
+    """Turned 90 degrees about the vertical, the fingers close along x: a grasp.x error is recovered."""
+    turn = ["actions.0.skills.0.rotation=[0, 0, 1.5708]", "actions.0.skills.2.rotation=[0, 0, 1.5708]"]
+    with Executor(load_task("peg-in-hole", turn)) as ex:
+        assert ex.execute({"grasp.x": 0.006}).inserted
+        assert not ex.execute({"grasp.y": 0.006}).inserted
