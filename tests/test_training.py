@@ -64,3 +64,12 @@ def test_cli_evaluate_plot_and_rl_optimizer(run_dir, tmp_path):
     assert opt["optimizer"] == "rl" and opt["executions"] >= 1
     first = json.loads((tmp_path / "rl" / "runlog.jsonl").read_text().splitlines()[1])
     assert first["i"] == 1
+
+
+def test_warm_start_hands_the_model_s_best_to_the_optimizer(run_dir, tmp_path):
+    out = json_output(tasktune("optimize", "--warm-start", str(run_dir), "--seed", "1", "--budget", "8",
+                               "--until", "budget", "--out", str(tmp_path / "warm"), "--json"))
+    records = [json.loads(l) for l in (tmp_path / "warm" / "runlog.jsonl").read_text().splitlines()[1:]]
+    assert out["executions"] == len(records) == 8
+    assert [r["action"] for r in records[:3]] == [None, None, None]  # the model's proposals, all parameters
+    assert all(r["action"] == "object_peg_in_hole" for r in records[3:])  # then stage by stage

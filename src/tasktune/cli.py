@@ -157,6 +157,8 @@ def optimize(
     out: Optional[Path] = typer.Option(None, "--out", help="Run directory (default runs/<task>-<optimizer>-s<seed>)."),
     resume: Optional[Path] = typer.Option(None, "--resume", help="Continue the run in this directory."),
     model: Optional[Path] = typer.Option(None, "--model", help="With --optimizer rl: a trained model's directory."),
+    warm_start: Optional[Path] = typer.Option(
+        None, "--warm-start", help="A trained model proposes the first executions, then the optimizer goes on."),
     json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Find parameters that make the task succeed, from a programming error and a vision error."""
@@ -187,7 +189,8 @@ def optimize(
         if optimizer == "rl" and model is None:
             raise TaskTuneError("--optimizer rl needs --model RUN_DIR (train one with `tasktune train position`)")
         spec = RunSpec(task=task, optimizer=optimizer, seed=seed, budget=budget, until=until, mode=mode,
-                       batch=batch, overrides=list(set_), scenario=scenario.as_dict(), options=options)
+                       batch=batch, overrides=list(set_), scenario=scenario.as_dict(), options=options,
+                       warm_start=str(warm_start) if warm_start else None)
         run_dir = out or Path("runs") / f"{definition.name}-{optimizer}-s{seed}"
         log = RunLog(run_dir)
         if log.exists():
@@ -351,7 +354,8 @@ def bench_optimizers(
     runs: int = typer.Option(20, "--runs", min=1, help="Optimization processes per optimizer."),
     budget: int = typer.Option(500, "--budget", min=1, help="Maximum executions per process."),
     optimizers_: str = typer.Option(BENCH_OPTIMIZERS, "--optimizers",
-                                    help="Comma-separated names, each optionally ':joint', ':actions' or ':stages'."),
+                                    help="Comma-separated names, each optionally ':joint', ':actions' or ':stages', "
+                                         "and 'rl+' for a warm start by the --model."),
     seed: int = typer.Option(2024, "--seed", help="Seed of the scenario list (the same for every optimizer)."),
     workers: int = typer.Option(2, "--workers", min=1, help="Optimization processes run in parallel."),
     out: Path = typer.Option(Path("benchmarks/results/optimizers"), "--out", help="Where the CSV, table and plot go."),
@@ -363,12 +367,13 @@ def bench_optimizers(
 
     entries = [e.strip() for e in optimizers_.split(",") if e.strip()]
     for entry in entries:
-        name, mode = split_entry(entry)
+        name, mode, _ = split_entry(entry)
         if name not in OPTIMIZERS or mode not in ("joint", "actions", "stages"):
             raise TaskTuneError(f"--optimizers: unknown entry '{entry}' (optimizers: {', '.join(OPTIMIZERS)})")
-    if any(split_entry(e)[0] == "rl" for e in entries) and model is None:
-        raise TaskTuneError("--optimizers rl needs --model RUN_DIR")
-    options = {e: {"model": str(model)} for e in entries if split_entry(e)[0] == "rl"}
+    uses_model = [e for e in entries if split_entry(e)[0] == "rl" or split_entry(e)[2]]
+    if uses_model and model is None:
+        raise TaskTuneError(f"--optimizers {uses_model[0]} needs --model RUN_DIR")
+    options = {e: {"model": str(model)} for e in uses_model}
     report = run_benchmark(entries, runs=runs, budget=budget, seed=seed, workers=workers, out=out, options=options)
     console().print(report["table"])
     console().print(f"CSV: {report['csv']}  plot: {report['plot']}")

@@ -28,10 +28,11 @@ COLUMNS = ["optimizer", "mode", "run", "seed", "vision_error", "programming_erro
 _evaluators: dict = {}  # per worker process: task -> SerialEvaluator
 
 
-def split_entry(entry: str) -> tuple[str, str]:
-    """'hill-climb' or 'hill-climb:stages' -> (optimizer, mode)."""
-    name, _, mode = entry.partition(":")
-    return name, mode or "joint"
+def split_entry(entry: str) -> tuple[str, str, bool]:
+    """'hill-climb', 'hill-climb:stages' or 'rl+bobyqa:stages' -> (optimizer, mode, rl warm start)."""
+    warm = entry.startswith("rl+")
+    name, _, mode = entry.removeprefix("rl+").partition(":")
+    return name, mode or "joint", warm
 
 
 def run_one(task_name: str, entry: str, run: int, scenario: dict, budget: int, options: dict) -> dict:
@@ -41,9 +42,10 @@ def run_one(task_name: str, entry: str, run: int, scenario: dict, budget: int, o
     task = load_task(task_name)
     if task_name not in _evaluators:
         _evaluators[task_name] = SerialEvaluator(task)
-    optimizer, mode = split_entry(entry)
+    optimizer, mode, warm = split_entry(entry)
+    model = options.get("model")
     spec = RunSpec(task=task_name, optimizer=optimizer, seed=run, budget=budget, scenario=scenario,
-                   options=options, mode=mode)
+                   options=options if optimizer == "rl" else {}, mode=mode, warm_start=model if warm else None)
     summary = Optimization(spec, _evaluators[task_name], task=task).run()
     return {
         "optimizer": entry, "mode": mode, "run": run, "seed": run,

@@ -41,6 +41,10 @@ class RunSpec:
     overrides: list[str] = field(default_factory=list)
     options: dict[str, Any] = field(default_factory=dict)
     scenario: dict[str, Any] = field(default_factory=dict)
+    # A trained position model proposes the first `warm_steps` executions (joint), then the
+    # optimizer goes on from the best of them: "RL proposes, TOF refines".
+    warm_start: str | None = None
+    warm_steps: int = 3
 
     def load(self) -> TaskDefinition:
         return load_task(self.task, self.overrides)
@@ -128,6 +132,9 @@ class Optimization:
         if self.log is not None and not self.log.exists():
             self.log.create(self.spec.as_dict())
         params = self.scenario.programmed_parameters(self.task.space)
+        if self.spec.warm_start is not None:
+            self._tune(self.task.space.names, params, None, "success", optimizer="rl",
+                       options={"model": self.spec.warm_start}, limit=self.spec.warm_steps)
         if self.spec.mode == "joint":
             self._tune(self.task.space.names, params, action=None, goal="success")
             return summarize(self.spec, self.records, time.perf_counter() - start)
@@ -149,33 +156,37 @@ class Optimization:
 
     # ------------------------------------------------------------------ the loop
 
-    def _finished(self) -> bool:
+    def _finished(self, limit: int | None = None) -> bool:
         spec = self.spec
-        if len(self.records) >= spec.budget:
+        if len(self.records) >= min(spec.budget, limit or spec.budget):
             return True
         return spec.until == "success" and any(r.task.success for r in self.records)
 
-    def _tune(self, names, params: dict[str, float], action: int | None, goal: str) -> bool:
-        """Tune `names` in place in `params` until `goal` holds for the judged action (or task)."""
-        if self._finished():
+    def _tune(self, names, params: dict[str, float], action: int | None, goal: str,
+              optimizer: str | None = None, options: dict | None = None, limit: int | None = None) -> bool:
+        """Tune `names` in place in `params` until `goal` holds for the judged action (or task),
+        or until `limit` executions in all."""
+        if self._finished(limit):
             return False
         space = self.task.space.subspace(names)
         start = space.to_vector(params)
         seed = self.spec.seed + (action or 0) + 100 * len(self.records)
-        optimizer = make_optimizer(self.spec.optimizer, space, start, seed, **self.spec.options)
+        optimizer = make_optimizer(optimizer or self.spec.optimizer, space, start, seed,
+                                   **(self.spec.options if options is None else options))
         batch = self.spec.batch or default_batch(optimizer)
         action_name = None if action is None else self.task.spec.actions[action].name
         last = self.records[-1] if self.records else None
         if last is not None and last.action == action_name and last.params == params:
             optimizer.tell(optimizer.ask(1), [last.trial])  # the stage starts where the last one ended
         try:
-            return self._search(optimizer, space, params, batch, action, action_name, goal)
+            return self._search(optimizer, space, params, batch, action, action_name, goal, limit)
         finally:
             optimizer.close()
 
-    def _search(self, optimizer, space, params, batch, action, action_name, goal) -> bool:
-        while not self._finished():
-            candidates = optimizer.ask(min(batch, self.spec.budget - len(self.records)))
+    def _search(self, optimizer, space, params, batch, action, action_name, goal, limit) -> bool:
+        while not self._finished(limit):
+            left = min(self.spec.budget, limit or self.spec.budget) - len(self.records)
+            candidates = optimizer.ask(min(batch, left))
             jobs = [({**params, **space.to_dict(c)}, self.scenario.vision_error) for c in candidates]
             outcomes = self._evaluate(jobs, action, action_name)
             trials = [judged for judged, _ in outcomes]
