@@ -334,7 +334,8 @@ def calibrate(
     from .rl.calibrate import calibrate as run_calibration, default_calibration_path
 
     report = run_calibration(cases, cases, seed, progress=not json_out,
-                             out=default_calibration_path() if write else None)
+                             out=default_calibration_path() if write else None,
+                             cases_out=Path("benchmarks/results/calibration_cases.json"))
     if json_out:
         print_json(report)
         return

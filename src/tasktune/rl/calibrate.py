@@ -8,6 +8,7 @@ the agreement is reported on a second, independent one.
 
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 from pathlib import Path
 
@@ -76,8 +77,9 @@ def agreement(records: list[dict], constants: CellConstants) -> dict[str, float]
         same = [o.grasped == record["grasped"], o.collided == record["collided"], o.inserted == record["inserted"]]
         hits += same + [all(same)]
     n = len(records)
-    return {"cases": n, "grasped": hits[0] / n, "collided": hits[1] / n, "inserted": hits[2] / n,
-            "all_three": hits[3] / n, "inserted_in_pybullet": sum(r["inserted"] for r in records)}
+    return {"cases": n, "grasped": float(hits[0] / n), "collided": float(hits[1] / n),
+            "inserted": float(hits[2] / n), "all_three": float(hits[3] / n),
+            "inserted_in_pybullet": int(sum(r["inserted"] for r in records))}
 
 
 def peg_geometry() -> tuple[ObjectGeometry, float]:
@@ -101,18 +103,25 @@ def fit(records: list[dict], rounds: int = 3) -> CellConstants:
 
 
 def calibrate(fit_cases: int = 600, check_cases: int = 600, seed: int = 0, progress: bool = True,
-              out: Path | None = None) -> dict:
+              out: Path | None = None, cases_out: Path | None = None) -> dict:
+    """Fit on one sample, check on another; `out` receives the constants and both agreements,
+    `cases_out` the PyBullet outcomes themselves (JSON), so a refit needs no simulation."""
     fitting = collect(fit_cases, seed, progress)
     checking = collect(check_cases, seed + 1, progress)
+    if cases_out is not None:
+        cases_out.parent.mkdir(parents=True, exist_ok=True)
+        cases_out.write_text(json.dumps({"fit": fitting, "check": checking}))
     constants = fit(fitting)
     report = {
-        "constants": constants.as_dict(),
+        "constants": {k: float(v) for k, v in constants.as_dict().items()},
         "fit": agreement(fitting, constants),
         "check": agreement(checking, constants),
+        "defaults_on_check": agreement(checking, CellConstants()),
         "seed": seed,
     }
     if out is not None:
-        out.write_text(yaml.safe_dump(report, sort_keys=False))
+        header = "# Written by `tasktune calibrate --write`: constants fitted on PyBullet executions.\n"
+        out.write_text(header + yaml.safe_dump(report, sort_keys=False))
     return report
 
 

@@ -1,9 +1,31 @@
-# Written by `tasktune calibrate`; placeholder until the calibration run replaces it.
+# Written by `tasktune calibrate --write`: constants fitted on PyBullet executions.
 constants:
-  finger_margin: 0.001
-  graze_margin: 0.0015
-  hold_fraction: 0.8
-  min_overlap: 0.003
+  finger_margin: 0.0005
+  graze_margin: 0.002
+  hold_fraction: 0.85
+  min_overlap: 0.0
   palm_clearance: 0.0
-  insert_tolerance: 0.0015
+  insert_tolerance: 0.00175
   max_travel: 0.15
+fit:
+  cases: 600
+  grasped: 0.965
+  collided: 0.9516666666666667
+  inserted: 0.955
+  all_three: 0.8833333333333333
+  inserted_in_pybullet: 43
+check:
+  cases: 600
+  grasped: 0.955
+  collided: 0.96
+  inserted: 0.96
+  all_three: 0.8816666666666667
+  inserted_in_pybullet: 42
+defaults_on_check:
+  cases: 600
+  grasped: 0.9266666666666666
+  collided: 0.9516666666666667
+  inserted: 0.955
+  all_three: 0.85
+  inserted_in_pybullet: 42
+seed: 0
