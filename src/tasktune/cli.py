@@ -328,6 +328,7 @@ def calibrate(
     cases: int = typer.Option(600, "--cases", min=50, help="PyBullet executions to fit on, and as many to check."),
     seed: int = typer.Option(0, "--seed"),
     write: bool = typer.Option(False, "--write", help="Save the fitted constants as the package's calibration."),
+    from_cases: Optional[Path] = typer.Option(None, "--from-cases", help="Refit on saved PyBullet outcomes."),
     json_out: bool = typer.Option(False, "--json"),
 ) -> None:
     """Fit the fictitious cell to PyBullet and report their agreement on grasped / collided / inserted."""
@@ -335,7 +336,7 @@ def calibrate(
 
     report = run_calibration(cases, cases, seed, progress=not json_out,
                              out=default_calibration_path() if write else None,
-                             cases_out=Path("benchmarks/results/calibration_cases.json"))
+                             cases_out=Path("benchmarks/results/calibration_cases.json"), cases_in=from_cases)
     if json_out:
         print_json(report)
         return

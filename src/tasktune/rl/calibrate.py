@@ -27,6 +27,7 @@ FIT_GRID = {
     "min_overlap": np.arange(0.0, 0.0081, 0.001),
     "palm_clearance": np.arange(-0.01, 0.0101, 0.002),
     "insert_tolerance": np.arange(0.001, 0.0036, 0.00025),
+    "secure_depth": np.arange(0.0, 0.0151, 0.001),
 }
 
 
@@ -103,12 +104,16 @@ def fit(records: list[dict], rounds: int = 3) -> CellConstants:
 
 
 def calibrate(fit_cases: int = 600, check_cases: int = 600, seed: int = 0, progress: bool = True,
-              out: Path | None = None, cases_out: Path | None = None) -> dict:
+              out: Path | None = None, cases_out: Path | None = None, cases_in: Path | None = None) -> dict:
     """Fit on one sample, check on another; `out` receives the constants and both agreements,
-    `cases_out` the PyBullet outcomes themselves (JSON), so a refit needs no simulation."""
-    fitting = collect(fit_cases, seed, progress)
-    checking = collect(check_cases, seed + 1, progress)
-    if cases_out is not None:
+    `cases_out` the PyBullet outcomes themselves (JSON); `cases_in` refits on saved outcomes."""
+    if cases_in is not None:
+        saved = json.loads(cases_in.read_text())
+        fitting, checking = saved["fit"], saved["check"]
+    else:
+        fitting = collect(fit_cases, seed, progress)
+        checking = collect(check_cases, seed + 1, progress)
+    if cases_out is not None and cases_in is None:
         cases_out.parent.mkdir(parents=True, exist_ok=True)
         cases_out.write_text(json.dumps({"fit": fitting, "check": checking}))
     constants = fit(fitting)

@@ -73,6 +73,7 @@ class CellConstants:
     min_overlap: float = 0.003  # fingertips at least this far below the object's top
     palm_clearance: float = 0.0  # the palm must stay this far above the object's top
     insert_tolerance: float = 0.002  # radial offset of the object over the hole that still goes in
+    secure_depth: float = 0.006  # TCP this far below the top, or the object tilts in the hand and jams
     max_travel: float = 0.15  # the tactile insertion's max distance
 
     @classmethod
@@ -136,12 +137,14 @@ def judge(grasp: np.ndarray, insert: np.ndarray, vision: np.ndarray, obj: Object
         lift = insert[2] - grasp[2]  # object base above the hole opening at the insertion pose
         aligned = float(np.linalg.norm(offset)) <= c.insert_tolerance
         reaches = lift + hole_depth <= c.max_travel
+        secure = grasp[2] <= obj.height - c.secure_depth
         centered = aligned
-        inserted = bool(aligned and reaches)
+        inserted = bool(aligned and reaches and secure)
         if lift < 0 and not aligned:
             collided = True  # lowered onto the block's top
         collided = collided or grazes
-        d_ot = 0.0005 if inserted else float(np.linalg.norm(offset)) + hole_depth
+        # inserted: the axis offset that remains (an incentive to aim at the centre, not the rim)
+        d_ot = float(np.linalg.norm(offset)) + (0.0 if inserted else hole_depth)
     distances = Distances.saturated(d_go, d_hgo, d_fo, d_ot)
     return Outcome(grasped, collided, centered, inserted, eq6_reward(grasped, collided, distances),
                    distances)
