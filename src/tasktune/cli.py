@@ -347,8 +347,11 @@ def calibrate(
                         f"inserted {100 * a['inserted']:.1f} %, all three {100 * a['all_three']:.1f} %")
 
 
-BENCH_OPTIMIZERS = ("hill-climb,hill-climb-adaptive,hill-climb-recency,hill-climb-adaptive-recency,random,cma,tpe,gp,"
-                    "bobyqa,hill-climb:stages,hill-climb-adaptive-recency:stages,gp:stages,bobyqa:stages")
+BENCH_OPTIMIZERS = ("bobyqa:stages,gp:stages,hill-climb:stages,hill-climb-adaptive-recency:stages,"
+                    "hill-climb-adaptive:stages,hill-climb-recency:stages,cma:stages,tpe:stages,random:stages,"
+                    "bobyqa,hill-climb,hill-climb-adaptive,hill-climb-recency,hill-climb-adaptive-recency,cma,tpe,random")
+# With --model: also "rl", "rl+bobyqa:stages", "rl+hill-climb:stages". Joint "gp" is left out by default:
+# Optuna's GP costs seconds per proposal after a few hundred trials.
 
 
 @bench_app.command("optimizers")

@@ -136,11 +136,12 @@ def box_plot(rows: list[dict], optimizers: list[str], budget: int, path: Path) -
 
     names = [n for n in optimizers if any(r["optimizer"] == n for r in rows)]
     data = [_counts([r for r in rows if r["optimizer"] == n], "executions_to_success", budget) for n in names]
-    fig, ax = plt.subplots(figsize=(1.2 * len(names) + 2, 4))
-    ax.boxplot(data, showmeans=True)
-    ax.set_xticks(range(1, len(names) + 1), names, rotation=30, ha="right")
-    ax.set_yscale("log")
-    ax.set_ylabel("executions to full success")
+    fig, ax = plt.subplots(figsize=(8, 0.38 * len(names) + 1.2))
+    ax.boxplot(data[::-1], showmeans=True, orientation="horizontal")
+    ax.set_yticks(range(1, len(names) + 1), names[::-1])
+    ax.set_xscale("log")
+    ax.set_xlabel(f"executions to full success (never reached = {budget})")
+    ax.grid(axis="x", alpha=0.3)
     ax.set_title(f"peg-in-hole, {len(data[0]) if data else 0} scenarios per optimizer")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
