@@ -33,7 +33,8 @@ def median_wall_time(executor: Executor, runs: int) -> dict[str, float]:
         start = time.perf_counter()
         executor.execute()
         times.append(time.perf_counter() - start)
-    return {"median_s": statistics.median(times), "p90_s": float(np.percentile(times, 90)), "runs": runs}
+    return {"median_s": statistics.median(times), "min_s": min(times), "p90_s": float(np.percentile(times, 90)),
+            "runs": runs}
 
 
 def boundary_offsets(count: int, seed: int) -> list[dict[str, float]]:
@@ -96,21 +97,29 @@ def run_sim_benchmark(runs: int = 20, offsets: int = 120, seed: int = 0, progres
     boundary = [(params, (0.0, 0.0)) for params in boundary_offsets(offsets, seed)]
     report["agreement_boundary"] = agreement(boundary, progress, "boundary offsets")
     report["agreement_scenarios"] = agreement(scenario_cases(max(50, offsets // 2), seed), progress, "scenarios")
+    from ..rl.calibrate import sample_cases
+
+    mixed = sample_cases(load_task("peg-in-hole"), max(50, offsets), seed + 7)
+    report["agreement_mixed"] = agreement(mixed, progress, "training-like and near-success cases")
     report["markdown"] = to_markdown(report)
     return report
 
 
 def to_markdown(r: dict) -> str:
-    b, s = r["agreement_boundary"], r["agreement_scenarios"]
+    b, s, m = r["agreement_boundary"], r["agreement_scenarios"], r["agreement_mixed"]
     return "\n".join([
         "| measure | value |",
         "|---|---|",
-        f"| full peg-in-hole execution, median wall time (1 core) | {r['full_execution']['median_s']:.3f} s |",
-        f"| grasp-only execution, median wall time (1 core) | {r['grasp_execution']['median_s']:.3f} s |",
+        f"| full peg-in-hole execution, wall time on 1 core: median (min) | {r['full_execution']['median_s']:.3f} s "
+        f"({r['full_execution']['min_s']:.3f} s) |",
+        f"| grasp-only execution, wall time on 1 core: median (min) | {r['grasp_execution']['median_s']:.3f} s "
+        f"({r['grasp_execution']['min_s']:.3f} s) |",
         f"| fine reference (dt 1/240, 150 iterations), full execution | {r['reference_full_execution']['median_s']:.3f} s |",
         f"| simulation steps of a full execution | {r['full_sim_steps']} |",
         f"| agreement with the reference, {b['cases']} boundary offsets (grasped and inserted) "
         f"| {100 * b['outcome_agreement']:.1f} % ({b['inserted_reference']} inserted) |",
         f"| agreement with the reference, {s['cases']} sampled scenarios (grasped and inserted) "
         f"| {100 * s['outcome_agreement']:.1f} % ({s['inserted_reference']} inserted) |",
+        f"| agreement with the reference, {m['cases']} cases half anywhere, half near success "
+        f"| {100 * m['outcome_agreement']:.1f} % ({m['inserted_reference']} inserted) |",
     ])
