@@ -60,3 +60,14 @@ def test_state_replays_into_a_fresh_optimizer(name):
     assert np.array_equal(first.best[0], second.best[0])
     nxt_a, nxt_b = first.ask(1), second.ask(1)
     assert np.array_equal(nxt_a[0], nxt_b[0])
+
+
+def test_replay_refuses_a_history_the_optimizer_did_not_produce():
+    from tasktune.optim.base import ReplayMismatch
+
+    first = make_optimizer("hill-climb", SPACE, START, seed=4)
+    drive(first, 5)
+    history = [(x, Trial.from_dict(t)) for x, t in first.state()["history"]]
+    history[2] = (history[2][0] + 0.001, history[2][1])
+    with pytest.raises(ReplayMismatch, match="recorded candidate 3"):
+        make_optimizer("hill-climb", SPACE, START, seed=4).restore(history)

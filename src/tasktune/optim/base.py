@@ -70,7 +70,6 @@ class Optimizer(ABC):
         self.rng = np.random.default_rng(self.seed)
         self.history: list[tuple[np.ndarray, Trial]] = []
         self._start_asked = False
-        self._pending: list[np.ndarray] = []
         self.best_x: np.ndarray | None = None
         self.best_trial: Trial | None = None
 
@@ -120,25 +119,18 @@ class Optimizer(ABC):
         }
 
     def restore(self, history: Sequence[tuple[Sequence[float], Trial]], batch: int = 1) -> None:
-        """Replay a recorded sequence: the optimizer must ask exactly what was recorded."""
+        """Replay a recorded sequence of whole batches: the optimizer must ask exactly what was recorded."""
         i = 0
         while i < len(history):
             asked = self.ask(batch)
             told = history[i: i + len(asked)]
+            if len(told) < len(asked):
+                raise ReplayMismatch(f"the history ends inside a batch of {len(asked)} candidates")
             for a, (x, _) in zip(asked, told):
                 if not np.allclose(a, x, rtol=0, atol=1e-12):
                     raise ReplayMismatch(f"recorded candidate {i + 1} differs from what {self.name} proposes")
-            if len(told) < len(asked):
-                self._pending = asked[len(told):]
-                self.tell(asked[: len(told)], [t for _, t in told])
-                return
             self.tell(asked, [t for _, t in told])
             i += len(asked)
-
-    def take_pending(self) -> list[np.ndarray]:
-        """Candidates asked during a replay whose executions were never recorded (a cut-off batch)."""
-        pending, self._pending = self._pending, []
-        return pending
 
     # ------------------------------------------------------------------ for subclasses
 
