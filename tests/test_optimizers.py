@@ -68,6 +68,6 @@ def test_replay_refuses_a_history_the_optimizer_did_not_produce():
     first = make_optimizer("hill-climb", SPACE, START, seed=4)
     drive(first, 5)
     history = [(x, Trial.from_dict(t)) for x, t in first.state()["history"]]
-    history[2] = (history[2][0] + 0.001, history[2][1])
+    history[2] = (np.asarray(history[2][0]) + 0.001, history[2][1])
     with pytest.raises(ReplayMismatch, match="recorded candidate 3"):
         make_optimizer("hill-climb", SPACE, START, seed=4).restore(history)
