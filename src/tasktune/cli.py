@@ -141,7 +141,8 @@ def optimize(
     task: str = typer.Argument("peg-in-hole", help=TASK_HELP),
     optimizer: str = typer.Option(DEFAULT_OPTIMIZER, "--optimizer", "-o", help="Optimizer (see `tasktune optimizers`)."),
     seed: int = typer.Option(0, "--seed", help="Seeds the optimizer and a sampled scenario."),
-    budget: int = typer.Option(500, "--budget", min=1, help="Maximum number of executions."),
+    budget: Optional[int] = typer.Option(None, "--budget", min=1,
+                                         help="Maximum number of executions (default 500; with --resume, a raise)."),
     vision_error: str = typer.Option("sample", "--vision-error", help="X,Y in metres, 'sample' or 'none'."),
     programming_error: str = typer.Option(
         "sample", "--programming-error", help="NAME=VALUE,... added to the defaults, 'sample' or 'none'."),
@@ -173,7 +174,7 @@ def optimize(
         log = RunLog(resume)
         header, _ = log.read()
         spec = RunSpec.from_dict(header)
-        spec.budget = max(spec.budget, budget) if budget != 500 else spec.budget
+        spec.budget = max(spec.budget, budget) if budget is not None else spec.budget
         definition = spec.load()
     else:
         if optimizer not in OPTIMIZERS:
@@ -188,7 +189,7 @@ def optimize(
         options = {"model": str(model)} if model is not None else {}
         if optimizer == "rl" and model is None:
             raise TaskTuneError("--optimizer rl needs --model RUN_DIR (train one with `tasktune train position`)")
-        spec = RunSpec(task=task, optimizer=optimizer, seed=seed, budget=budget, until=until, mode=mode,
+        spec = RunSpec(task=task, optimizer=optimizer, seed=seed, budget=budget or 500, until=until, mode=mode,
                        batch=batch, overrides=list(set_), scenario=scenario.as_dict(), options=options,
                        warm_start=str(warm_start) if warm_start else None)
         run_dir = out or Path("runs") / f"{definition.name}-{optimizer}-s{seed}"

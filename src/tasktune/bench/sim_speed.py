@@ -10,6 +10,7 @@ import numpy as np
 from rich.progress import track
 
 from ..execution import Executor
+from ..rl.calibrate import sample_cases
 from ..scenario import scenarios
 from ..task.loader import load_task
 
@@ -97,8 +98,6 @@ def run_sim_benchmark(runs: int = 20, offsets: int = 120, seed: int = 0, progres
     boundary = [(params, (0.0, 0.0)) for params in boundary_offsets(offsets, seed)]
     report["agreement_boundary"] = agreement(boundary, progress, "boundary offsets")
     report["agreement_scenarios"] = agreement(scenario_cases(max(50, offsets // 2), seed), progress, "scenarios")
-    from ..rl.calibrate import sample_cases
-
     mixed = sample_cases(load_task("peg-in-hole"), max(50, offsets), seed + 7)
     report["agreement_mixed"] = agreement(mixed, progress, "training-like and near-success cases")
     report["markdown"] = to_markdown(report)

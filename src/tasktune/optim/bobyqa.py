@@ -39,7 +39,7 @@ class BOBYQA(Optimizer):
         self._known: dict[bytes, float] = {}  # the simulation is deterministic: repeats come from here
         self._restart_from = np.zeros(space.dim)
         self._thread: threading.Thread | None = None
-        self._known_gave_up = False
+        self._gave_up = False  # the solver found nothing new even at its widest radius
 
     # ------------------------------------------------------------------ solver thread
 
@@ -83,19 +83,18 @@ class BOBYQA(Optimizer):
     # ------------------------------------------------------------------ protocol
 
     def _ask(self, n):
-        if self._thread is None and not self._known_gave_up:
+        if self._thread is None and not self._gave_up:
             self._thread = threading.Thread(target=self._solve_forever, daemon=True)
             self._thread.start()
         if self._outstanding is not None:
             raise RuntimeError("BOBYQA is sequential: tell the last candidate before asking again")
         while True:  # points it has already seen (its start, a restart's centre) are answered here
-            z = self._requests.get() if self._thread is not None else None
+            z = None if self._gave_up else self._requests.get()
             if z is None:  # the solver gave up: sample around the best point instead
-                self._thread, self._known_gave_up = None, True
+                self._thread, self._gave_up = None, True
                 best = (self.best_x - self.start) / self.scale
                 z = np.clip(best + self.rng.normal(0.0, self.options["rhobeg"], self.space.dim), self.lower, self.upper)
-                self._outstanding = z
-                return [self.start + self.scale * z]
+                break
             if z.tobytes() not in self._known:
                 break
             self._replies.put(self._known[z.tobytes()])
@@ -109,7 +108,7 @@ class BOBYQA(Optimizer):
         value = -trials[0].reward
         self._known[self._outstanding.tobytes()] = value
         self._outstanding = None
-        if self._thread is not None:
+        if not self._gave_up:
             self._replies.put(value)
 
     def close(self) -> None:

@@ -28,7 +28,7 @@ class Physics(Strict):
 
     time_step: PositiveFloat = Field(1 / 240, le=0.05)
     solver_iterations: PositiveInt = 30
-    tick_rate: PositiveFloat = 60.0  # Hz at which the behaviour tree is ticked (IK runs every step)
+    tick_rate: PositiveFloat = 60.0  # Hz of the tree's ticks and of IK; joint targets are interpolated every step
     arm_position_gain: PositiveFloat = Field(0.3, le=1.0)
     force_sample_rate: PositiveFloat = 60.0  # Hz of the recorded wrist force/torque histories
     table_friction: PositiveFloat = 0.15
