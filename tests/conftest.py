@@ -1,7 +1,7 @@
 import pytest
 
 from tasktune.execution import Executor
-from tasktune.task.loader import load_task
+from tasktune.spec.loader import load_task
 
 
 @pytest.fixture(scope="session")

@@ -1,7 +1,7 @@
 import pytest
 
 from tasktune.errors import TaskFileError
-from tasktune.task.loader import builtin_tasks, load_task
+from tasktune.spec.loader import builtin_tasks, load_task
 
 
 def test_builtin_peg_in_hole_has_the_papers_geometry():

@@ -79,7 +79,7 @@ def run(
     from .execution import Executor
     from .scenario import sample_scenario
     from .sim.camera import GifCamera
-    from .task.loader import load_task
+    from .spec.loader import load_task
 
     definition = load_task(task, set_)
     if vision_error == "sample":
@@ -168,7 +168,7 @@ def optimize(
     from .optim.report import LiveProgress, reward_plot
     from .optim.run import Optimization, RunSpec
     from .optim.runlog import RunLog
-    from .task.loader import load_task
+    from .spec.loader import load_task
 
     if resume is not None:
         log = RunLog(resume)

@@ -12,7 +12,7 @@ from .optim.evaluators import SerialEvaluator
 from .optim.report import LiveProgress
 from .optim.run import Optimization, RunSpec
 from .scenario import Scenario
-from .task.loader import load_task
+from .spec.loader import load_task
 
 DEMO_SCENARIO = Scenario(
     vision_error=(0.004, -0.003),

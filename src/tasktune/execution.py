@@ -12,7 +12,7 @@ from .errors import ParameterError
 from .result import ExecutionResult
 from .sim.cell import Cell
 from .task.context import ExecutionContext, ForceRecorder
-from .task.loader import TaskDefinition
+from .spec.loader import TaskDefinition
 from .task.outcome import judge_action
 from .task.tree import bind, build_tree
 

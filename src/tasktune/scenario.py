@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .params import ParameterSpace
-from .task.loader import TaskDefinition
+from .spec.loader import TaskDefinition
 
 
 @dataclass(frozen=True)

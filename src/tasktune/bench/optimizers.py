@@ -20,7 +20,7 @@ import numpy as np
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from ..scenario import scenarios
-from ..task.loader import load_task
+from ..spec.loader import load_task
 
 COLUMNS = ["optimizer", "mode", "run", "seed", "vision_error", "programming_error", "success", "executions",
            "executions_to_success", "executions_to_centering", "best_reward", "wall_time_s"]

@@ -12,7 +12,7 @@ from rich.progress import track
 from ..execution import Executor
 from ..rl.calibrate import sample_cases
 from ..scenario import scenarios
-from ..task.loader import load_task
+from ..spec.loader import load_task
 
 # The fine reference the fast defaults (dt 1/240, 30 solver iterations) are checked against.
 REFERENCE = ["physics.time_step=0.004166666666666667", "physics.solver_iterations=150"]

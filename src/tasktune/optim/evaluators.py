@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import Protocol, Sequence
 
 from ..execution import Executor
-from ..task.loader import TaskDefinition
+from ..spec.loader import TaskDefinition
 from .base import Trial
 
 Job = tuple[dict[str, float], tuple[float, float]]  # parameters, vision error

@@ -19,8 +19,8 @@ from typing import Any, Callable, Literal
 
 from ..errors import TaskTuneError
 from ..scenario import Scenario
-from ..task.loader import TaskDefinition, action_stages, load_task, referenced_parameters
-from ..task.schema import StageSpec
+from ..spec.loader import TaskDefinition, action_stages, load_task, referenced_parameters
+from ..spec.schema import StageSpec
 from .base import Trial
 from .evaluators import Evaluator
 from .registry import default_batch, make_optimizer

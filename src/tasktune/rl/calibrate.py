@@ -17,7 +17,7 @@ import yaml
 from rich.progress import track
 
 from ..execution import Executor
-from ..task.loader import load_task
+from ..spec.loader import load_task
 from .cell_model import CellConstants, ObjectGeometry, judge
 
 FIT_GRID = {

@@ -21,7 +21,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ..params import Parameter, ParameterSpace
-from ..task.loader import TaskDefinition, load_task
+from ..spec.loader import TaskDefinition, load_task
 from .cell_model import SHAPES, CellConstants, ObjectGeometry, Outcome, judge
 
 PARAMETER_NAMES = ("grasp.x", "grasp.y", "grasp.z", "insert.x", "insert.y", "insert.z")

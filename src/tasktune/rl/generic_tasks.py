@@ -7,7 +7,7 @@ from importlib import resources
 
 import yaml
 
-from ..task.loader import TaskDefinition, task_from_dict
+from ..spec.loader import TaskDefinition, task_from_dict
 from .cell_model import ObjectGeometry
 from .envs import hole_depth_for, nominal_parameters
 

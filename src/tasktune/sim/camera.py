@@ -8,7 +8,7 @@ import numpy as np
 import pybullet as pb
 from PIL import Image
 
-from ..task.schema import CameraSpec
+from ..spec.schema import CameraSpec
 
 
 class GifCamera:

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as pb
 
-from ..task.schema import Hole, ObjectSpec, TaskSpec
+from ..spec.schema import Hole, ObjectSpec, TaskSpec
 from .robot import Panda
 from .shapes import build_shapes
 from .world import World

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pybullet as pb
 
-from ..task.schema import Box, Cone, Cylinder, Hole, ObjectSpec, Sphere
+from ..spec.schema import Box, Cone, Cylinder, Hole, ObjectSpec, Sphere
 
 # PyBullet drops the 17th piece of a compound shape silently (see DESIGN.md).
 MAX_COMPOUND_PIECES = 16

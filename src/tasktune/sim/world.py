@@ -11,7 +11,7 @@ import pybullet_data
 from pybullet_utils.bullet_client import BulletClient
 
 from ..errors import TaskTuneError
-from ..task.schema import Physics
+from ..spec.schema import Physics
 
 
 class World:

@@ -8,7 +8,7 @@ from ..result import ActionOutcome
 from ..rewards import REWARDS, Distances
 from ..sim.cell import Cell
 from .context import ActionRecord
-from .schema import ActionSpec, Hole, object_half_width, object_height
+from ..spec.schema import ActionSpec, Hole, object_half_width, object_height
 from ..sim.shapes import ROUND_HOLE_WALLS
 
 

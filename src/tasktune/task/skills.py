@@ -15,7 +15,7 @@ from scipy.spatial.transform import Rotation
 
 from ..sim.robot import TOOL_DOWN
 from .context import ExecutionContext
-from .schema import GripperSpec, MoveToSpec, TactileSpec
+from ..spec.schema import GripperSpec, MoveToSpec, TactileSpec
 
 SETTLE_TIME = 0.4  # s allowed after a trajectory for the arm to arrive
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import py_trees
 
 from .context import ExecutionContext
-from .schema import ActionSpec, TaskSpec
+from ..spec.schema import ActionSpec, TaskSpec
 from .skills import SKILLS
 
 
