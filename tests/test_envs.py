@@ -7,8 +7,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import tasktune
-from tasktune.rl.cell_model import SHAPES, CellConstants, ObjectGeometry, judge
-from tasktune.rl.envs import GenericPositionEnv, PositionEnv, nominal_parameters
+from tasktune.rl.cell_model import SHAPES, Layout, ObjectGeometry
+from tasktune.rl.envs import GenericPositionEnv, PositionEnv, generic_clearance, hole_depth_for, nominal_parameters
 
 
 def test_every_registered_id_passes_the_env_checker():
@@ -58,11 +58,9 @@ def test_actions_are_scaled_by_delta_max_and_clipped_to_bounds():
 
 
 def test_fictitious_reward_regions():
-    c, obj = CellConstants.load(), ObjectGeometry("cylinder", 0.03, 0.10)
-    ok = judge(np.array([0, 0, 0.085]), np.array([0, 0, 0.1]), np.zeros(2), obj, 0.07, c)
-    jam = judge(np.array([0, 0, 0.085]), np.array([0.01, 0, 0.1]), np.zeros(2), obj, 0.07, c)
-    lands = judge(np.array([0, 0.02, 0.085]), np.array([0, 0, 0.1]), np.zeros(2), obj, 0.07, c)
-    misses = judge(np.array([0.04, 0, 0.085]), np.array([0, 0, 0.1]), np.zeros(2), obj, 0.07, c)
+    env = PositionEnv()
+    ok, jam, lands, misses = (env.execute(np.array(x)) for x in (
+        [0, 0, 0.085, 0, 0, 0.1], [0, 0, 0.085, 0.01, 0, 0.1], [0, 0.02, 0.085, 0, 0, 0.1], [0.04, 0, 0.085, 0, 0, 0.1]))
     assert ok.inserted and ok.reward > jam.reward >= 0.3
     assert lands.collided and not lands.grasped and -0.3 <= lands.reward <= 0.3
     assert not misses.grasped and not misses.collided and misses.reward < -0.3
@@ -83,11 +81,11 @@ def test_fictitious_cell_agrees_with_pybullet_on_canonical_cases(params, executo
 @pytest.mark.parametrize("shape", SHAPES)
 def test_generic_nominal_parameters_succeed_for_every_shape(shape):
     obj = ObjectGeometry(shape, 0.025, 0.05 if shape == "sphere" else 0.09)
-    x = nominal_parameters(obj)
-    from tasktune.rl.envs import hole_depth_for
-
-    outcome = judge(x[:3], x[3:], np.zeros(2), obj, hole_depth_for(obj), CellConstants.load())
-    assert outcome.inserted
+    env = GenericPositionEnv()
+    env.reset(seed=0)
+    env.geometry = obj
+    env.layout = Layout(env.layout.object_frame, env.layout.hole_frame, hole_depth_for(obj), generic_clearance(obj))
+    assert env.execute(nominal_parameters(obj)).inserted
 
 
 def test_generic_observation_carries_the_object():

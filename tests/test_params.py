@@ -36,5 +36,5 @@ def test_optimizer_proposals_are_clipped_and_reported():
 
 
 def test_parameter_rejects_default_outside_bounds():
-    with pytest.raises(ParameterError, match="default 2 outside"):
+    with pytest.raises(ParameterError, match="default 2 is outside its bounds"):
         Parameter("x", 2.0, 0.0, 1.0, 0.1)

@@ -83,7 +83,7 @@ def run(
 
     definition = load_task(task, set_)
     if vision_error == "sample":
-        vision = sample_scenario(definition, np.random.default_rng(seed)).vision_error
+        vision = sample_scenario(definition.space, definition.spec.scenario, np.random.default_rng(seed)).vision_error
     else:
         vision = parse_pair(vision_error, "--vision-error") if vision_error else (0.0, 0.0)
     if video is not None and video.suffix.lower() != ".gif":
@@ -120,7 +120,7 @@ def build_scenario(definition, vision_error: str, programming_error: str, seed: 
     """'sample' draws from the task file's scenario section with the seed; 'none' or values otherwise."""
     from .scenario import Scenario, sample_scenario
 
-    sampled = sample_scenario(definition, np.random.default_rng(seed))
+    sampled = sample_scenario(definition.space, definition.spec.scenario, np.random.default_rng(seed))
     if vision_error == "sample":
         vision = sampled.vision_error
     elif vision_error == "none":

@@ -10,6 +10,24 @@ import numpy as np
 from .errors import ParameterError
 
 
+def outside_bounds(value: float, low: float, high: float) -> str | None:
+    """The one bounds check: None for a finite value within [low, high], else what is wrong."""
+    if not np.isfinite(value) or not low <= value <= high:
+        return f"{value:g} is outside its bounds [{low:g}, {high:g}]"
+    return None
+
+
+def definition_problem(default: float, low: float, high: float, delta_max: float) -> str | None:
+    """What is wrong with a parameter's definition (task file or code), or None."""
+    if not (np.isfinite(low) and np.isfinite(high) and low < high):
+        return f"low ({low:g}) must be below high ({high:g})"
+    if (problem := outside_bounds(default, low, high)) is not None:
+        return f"default {problem}"
+    if not (np.isfinite(delta_max) and delta_max > 0):
+        return f"delta_max must be positive, got {delta_max:g}"
+    return None
+
+
 @dataclass(frozen=True)
 class Parameter:
     """One tunable execution parameter of a task."""
@@ -21,14 +39,8 @@ class Parameter:
     delta_max: float
 
     def __post_init__(self) -> None:
-        if not self.low < self.high:
-            raise ParameterError(f"parameter {self.name}: low ({self.low:g}) must be below high ({self.high:g})")
-        if not self.low <= self.default <= self.high:
-            raise ParameterError(
-                f"parameter {self.name}: default {self.default:g} outside [{self.low:g}, {self.high:g}]"
-            )
-        if not self.delta_max > 0:
-            raise ParameterError(f"parameter {self.name}: delta_max must be positive, got {self.delta_max:g}")
+        if (problem := definition_problem(self.default, self.low, self.high, self.delta_max)) is not None:
+            raise ParameterError(f"parameter {self.name}: {problem}")
 
 
 class ParameterSpace:
@@ -80,10 +92,8 @@ class ParameterSpace:
         for name, value in values.items():
             param = self[name]
             value = float(value)
-            if not np.isfinite(value) or not param.low <= value <= param.high:
-                raise ParameterError(
-                    f"{where}: {name}={value:g} is outside its bounds [{param.low:g}, {param.high:g}]"
-                )
+            if (problem := outside_bounds(value, param.low, param.high)) is not None:
+                raise ParameterError(f"{where}: {name}={problem}")
             checked[name] = value
         return checked
 

@@ -7,19 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .rewards import Distances
-
-
-@dataclass
-class ActionOutcome:
-    name: str
-    grasped: bool
-    collided: bool
-    centered: bool
-    inserted: bool
-    success: bool
-    reward: float
-    distances: Distances
-    collisions: list[str] = field(default_factory=list)
+from .success import ActionOutcome
 
 
 @dataclass

@@ -18,7 +18,7 @@ from rich.progress import track
 
 from ..execution import Executor
 from ..spec.loader import load_task
-from .cell_model import CellConstants, ObjectGeometry, judge
+from .cell_model import CellConstants, Layout, ObjectGeometry, predict
 
 FIT_GRID = {
     "finger_margin": np.arange(-0.003, 0.0031, 0.0005),
@@ -63,18 +63,18 @@ def collect(count: int, seed: int, progress: bool = True) -> list[dict]:
     return records
 
 
-def predict(record: dict, constants: CellConstants, obj: ObjectGeometry, depth: float):
+def predict_case(record: dict, constants: CellConstants, obj: ObjectGeometry, layout: Layout):
     p = record["params"]
-    return judge(np.array([p["grasp.x"], p["grasp.y"], p["grasp.z"]]),
-                 np.array([p["insert.x"], p["insert.y"], p["insert.z"]]),
-                 np.asarray(record["vision"], dtype=float), obj, depth, constants)
+    return predict(np.array([p["grasp.x"], p["grasp.y"], p["grasp.z"]]),
+                   np.array([p["insert.x"], p["insert.y"], p["insert.z"]]),
+                   np.asarray(record["vision"], dtype=float), obj, layout, constants)
 
 
 def agreement(records: list[dict], constants: CellConstants) -> dict[str, float]:
-    obj, depth = peg_geometry()
+    obj, layout = peg_geometry()
     hits = np.zeros(4)
     for record in records:
-        o = predict(record, constants, obj, depth)
+        o = predict_case(record, constants, obj, layout)
         same = [o.grasped == record["grasped"], o.collided == record["collided"], o.inserted == record["inserted"]]
         hits += same + [all(same)]
     n = len(records)
@@ -83,10 +83,11 @@ def agreement(records: list[dict], constants: CellConstants) -> dict[str, float]
             "inserted_in_pybullet": int(sum(r["inserted"] for r in records))}
 
 
-def peg_geometry() -> tuple[ObjectGeometry, float]:
-    spec = load_task("peg-in-hole").spec
-    peg, hole = spec.objects["peg"], spec.objects["hole"]
-    return ObjectGeometry("cylinder", peg.radius, peg.height), hole.depth
+def peg_geometry() -> tuple[ObjectGeometry, Layout]:
+    from .envs import PositionEnv
+
+    env = PositionEnv()
+    return env.geometry, env.layout
 
 
 def fit(records: list[dict], rounds: int = 3) -> CellConstants:

@@ -16,17 +16,12 @@ from typing import Literal
 import numpy as np
 import yaml
 
-from ..rewards import Distances, eq6_reward
+from ..hand import FINGER_THICKNESS, OPENING, PAD_HALF_WIDTH, PALM_ABOVE_TCP, TIP_BELOW_TCP
+from ..success import ActionOutcome, Criteria, EndState, judge
 
 Shape = Literal["cylinder", "box", "cone", "sphere"]
 SHAPES: tuple[Shape, ...] = ("box", "cylinder", "cone", "sphere")
 
-# The Panda hand (pybullet_data), relative to the TCP (panda_grasptarget).
-OPENING = 0.08  # fully open finger gap
-PAD_HALF_WIDTH = 0.0105  # half the finger width, along the pads (world x)
-FINGER_THICKNESS = 0.026  # finger depth outward from its inner face
-TIP_BELOW_TCP = 0.0072
-PALM_ABOVE_TCP = 0.047  # the hand's lowest point between the fingers
 
 
 @dataclass(frozen=True)
@@ -87,13 +82,18 @@ class CellConstants:
 
 
 @dataclass(frozen=True)
-class Outcome:
-    grasped: bool
-    collided: bool
-    centered: bool
-    inserted: bool
-    reward: float
-    distances: Distances
+class Layout:
+    """Where the object and the hole stand (frames in the robot's frame), and the hole as built."""
+
+    object_frame: np.ndarray  # the true object's base centre on the table
+    hole_frame: np.ndarray  # centre of the hole's opening
+    hole_depth: float
+    clearance: float  # how far the object's axis may be off the hole's axis inside it
+
+    @property
+    def seat(self) -> np.ndarray:
+        """The hole's floor centre relative to the true object's base at the start."""
+        return np.array([*(self.hole_frame[:2] - self.object_frame[:2]), 0.0])
 
 
 def chord_half(radius: float, offset: float, pad: float = PAD_HALF_WIDTH) -> float:
@@ -104,10 +104,11 @@ def chord_half(radius: float, offset: float, pad: float = PAD_HALF_WIDTH) -> flo
     return float(np.sqrt(radius**2 - gap**2)) if gap < radius else 0.0
 
 
-def judge(grasp: np.ndarray, insert: np.ndarray, vision: np.ndarray, obj: ObjectGeometry,
-          hole_depth: float, c: CellConstants) -> Outcome:
+def predict(grasp: np.ndarray, insert: np.ndarray, vision: np.ndarray, obj: ObjectGeometry,
+            layout: Layout, c: CellConstants, name: str = "object_peg_in_hole") -> ActionOutcome:
     """grasp: TCP offset from the detected object frame (x, y, z); insert: TCP offset from the hole
-    frame; vision: detected minus true object position (x, y)."""
+    frame; vision: detected minus true object position (x, y). The predicted end state is judged
+    by the same function as a PyBullet execution (success.judge), in the true object's frame."""
     e = grasp[:2] + vision  # TCP relative to the true object axis
     tip, palm = grasp[2] - TIP_BELOW_TCP, grasp[2] + PALM_ABOVE_TCP
     if obj.shape == "box":
@@ -127,24 +128,25 @@ def judge(grasp: np.ndarray, insert: np.ndarray, vision: np.ndarray, obj: Object
     grazes = over_object and y_extent > inner_face - c.finger_margin - c.graze_margin
     collided = bool(finger_lands or palm_hits)
     grasped = bool(not collided and tip < obj.height - c.min_overlap and abs(e[0]) < hold_limit)
-    centre = np.array([0.0, 0.0, obj.centre_height])
-    delta = np.array([e[0], e[1], grasp[2]]) - centre
-    d_go, d_hgo, d_fo = float(np.linalg.norm(delta)), float(np.linalg.norm(e)), float(grasp[2])
-    inserted = centered = False
-    d_ot = 0.0
+    seat = layout.seat
+    base = np.zeros(3)  # not picked: it stays where it stood
     if grasped:
         offset = insert[:2] - np.array([e[0], 0.0])  # the fingers centre the object along y
         lift = insert[2] - grasp[2]  # object base above the hole opening at the insertion pose
         aligned = float(np.linalg.norm(offset)) <= c.insert_tolerance
-        reaches = lift + hole_depth <= c.max_travel
+        reaches = lift + layout.hole_depth <= c.max_travel
         secure = grasp[2] <= obj.height - c.secure_depth
-        centered = aligned
-        inserted = bool(aligned and reaches and secure)
+        goes_in = aligned and reaches and secure
         if lift < 0 and not aligned:
             collided = True  # lowered onto the block's top
         collided = collided or grazes
-        # inserted: the axis offset that remains (an incentive to aim at the centre, not the rim)
-        d_ot = float(np.linalg.norm(offset)) + (0.0 if inserted else hole_depth)
-    distances = Distances.saturated(d_go, d_hgo, d_fo, d_ot)
-    return Outcome(grasped, collided, centered, inserted, eq6_reward(grasped, collided, distances),
-                   distances)
+        # seated on the floor, or held (jammed) on the rim with the axis offset that remains
+        base = seat + np.array([offset[0], offset[1], 0.0 if goes_in else layout.hole_depth])
+    state = EndState(grasped=grasped, collided=bool(collided), grasp_target=np.array([e[0], e[1], grasp[2]]),
+                     object_centre=np.array([0.0, 0.0, obj.centre_height]), object_base=base, seat=seat)
+    return outcome_of(state, layout, name)
+
+
+def outcome_of(state: EndState, layout: Layout, name: str = "object_peg_in_hole") -> ActionOutcome:
+    """Judge an end state given in the true object's frame, with this layout's hole."""
+    return judge(name, state, Criteria(layout.clearance))

@@ -14,26 +14,18 @@ same spaces and executes every step in the PyBullet cell.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
 from ..params import Parameter, ParameterSpace
+from ..success import ActionOutcome
+from ..scenario import sample_scenario
 from ..spec.loader import TaskDefinition, load_task
-from .cell_model import SHAPES, CellConstants, ObjectGeometry, Outcome, judge
+from ..spec.schema import Hole, radial_clearance
+from .cell_model import SHAPES, CellConstants, Layout, ObjectGeometry, predict
 
 PARAMETER_NAMES = ("grasp.x", "grasp.y", "grasp.z", "insert.x", "insert.y", "insert.z")
-
-
-@dataclass(frozen=True)
-class Layout:
-    """Where the object and the hole stand (their frames in the robot's frame)."""
-
-    object_frame: np.ndarray  # base centre on the table
-    hole_frame: np.ndarray  # centre of the opening
-    hole_depth: float
 
 
 class PositionEnv(gym.Env):
@@ -51,7 +43,8 @@ class PositionEnv(gym.Env):
         spec = self.definition.spec
         peg, hole = spec.objects["peg"], spec.objects["hole"]
         self.geometry = ObjectGeometry("cylinder", peg.radius, peg.height)
-        self.layout = Layout(np.array([*peg.position, 0.0]), np.array([*hole.position, hole.depth]), hole.depth)
+        self.layout = Layout(np.array([*peg.position, 0.0]), np.array([*hole.position, hole.depth]), hole.depth,
+                             radial_clearance(hole, peg))
         self.action_space = spaces.Box(-1.0, 1.0, (self.space.dim,), dtype=np.float32)
         self.observation_space = spaces.Box(-2.0, 2.0, (self.observation_size(),), dtype=np.float32)
         self.params = self.space.to_vector(self.space.defaults)
@@ -63,15 +56,15 @@ class PositionEnv(gym.Env):
     def observation_size(self) -> int:
         return self.space.dim + 6
 
+    def nominal(self) -> np.ndarray:
+        """The parameters that succeed without errors (the programming error is added to them)."""
+        return self.space.to_vector(self.space.defaults)
+
     def sample_episode(self) -> None:
-        """Draw the programming error (and the vision error) of a new episode."""
-        scenario = self.definition.spec.scenario
-        limits = np.array([scenario.programming_error.get(p.name, p.delta_max) for p in self.space])
-        defaults = self.space.to_vector(self.space.defaults)
-        self.params = np.clip(defaults + self.np_random.uniform(-1, 1, self.space.dim) * limits,
-                              self.space.low, self.space.high)
-        limit = scenario.vision_error if self.vision else 0.0
-        self.vision_error = self.np_random.uniform(-limit, limit, 2)
+        """Draw the vision error (when enabled) and the programming error of a new episode."""
+        scenario = sample_scenario(self.space, self.definition.spec.scenario, self.np_random, self.vision)
+        self.params = scenario.programmed_vector(self.space, self.nominal())
+        self.vision_error = np.asarray(scenario.vision_error)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -96,9 +89,8 @@ class PositionEnv(gym.Env):
 
     # ------------------------------------------------------------------ model of the cell
 
-    def execute(self, params: np.ndarray) -> Outcome:
-        return judge(params[:3], params[3:], self.vision_error, self.geometry, self.layout.hole_depth,
-                     self.constants)
+    def execute(self, params: np.ndarray) -> ActionOutcome:
+        return predict(params[:3], params[3:], self.vision_error, self.geometry, self.layout, self.constants)
 
     def observe(self) -> np.ndarray:
         """Normalized parameters, then the TCP positions they produce (as the robot believes)."""
@@ -116,14 +108,12 @@ class PositionSimEnv(PositionEnv):
         super().__init__(task, vision_error, max_steps)
         self._executor = None
 
-    def execute(self, params: np.ndarray) -> Outcome:
+    def execute(self, params: np.ndarray) -> ActionOutcome:
         from ..execution import Executor
 
         if self._executor is None:
             self._executor = Executor(self.definition)
-        result = self._executor.execute(self.space.to_dict(params), tuple(self.vision_error))
-        return Outcome(result.grasped, result.collided, result.centered, result.inserted, result.reward,
-                       result.distances)
+        return self._executor.execute(self.space.to_dict(params), tuple(self.vision_error)).actions[0]
 
     def close(self):
         if self._executor is not None:
@@ -151,6 +141,19 @@ def hole_depth_for(obj: ObjectGeometry) -> float:
     return obj.radius if obj.shape == "sphere" else 0.7 * obj.height
 
 
+GENERIC_CLEARANCE = 0.002  # the hole is this much wider than the object (radius, or half-width)
+
+
+def generic_hole(obj: ObjectGeometry, position=(0.0, 0.0)) -> Hole:
+    """The hole that fits a generic object: square for a box, round otherwise."""
+    return Hole(shape="hole", radius=obj.radius + GENERIC_CLEARANCE, depth=hole_depth_for(obj), position=position,
+                profile="square" if obj.shape == "box" else "round")
+
+
+def generic_clearance(obj: ObjectGeometry) -> float:
+    return generic_hole(obj).reach - obj.radius
+
+
 class GenericPositionEnv(PositionEnv):
     """The Generic position model's environment: a box, cylinder, cone or sphere of random size per
     episode, its type and dimensions in the observation, the hole made to fit it (2 mm clearance)."""
@@ -171,16 +174,15 @@ class GenericPositionEnv(PositionEnv):
         height = 2 * radius if shape == "sphere" else float(self.np_random.uniform(*GENERIC_RANGES["height"]))
         return ObjectGeometry(shape, radius, height)
 
+    def nominal(self) -> np.ndarray:
+        return nominal_parameters(self.geometry)
+
     def sample_episode(self) -> None:
         self.geometry = self.sample_object()
         depth = hole_depth_for(self.geometry)
-        self.layout = Layout(self.layout.object_frame, np.array([*self.layout.hole_frame[:2], depth]), depth)
-        scenario = self.definition.spec.scenario
-        limits = np.array([scenario.programming_error.get(p.name, p.delta_max) for p in self.space])
-        self.params = np.clip(nominal_parameters(self.geometry) + self.np_random.uniform(-1, 1, 6) * limits,
-                              self.space.low, self.space.high)
-        limit = scenario.vision_error if self.vision else 0.0
-        self.vision_error = self.np_random.uniform(-limit, limit, 2)
+        self.layout = Layout(self.layout.object_frame, np.array([*self.layout.hole_frame[:2], depth]), depth,
+                             generic_clearance(self.geometry))
+        super().sample_episode()
 
     def observe(self) -> np.ndarray:
         one_hot = np.eye(len(SHAPES))[SHAPES.index(self.geometry.shape)]

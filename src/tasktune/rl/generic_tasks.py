@@ -9,9 +9,7 @@ import yaml
 
 from ..spec.loader import TaskDefinition, task_from_dict
 from .cell_model import ObjectGeometry
-from .envs import hole_depth_for, nominal_parameters
-
-CLEARANCE = 0.002
+from .envs import generic_hole, nominal_parameters
 
 
 def generic_task(obj: ObjectGeometry) -> TaskDefinition:
@@ -28,8 +26,8 @@ def generic_task(obj: ObjectGeometry) -> TaskDefinition:
             shape["top_radius"] = obj.top_radius
     raw["objects"]["peg"] = shape
     hole = raw["objects"]["hole"]
-    hole.update(radius=obj.radius + CLEARANCE, depth=hole_depth_for(obj),
-                profile="square" if obj.shape == "box" else "round")
+    fitted = generic_hole(obj)
+    hole.update(radius=fitted.radius, depth=fitted.depth, profile=fitted.profile)
     nominal = nominal_parameters(obj)
     for name, value in zip(("grasp.x", "grasp.y", "grasp.z", "insert.x", "insert.y", "insert.z"), nominal):
         p = raw["parameters"][name]

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import pybullet as pb
+from .bullet import pb
 from PIL import Image
 
 from ..spec.schema import CameraSpec

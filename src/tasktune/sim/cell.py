@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as pb
+from .bullet import pb
 
 from ..spec.schema import Hole, ObjectSpec, TaskSpec
 from .robot import Panda
@@ -14,7 +14,6 @@ from .world import World
 
 TABLE_HALF_EXTENTS = (0.75, 0.75, 0.02)
 TABLE_CENTER = (0.35, 0.0, -0.02)
-SETTLE_TIME = 0.1  # s simulated after a reset
 
 
 @dataclass
@@ -77,7 +76,7 @@ class Cell:
                 self.bullet.removeBody(obj.body)
                 self._spawn(obj)
         self.world.steps = 0
-        for _ in range(max(1, round(SETTLE_TIME / self.world.dt))):  # valid sensor reading, arm at rest
+        for _ in range(max(1, round(self.spec.physics.reset_settle_time / self.world.dt))):  # arm at rest
             self.world.step()
 
     def _sense(self) -> None:
@@ -88,6 +87,21 @@ class Cell:
         names[self.table] = "table"
         names[self.robot.body] = "robot"
         return names
+
+    def _named(self, bodies: set[int]) -> set[str]:
+        names = self.body_names()
+        return {names.get(b, str(b)) for b in bodies}
+
+    def robot_touches(self) -> set[str]:
+        """Names of what the robot is in contact with."""
+        return self._named(self.robot.touched_bodies())
+
+    def object_touches(self, name: str) -> set[str]:
+        """Names of what an object is in contact with."""
+        return self._named({c[2] for c in self.bullet.getContactPoints(bodyA=self.objects[name].body)})
+
+    def held_by_both_fingers(self, name: str) -> bool:
+        return self.robot.touches_with_both_fingers(self.objects[name].body)
 
     def base_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """Current position of an object's base centre and its orientation quaternion."""

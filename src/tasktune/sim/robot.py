@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-import pybullet as pb
+from .bullet import pb
 
+from .. import hand
 from ..spec.schema import Physics
 
 TOOL_DOWN = np.array(pb.getQuaternionFromEuler([np.pi, 0.0, 0.0]))  # fingers close along world y
@@ -15,10 +16,9 @@ class Panda:
     FINGER_JOINTS = (9, 10)
     WRIST_JOINT = 8  # the fixed joint before the hand carries the force/torque sensor
     TCP_LINK = 11  # panda_grasptarget, between the finger pads
-    HAND_LINKS = (8, 9, 10)
     HOME = (0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785)  # seed of the IK that finds the start pose
     ARM_FORCES = (87.0,) * 4 + (12.0,) * 3
-    MAX_OPENING = 0.08
+    MAX_OPENING = hand.OPENING
     # Null-space IK needs limits for every movable joint, fingers included.
     _LOWER = (-2.9, -1.76, -2.9, -3.07, -2.9, -0.02, -2.9, 0.0, 0.0)
     _UPPER = (2.9, 1.76, 2.9, -0.07, 2.9, 3.75, 2.9, 0.04, 0.04)
@@ -30,7 +30,7 @@ class Panda:
         self.gain = physics.arm_position_gain
         self.body = bullet.loadURDF("franka_panda/panda.urdf", [0, 0, 0], useFixedBase=True)
         # PyBullet ignores the URDF mimic joint: couple the fingers with a gear constraint,
-        # or the peg slides in the hand during transport (DESIGN.md).
+        # or the peg slides in the hand by up to a centimetre during transport (measured).
         gear = bullet.createConstraint(
             self.body, 9, self.body, 10, pb.JOINT_GEAR, [1, 0, 0], [0, 0, 0], [0, 0, 0]
         )
@@ -65,6 +65,10 @@ class Panda:
         state = self.bullet.getLinkState(self.body, self.TCP_LINK, computeForwardKinematics=1)
         return np.array(state[4]), np.array(state[5])
 
+    def orientation_between(self, start, goal, fraction: float):
+        """Spherical interpolation of two TCP orientations (quaternions)."""
+        return self.bullet.getQuaternionSlerp(start, goal, fraction)
+
     def opening(self) -> float:
         states = self.bullet.getJointStates(self.body, self.FINGER_JOINTS)
         return states[0][0] + states[1][0]
@@ -80,9 +84,9 @@ class Panda:
         rot = np.array(self.bullet.getMatrixFromQuaternion(orn)).reshape(3, 3)
         return np.concatenate([rot @ reaction[:3], rot @ reaction[3:]])
 
-    def contacts(self) -> list[tuple[int, int]]:
-        """(link of the robot, other body) for every contact the robot makes."""
-        return [(c[3], c[2]) for c in self.bullet.getContactPoints(bodyA=self.body)]
+    def touched_bodies(self) -> set[int]:
+        """The bodies the robot is in contact with."""
+        return {c[2] for c in self.bullet.getContactPoints(bodyA=self.body)}
 
     def touches_with_both_fingers(self, body: int) -> bool:
         links = {c[3] for c in self.bullet.getContactPoints(bodyA=self.body, bodyB=body)}

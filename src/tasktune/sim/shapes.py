@@ -7,13 +7,13 @@ origin (its centre of mass) above the table point under the object.
 from __future__ import annotations
 
 import numpy as np
-import pybullet as pb
+from .bullet import pb
 
-from ..spec.schema import Box, Cone, Cylinder, Hole, ObjectSpec, Sphere
+from ..spec.schema import ROUND_HOLE_WALLS, Box, Cone, Cylinder, Hole, ObjectSpec, Sphere
 
-# PyBullet drops the 17th piece of a compound shape silently (see DESIGN.md).
+# PyBullet drops the 17th piece of a compound shape silently (measured: a hole of 16 walls and a
+# floor loses its floor).
 MAX_COMPOUND_PIECES = 16
-ROUND_HOLE_WALLS = 16
 
 
 def build_shapes(bullet, obj: ObjectSpec) -> tuple[int, int, float]:
@@ -80,7 +80,8 @@ def hole_wall_boxes(obj: Hole) -> list[tuple[list[float], list[float], list[floa
         a = 2 * np.pi * k / walls
         pos = [(r + t / 2) * np.cos(a), (r + t / 2) * np.sin(a), -depth / 2]
         boxes.append(([t / 2, half_len, depth / 2], pos, list(pb.getQuaternionFromEuler([0, 0, a]))))
-    assert len(boxes) <= MAX_COMPOUND_PIECES
+    if len(boxes) > MAX_COMPOUND_PIECES:
+        raise ValueError(f"{len(boxes)} walls exceed PyBullet's {MAX_COMPOUND_PIECES} pieces per compound shape")
     return boxes
 
 

@@ -6,12 +6,10 @@ import os
 import sys
 from typing import Callable
 
-import pybullet as pb
-import pybullet_data
-from pybullet_utils.bullet_client import BulletClient
 
 from ..errors import TaskTuneError
 from ..spec.schema import Physics
+from .bullet import BulletClient, c_output_silenced, pb, pybullet_data
 
 
 class World:
@@ -25,7 +23,8 @@ class World:
             # PyBullet's GUI calls exit() when it finds no X server; say so before it does.
             raise TaskTuneError("--gui needs a display, and DISPLAY is not set (run without --gui, or use --video)")
         self.physics = physics
-        self.bullet = BulletClient(connection_mode=pb.GUI if gui else pb.DIRECT)
+        with c_output_silenced(enabled=not gui):  # connecting prints argv[0]=
+            self.bullet = BulletClient(connection_mode=pb.GUI if gui else pb.DIRECT)
         self.bullet.setAdditionalSearchPath(pybullet_data.getDataPath())
         if gui:
             self.bullet.configureDebugVisualizer(pb.COV_ENABLE_GUI, 0)

@@ -12,7 +12,7 @@ import yaml
 from pydantic import ValidationError
 
 from ..errors import TaskFileError
-from ..params import Parameter, ParameterSpace
+from ..params import Parameter, ParameterSpace, outside_bounds
 from .schema import GripperSpec, Hole, MoveToSpec, StageSpec, TaskSpec, object_half_width
 
 
@@ -94,8 +94,9 @@ def _set_parameter_value(param: dict[str, Any], name: str, value: Any) -> None:
     if not isinstance(value, (int, float)) or isinstance(value, bool):
         raise TaskFileError("--set", name, f"expected a number, got {value!r}")
     low, high = param.get("low"), param.get("high")
-    if low is not None and high is not None and not low <= value <= high:
-        raise TaskFileError("--set", name, f"{value:g} is outside its bounds [{low:g}, {high:g}]")
+    if isinstance(low, (int, float)) and isinstance(high, (int, float)):
+        if (problem := outside_bounds(float(value), low, high)) is not None:
+            raise TaskFileError("--set", name, problem)
     param["default"] = float(value)
 
 

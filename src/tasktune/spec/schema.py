@@ -9,7 +9,10 @@ from __future__ import annotations
 
 from typing import Annotated, Literal, Union
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PositiveFloat, PositiveInt, model_validator
+
+from ..params import definition_problem
 
 Vec3 = tuple[float, float, float]
 # A skill argument is a number or the name of a task parameter that supplies it.
@@ -32,7 +35,12 @@ class Physics(Strict):
     arm_position_gain: PositiveFloat = Field(0.3, le=1.0)
     force_sample_rate: PositiveFloat = 60.0  # Hz of the recorded wrist force/torque histories
     table_friction: PositiveFloat = 0.15
-    settle_time: float = Field(0.25, ge=0.0)  # s simulated after the last skill, so released objects come to rest
+    # Settle times (s simulated): after a reset, so the arm rests and the sensor reads; after the
+    # last skill, so released objects come to rest; and how long a move may take beyond its
+    # trajectory for the arm to arrive.
+    reset_settle_time: float = Field(0.1, ge=0.0)
+    settle_time: float = Field(0.25, ge=0.0)
+    arrival_timeout: float = Field(0.4, ge=0.0)
     max_sim_time: PositiveFloat = 20.0  # seconds of simulated time before an execution is aborted
 
     @property
@@ -76,6 +84,9 @@ class Sphere(_Object):
     radius: PositiveFloat
 
 
+ROUND_HOLE_WALLS = 16  # a round hole is built as a polygon of this many walls (PyBullet: 16 pieces at most)
+
+
 class Hole(_Object):
     """A fixed block with a vertical hole whose floor is the table; its frame is the hole's top centre."""
 
@@ -85,6 +96,12 @@ class Hole(_Object):
     profile: Literal["round", "square"] = "round"
     wall: PositiveFloat = 0.03
     color: tuple[float, float, float, float] = (0.35, 0.4, 0.5, 1.0)
+
+    @property
+    def reach(self) -> float:
+        """Largest horizontal distance from the axis to the wall: a round hole's polygon of walls has
+        the radius inscribed, so its corners reach a little further."""
+        return self.radius / np.cos(np.pi / ROUND_HOLE_WALLS) if self.profile == "round" else self.radius
 
 
 ObjectSpec = Annotated[Union[Cylinder, Box, Cone, Sphere, Hole], Field(discriminator="shape")]
@@ -107,6 +124,11 @@ def object_half_width(obj: ObjectSpec) -> float:
     return max(obj.size[0], obj.size[1]) / 2
 
 
+def radial_clearance(hole: Hole, obj: ObjectSpec) -> float:
+    """How far the object's axis may be off the hole's axis inside it, as built."""
+    return hole.reach - object_half_width(obj)
+
+
 # ----------------------------------------------------------------------------- parameters
 
 
@@ -118,10 +140,8 @@ class ParameterSpec(Strict):
 
     @model_validator(mode="after")
     def _ordered(self) -> "ParameterSpec":
-        if not self.low < self.high:
-            raise ValueError(f"low ({self.low}) must be below high ({self.high})")
-        if not self.low <= self.default <= self.high:
-            raise ValueError(f"default {self.default} is outside [{self.low}, {self.high}]")
+        if (problem := definition_problem(self.default, self.low, self.high, self.delta_max)) is not None:
+            raise ValueError(problem)
         return self
 
 

@@ -119,5 +119,5 @@ class ExecutionContext:
         if self.action is None or obj is None or self.holding != obj:
             return
         base, _ = self.cell.base_pose(obj)
-        if base[2] > 0.01 and self.cell.robot.touches_with_both_fingers(self.cell.objects[obj].body):
+        if base[2] > 0.01 and self.cell.held_by_both_fingers(obj):
             self.action.grasped = True

@@ -10,14 +10,12 @@ from __future__ import annotations
 import numpy as np
 import py_trees
 from py_trees.common import Status
-import pybullet as pb
 from scipy.spatial.transform import Rotation
 
+from ..hand import MIN_OBJECT_WIDTH
 from ..sim.robot import TOOL_DOWN
 from .context import ExecutionContext
 from ..spec.schema import GripperSpec, MoveToSpec, TactileSpec
-
-SETTLE_TIME = 0.4  # s allowed after a trajectory for the arm to arrive
 
 
 def min_jerk(s: float) -> float:
@@ -89,19 +87,13 @@ class ContactMonitor:
 
     def __init__(self, ctx: ExecutionContext):
         self.ctx = ctx
-        self.names = ctx.cell.body_names()
         self.allowed = self._pairs()
 
     def _pairs(self) -> set[tuple[str, str]]:
         cell, held = self.ctx.cell, self.ctx.holding
-        pairs = set()
-        for _, other in cell.robot.contacts():
-            if held is None or other != cell.objects[held].body:
-                pairs.add(("robot", self.names.get(other, str(other))))
+        pairs = {("robot", other) for other in cell.robot_touches() if other != held}
         if held is not None:
-            for c in cell.bullet.getContactPoints(bodyA=cell.objects[held].body):
-                if c[2] != cell.robot.body:
-                    pairs.add((held, self.names.get(c[2], str(c[2]))))
+            pairs |= {(held, other) for other in cell.object_touches(held) if other != "robot"}
         return pairs
 
     def check(self) -> None:
@@ -175,7 +167,7 @@ class MoveTo(Skill):
             elapsed += d
         else:
             pos = self.waypoints[-1]
-        return pos, pb.getQuaternionSlerp(self.start_orn, self.goal_orn, min(t / self.total, 1.0))
+        return pos, self.cell.robot.orientation_between(self.start_orn, self.goal_orn, min(t / self.total, 1.0))
 
     def _guard(self) -> Status | None:
         """Force guard on the final segment, tared as it starts.
@@ -204,7 +196,7 @@ class MoveTo(Skill):
         error = np.linalg.norm(robot.tcp_pose()[0] - self.target)
         if error <= self.spec.tolerance:
             return Status.SUCCESS
-        if self.t > self.total + SETTLE_TIME:
+        if self.t > self.total + self.cell.spec.physics.arrival_timeout:
             return self.failed(f"target unreachable: TCP {1000 * error:.1f} mm from it")
         return Status.RUNNING
 
@@ -214,7 +206,6 @@ class GripperOperation(Skill):
 
     spec: GripperSpec
     STALL_SPEED = 2e-3  # m/s of finger travel below which the fingers have stopped
-    MIN_OBJECT_WIDTH = 0.004
 
     def start(self) -> None:
         spec, robot = self.spec, self.cell.robot
@@ -236,9 +227,9 @@ class GripperOperation(Skill):
         if spec.command == "open":
             return Status.SUCCESS
         held = self.ctx.action_object
-        if held is not None and robot.touches_with_both_fingers(self.cell.objects[held].body):
+        if held is not None and self.cell.held_by_both_fingers(held):
             self.ctx.holding = held
-        if spec.expect_object and robot.opening() < self.MIN_OBJECT_WIDTH:
+        if spec.expect_object and robot.opening() < MIN_OBJECT_WIDTH:
             return self.failed("gripper closed on nothing")
         return Status.SUCCESS
 

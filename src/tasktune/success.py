@@ -1,0 +1,97 @@
+"""The one definition of an action's outcome: from its physical end state to the success flags
+and to eq. (6)'s distances and reward.
+
+The PyBullet judge (task/outcome.py) reads the end state off the simulated cell; the fictitious
+cell (rl/cell_model.py) predicts it from geometry. Both hand it to `judge`, so they cannot
+disagree on what "centered", "inserted" or a distance means.
+
+Reference points (the paper measures d_go to the *detected* object and d_ot from the detected
+object to the target; we measure to the *true* object, see the README): d_go is from the grasp
+position to the true object's centre, d_hgo its horizontal part, d_fo the grasp position's
+height above the table, d_ot the path the object's base still has to travel at the end:
+across to the seat's axis plus down (or up) to the seat.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .rewards import REWARDS, Distances
+
+
+@dataclass(frozen=True)
+class Criteria:
+    """When an object counts as seated: base within `seat_tolerance` of the seat, axis within
+    `clearance` of the seat's axis (centered), tilted at most `max_tilt_deg`."""
+
+    clearance: float
+    seat_tolerance: float = 0.005
+    max_tilt_deg: float = 5.0
+
+
+@dataclass(frozen=True)
+class EndState:
+    """What happened to one action's object (positions in metres, one frame for all)."""
+
+    grasped: bool  # both fingers held it clear of its support
+    collided: bool
+    grasp_target: np.ndarray | None  # commanded TCP where the gripper closed; None: never got there
+    object_centre: np.ndarray  # the true object's centre before the action
+    object_base: np.ndarray  # its base centre at the end
+    tilt_deg: float = 0.0
+    seat: np.ndarray | None = None  # where the base belongs (the target's floor centre); None: no target
+    collisions: tuple[str, ...] = field(default_factory=tuple)
+
+    def shifted(self, origin: np.ndarray) -> "EndState":
+        """The same state with positions measured from `origin`."""
+        move = lambda p: None if p is None else np.asarray(p, dtype=float) - origin  # noqa: E731
+        return replace(self, grasp_target=move(self.grasp_target), object_centre=move(self.object_centre),
+                       object_base=move(self.object_base), seat=move(self.seat))
+
+
+@dataclass
+class ActionOutcome:
+    """How one action ended: its flags, eq. (6)'s distances and reward, and the state they came from."""
+
+    name: str
+    grasped: bool
+    collided: bool
+    centered: bool
+    inserted: bool
+    success: bool
+    reward: float
+    distances: Distances
+    collisions: list[str] = field(default_factory=list)
+    state: EndState | None = field(default=None, repr=False, compare=False)
+
+
+def distances(state: EndState) -> Distances:
+    if state.grasp_target is not None:
+        delta = state.grasp_target - state.object_centre
+        d_go, d_hgo, d_fo = np.linalg.norm(delta), np.linalg.norm(delta[:2]), state.grasp_target[2]
+    else:  # never reached a grasp: as far as it gets
+        d_go, d_hgo, d_fo = np.inf, np.inf, 0.0
+    d_ot = 0.0
+    if state.seat is not None:
+        # The path still to travel, not the straight line: that would hide the horizontal error of
+        # a peg jammed on the rim under its 7 cm height (rewards within 0.002 over +-12 mm).
+        d_ot = float(np.linalg.norm(state.object_base[:2] - state.seat[:2]) + abs(state.object_base[2] - state.seat[2]))
+    return Distances.saturated(d_go, d_hgo, d_fo, d_ot)
+
+
+def judge(name: str, state: EndState, criteria: Criteria | None, reward: str = "eq6") -> ActionOutcome:
+    """Flags, distances and reward of one action; `criteria` is None for an action without a target."""
+    centered = inserted = False
+    if state.seat is not None and criteria is not None:
+        centered = bool(np.linalg.norm(state.object_base[:2] - state.seat[:2]) <= criteria.clearance)
+        inserted = bool(state.grasped and centered and state.object_base[2] - state.seat[2] <= criteria.seat_tolerance
+                        and state.tilt_deg <= criteria.max_tilt_deg)
+    d = distances(state)
+    success = inserted if state.seat is not None else state.grasped
+    return ActionOutcome(
+        name=name, grasped=state.grasped, collided=state.collided, centered=centered, inserted=inserted,
+        success=success, reward=REWARDS[reward](state.grasped, state.collided, d), distances=d,
+        collisions=list(state.collisions), state=state,
+    )
