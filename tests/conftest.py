@@ -13,3 +13,38 @@ def peg_task():
 def executor(peg_task):
     with Executor(peg_task) as ex:
         yield ex
+
+
+@pytest.fixture(scope="session")
+def display():
+    """A virtual X display (Xvfb) for the PyBullet GUI, started and stopped by this test session.
+
+    Rendering in "human" mode opens the GUI, which needs a display; this machine has none, so the
+    tests that check it run under Xvfb and are skipped, with the reason, where Xvfb is not installed
+    (.ci/run installs it)."""
+    import os
+    import shutil
+    import subprocess
+    import time
+
+    if shutil.which("Xvfb") is None:
+        pytest.skip("Xvfb is not installed (apt-get install xvfb): the PyBullet GUI needs a display")
+    for number in range(90, 140):
+        if not os.path.exists(f"/tmp/.X11-unix/X{number}") and not os.path.exists(f"/tmp/.X{number}-lock"):
+            break
+    server = subprocess.Popen(["Xvfb", f":{number}", "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 10
+    while not os.path.exists(f"/tmp/.X11-unix/X{number}"):
+        if server.poll() is not None or time.monotonic() > deadline:
+            pytest.skip(f"Xvfb did not start on display :{number}")
+        time.sleep(0.05)
+    previous = os.environ.get("DISPLAY")
+    os.environ["DISPLAY"] = f":{number}"
+    yield f":{number}"
+    if previous is None:
+        os.environ.pop("DISPLAY", None)
+    else:
+        os.environ["DISPLAY"] = previous
+    server.terminate()
+    server.wait(timeout=10)

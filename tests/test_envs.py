@@ -1,50 +1,89 @@
-"""The Gymnasium environments: registered ids pass the env checker, seeds reproduce, eq. (6)
-regions, termination on success, and the fictitious cell against PyBullet on canonical cases."""
+"""The Gymnasium environments as any RL client meets them: registered ids with time limits, both env
+checkers, seeds that reproduce, the reward that trains (eq. 6 in info), rendering and video, vector
+envs, and the fictitious cell against PyBullet on canonical cases."""
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import tasktune
 from tasktune.rl.cell_model import SHAPES, Layout, ObjectGeometry
-from tasktune.rl.envs import GenericPositionEnv, PositionEnv, generic_clearance, hole_depth_for, nominal_parameters
+from tasktune.rl.envs import (REWARD_OFFSET, GenericPositionEnv, PositionEnv, generic_clearance, hole_depth_for,
+                              nominal_parameters)
+
+FICTITIOUS = ["tasktune/Position-v0", "tasktune/GenericPosition-v0"]
 
 
-def test_every_registered_id_passes_the_env_checker():
-    assert set(tasktune.ENV_IDS) == {"tasktune/Position-v0", "tasktune/PositionSim-v0", "tasktune/GenericPosition-v0"}
+def test_every_id_is_registered_with_a_time_limit():
+    assert {"tasktune/Position-v0", "tasktune/PositionSim-v0", "tasktune/GenericPosition-v0",
+            "tasktune/GenericPositionSim-v0"} <= set(tasktune.ENV_IDS)
     for env_id in tasktune.ENV_IDS:
-        env = gym.make(env_id)
-        check_env(env.unwrapped, skip_render_check=True)
-        env.close()
+        assert gym.spec(env_id).max_episode_steps == 20, env_id
 
 
-@pytest.mark.parametrize("env_id", ["tasktune/Position-v0", "tasktune/GenericPosition-v0"])
+@pytest.mark.parametrize("env_id", tasktune.ENV_IDS)
+def test_every_id_passes_both_env_checkers_and_renders(env_id, display):
+    """Gymnasium's checker also renders in every declared mode: "human" opens the PyBullet GUI on the
+    virtual display."""
+    env = gym.make(env_id, render_mode="rgb_array")
+    gym_check_env(env.unwrapped)
+    sb3_check_env(env.unwrapped, warn=True)
+    env.reset(seed=0)
+    image = env.render()
+    assert image.dtype == np.uint8 and image.ndim == 3 and image.shape[2] == 3
+    assert image.shape[:2] == (240, 320) and image.std() > 10  # a picture, not a blank
+    assert set(env.metadata["render_modes"]) == {"rgb_array", "human"}
+    env.close()
+
+
+@pytest.mark.parametrize("env_id", tasktune.ENV_IDS)
 def test_same_seed_same_episode(env_id):
-    def rollout(seed):
+    def rollout(seed, steps):
         env = gym.make(env_id, vision_error=True)
         obs, _ = env.reset(seed=seed)
         env.action_space.seed(seed)
         trace = [obs]
-        for _ in range(5):
+        for _ in range(steps):
             obs, reward, *_ = env.step(env.action_space.sample())
             trace += [obs, np.array([reward])]
+        env.close()
         return np.concatenate(trace)
 
-    assert np.array_equal(rollout(3), rollout(3))
-    assert not np.array_equal(rollout(3), rollout(4))
+    steps = 5 if env_id in FICTITIOUS else 2
+    assert np.array_equal(rollout(3, steps), rollout(3, steps))
+    assert not np.array_equal(rollout(3, steps), rollout(4, steps))
 
 
-def test_terminates_on_success_and_truncates_at_the_step_limit():
-    env = PositionEnv(max_steps=4)
-    env.reset(seed=0, options={"params": env.space.defaults})
+def test_the_reward_is_eq6_plus_the_offset_and_eq6_stays_in_info():
+    env = gym.make("tasktune/Position-v0")
+    env.reset(seed=0, options={"params": env.unwrapped.space.defaults})
     _, reward, terminated, truncated, info = env.step(np.zeros(6))
-    assert terminated and not truncated and info["is_success"] and reward > 0.99
-    env.reset(seed=0, options={"params": {**env.space.defaults, "insert.x": 0.01}})
-    for _ in range(4):
-        _, reward, terminated, truncated, info = env.step(np.zeros(6))
-    assert truncated and not terminated and not info["is_success"]
-    assert 0.3 <= reward < 0.99  # grasped, jammed on the rim
+    assert terminated and not truncated and info["is_success"]
+    assert info["eq6"] > 0.99 and reward == pytest.approx(info["eq6"] + REWARD_OFFSET)
+    raw = gym.make("tasktune/Position-v0", reward_offset=0.0)
+    raw.reset(seed=0, options={"params": {**raw.unwrapped.space.defaults, "insert.x": 0.01}})
+    _, reward, terminated, _, info = raw.step(np.zeros(6))
+    assert not terminated and reward == info["eq6"] and 0.3 <= reward < 0.99  # grasped, jammed on the rim
+
+
+def test_terminates_on_success_and_the_registration_truncates_at_the_step_limit():
+    env = gym.make("tasktune/Position-v0", max_episode_steps=4)
+    env.reset(seed=0, options={"params": {**env.unwrapped.space.defaults, "insert.x": 0.01}})
+    outcomes = [env.step(np.zeros(6))[2:4] for _ in range(4)]
+    assert outcomes == [(False, False)] * 3 + [(False, True)]
+
+
+def test_holding_the_peg_forever_earns_less_than_succeeding():
+    """The failure of a standard client on raw eq. (6): 20 steps holding a jammed peg out-earned one
+    success. With the env's reward, finishing at once is worth more than any unfinished episode."""
+    env = PositionEnv()
+    jammed = env.execute(env.space.to_vector({**env.space.defaults, "insert.x": 0.01}))
+    success = env.execute(env.nominal())
+    discounted_hold = sum(0.9**k * (jammed.reward + REWARD_OFFSET) for k in range(20))
+    assert success.reward + REWARD_OFFSET > discounted_hold
+    assert sum(0.9**k * jammed.reward for k in range(20)) > success.reward  # raw eq. (6) rewards holding
 
 
 def test_actions_are_scaled_by_delta_max_and_clipped_to_bounds():
@@ -55,6 +94,41 @@ def test_actions_are_scaled_by_delta_max_and_clipped_to_bounds():
     for _ in range(10):
         env.step(np.ones(6))
     assert np.allclose(env.params, env.space.high)
+
+
+def test_record_video_films_an_episode(tmp_path):
+    from gymnasium.wrappers import RecordVideo
+
+    env = RecordVideo(gym.make("tasktune/Position-v0", render_mode="rgb_array", max_episode_steps=3),
+                      str(tmp_path), episode_trigger=lambda e: True, disable_logger=True)
+    env.reset(seed=1)
+    done = False
+    while not done:
+        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        done = terminated or truncated
+    env.close()
+    videos = list(tmp_path.glob("*.mp4"))
+    assert len(videos) == 1 and videos[0].stat().st_size > 1000
+
+
+def test_a_vector_env_of_pybullet_cells_runs_in_subprocesses_deterministically():
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    def trace(vec_env_cls):
+        # "module:id" makes every worker import tasktune (and so register its ids) before gym.make
+        env = make_vec_env("tasktune:tasktune/PositionSim-v0", n_envs=2, seed=5, vec_env_cls=vec_env_cls,
+                           env_kwargs={"vision_error": True})
+        obs = [env.reset()]
+        rng = np.random.default_rng(0)
+        for _ in range(2):
+            obs.append(env.step(rng.uniform(-1, 1, (2, 6)).astype(np.float32))[0])
+        env.close()
+        return np.concatenate(obs)
+
+    parallel = trace(SubprocVecEnv)
+    assert not np.array_equal(parallel[0], parallel[1])  # two workers, two episodes
+    assert np.array_equal(parallel, trace(DummyVecEnv))  # each worker's cell gives what one process gives
 
 
 def test_fictitious_reward_regions():

@@ -6,13 +6,13 @@ import os
 import pytest
 
 from tasktune.optim.evaluators import PoolEvaluator, RayEvaluator, SerialEvaluator
-from tasktune.optim.run import Optimization, RunSpec
+from tasktune.optim.run import Optimization, Phase, RunSpec
 from tasktune.scenario import Scenario
 
 
 def spec():
     scenario = Scenario((0.002, -0.001), {"grasp.x": 0.004, "insert.x": 0.006}).as_dict()
-    return RunSpec(task="peg-in-hole", optimizer="random", seed=3, budget=6, until="budget", batch=3,
+    return RunSpec(task="peg-in-hole", phases=[Phase("random", "joint")], seed=3, budget=6, until="budget", batch=3,
                    scenario=scenario)
 
 

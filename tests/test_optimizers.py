@@ -1,16 +1,17 @@
-"""Every optimizer behind the same protocol: start first, bounds, determinism, progress, replay."""
+"""Every optimizer behind the same protocol: start first, bounds, determinism, progress."""
 
 import numpy as np
 import pytest
 
+from tasktune.optim import registry
 from tasktune.optim.base import Trial
-from tasktune.optim.registry import OPTIMIZERS, default_batch, make_optimizer
+from tasktune.optim.registry import default_batch, make_optimizer
 from tasktune.params import Parameter, ParameterSpace
 
 SPACE = ParameterSpace([Parameter(f"p{i}", 0.0, -0.05, 0.05, 0.01) for i in range(3)])
 TARGET = np.array([0.012, -0.008, 0.004])
 START = np.array([-0.01, 0.01, 0.0])
-NAMES = [n for n in OPTIMIZERS if n != "rl"]  # rl needs a trained model: tests/test_training.py
+NAMES = [n for n in registry.names() if not registry.required_options(n)]  # rl needs a model: test_training.py
 
 
 def reward(x):
@@ -18,13 +19,19 @@ def reward(x):
     return Trial(1 - d, True, False, d < 0.002, d < 0.002, d < 0.002)
 
 
-def drive(opt, evaluations):
+def drive(opt, evaluations, objective=reward):
     xs = []
     while len(xs) < evaluations:
         batch = opt.ask(default_batch(opt))
-        opt.tell(batch, [reward(x) for x in batch])
+        opt.tell(batch, [objective(x) for x in batch])
         xs += batch
     return xs
+
+
+def test_the_registry_lists_builtins_and_the_rl_plugin_without_importing_it():
+    assert {"hill-climb", "cma", "bobyqa", "tpe", "gp", "random"} <= set(NAMES)
+    assert "rl" in registry.names() and registry.required_options("rl") == ("model",)
+    assert registry.default_mode("rl") == "joint" and registry.default_mode("bobyqa") == "stages"
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -36,10 +43,39 @@ def test_first_candidate_is_the_start_and_all_are_in_bounds(name):
 
 
 @pytest.mark.parametrize("name", NAMES)
+def test_a_proposal_outside_the_bounds_is_clipped_and_named(name):
+    """Started in a corner with the optimum outside it: whatever the optimizer proposes past a bound
+    comes back clipped, and `last_clipped` names exactly the parameters that were."""
+    corner = SPACE.high.copy()
+    opt = make_optimizer(name, SPACE, corner, seed=3)
+    raw_proposals = []
+    original = opt._ask
+
+    def recording_ask(n):
+        out = original(n)
+        raw_proposals.extend(np.asarray(x, dtype=float).copy() for x in out)
+        return out
+
+    opt._ask = recording_ask
+    beyond = lambda x: Trial(float(np.sum(x)), True, False, False, False, False)  # noqa: E731 - better past the bound
+    for _ in range(30):
+        batch = opt.ask(default_batch(opt))
+        raws = raw_proposals[-len(batch):] if opt.last_clipped != [[]] else [corner]
+        for x, raw, names in zip(batch, raws, opt.last_clipped):
+            assert np.all(x >= SPACE.low) and np.all(x <= SPACE.high)
+            outside = [n for n, v, lo, hi in zip(SPACE.names, raw, SPACE.low, SPACE.high) if not lo <= v <= hi]
+            assert names == outside
+        opt.tell(batch, [beyond(x) for x in batch])
+
+
+@pytest.mark.parametrize("name", NAMES)
 def test_same_seed_same_trajectory(name):
     a = drive(make_optimizer(name, SPACE, START, seed=7), 20)
     b = drive(make_optimizer(name, SPACE, START, seed=7), 20)
+    c = drive(make_optimizer(name, SPACE, START, seed=8), 20)
     assert np.array_equal(np.array(a), np.array(b))
+    if name != "bobyqa":  # a deterministic trust-region method: its seed only matters once it gives up
+        assert not np.array_equal(np.array(a), np.array(c))
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -48,26 +84,3 @@ def test_improves_on_the_start(name):
     drive(opt, 60)
     _, best = opt.best
     assert best.reward > reward(START).reward + 0.005
-
-
-@pytest.mark.parametrize("name", ["hill-climb", "cma", "tpe"])
-def test_state_replays_into_a_fresh_optimizer(name):
-    first = make_optimizer(name, SPACE, START, seed=4)
-    drive(first, 12)
-    state = first.state()
-    second = make_optimizer(name, SPACE, START, seed=4)
-    second.restore([(x, Trial.from_dict(t)) for x, t in state["history"]], batch=default_batch(second))
-    assert np.array_equal(first.best[0], second.best[0])
-    nxt_a, nxt_b = first.ask(1), second.ask(1)
-    assert np.array_equal(nxt_a[0], nxt_b[0])
-
-
-def test_replay_refuses_a_history_the_optimizer_did_not_produce():
-    from tasktune.optim.base import ReplayMismatch
-
-    first = make_optimizer("hill-climb", SPACE, START, seed=4)
-    drive(first, 5)
-    history = [(x, Trial.from_dict(t)) for x, t in first.state()["history"]]
-    history[2] = (np.asarray(history[2][0]) + 0.001, history[2][1])
-    with pytest.raises(ReplayMismatch, match="recorded candidate 3"):
-        make_optimizer("hill-climb", SPACE, START, seed=4).restore(history)

@@ -8,7 +8,7 @@ import pytest
 from tasktune.errors import TaskTuneError
 from tasktune.optim.base import Trial
 from tasktune.optim.evaluators import Evaluation
-from tasktune.optim.run import Optimization, RunSpec
+from tasktune.optim.run import Optimization, Phase, RunSpec
 from tasktune.optim.runlog import RunLog
 from tasktune.scenario import Scenario
 
@@ -41,8 +41,9 @@ class AnalyticEvaluator:
 
 def spec(**kw):
     scenario = Scenario((0.0, 0.0), {"grasp.x": 0.01, "insert.y": -0.008}).as_dict()
-    return RunSpec(task="peg-in-hole", optimizer=kw.pop("optimizer", "hill-climb"), seed=kw.pop("seed", 1),
-                   budget=kw.pop("budget", 300), scenario=scenario, **kw)
+    phase = Phase(kw.pop("optimizer", "hill-climb"), kw.pop("mode", "joint"))
+    return RunSpec(task="peg-in-hole", phases=[phase], seed=kw.pop("seed", 1), budget=kw.pop("budget", 300),
+                   scenario=scenario, **kw)
 
 
 @pytest.mark.parametrize("mode", ["joint", "actions", "stages"])
@@ -73,7 +74,7 @@ def test_log_holds_every_execution_and_resume_continues_without_redoing(tmp_path
     log = RunLog(tmp_path / "run")
     Optimization(spec(budget=17, until="budget", optimizer="cma"), AnalyticEvaluator(), log, task=peg_task).run()
     header, entries = log.read()
-    assert header["optimizer"] == "cma" and len(entries) == 17
+    assert header["phases"][0]["optimizer"] == "cma" and len(entries) == 17
     # a crash cut the last line in half
     text = log.path.read_text()
     log.path.write_text(text[: len(text) - 40])

@@ -1,17 +1,27 @@
-"""A short TD3 training run saves, resumes, loads and evaluates a model (full training is a benchmark)."""
+"""TD3 training: files, typed hyperparameters, a resume (after SIGKILL too) that ends with the model an
+uninterrupted run gives, evaluation, and the trained model as an optimizer and a warm start."""
 
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 
-from cli_helpers import json_output, tasktune
-from tasktune.rl.evaluate import evaluate
-from tasktune.rl.train import latest_checkpoint, load_hyperparameters, train
+from cli_helpers import assert_one_line_error, json_output, tasktune
+from tasktune.errors import TaskTuneError
+from tasktune.rl.evaluate import evaluate, load_run
+from tasktune.rl.hyperparams import load_hyperparameters, parse_overrides
+from tasktune.rl.train import latest_checkpoint, train
 
-TINY = {"learning_starts": 50, "eval_freq": 100, "eval_episodes": 5, "checkpoint_freq": 100,
-        "net_arch": [32, 32], "batch_size": 32}
+TINY = {"learning_starts": 50, "eval_freq": 100, "eval_episodes": 5, "net_arch": [32, 32], "batch_size": 32}
+TINY_SET = [f"{k}={json.dumps(v)}" for k, v in TINY.items()]
+SHIPPED = Path(__file__).resolve().parents[1] / "models" / "position"
 
 
 @pytest.fixture(scope="module")
@@ -21,35 +31,106 @@ def run_dir(tmp_path_factory):
     return out
 
 
-def test_training_writes_model_config_logs_and_checkpoints(run_dir):
+def policy_parameters(run_dir: Path, name: str = "model.zip") -> dict:
+    from stable_baselines3 import TD3
+
+    return {k: v.numpy() for k, v in TD3.load(run_dir / name, device="cpu").policy.state_dict().items()}
+
+
+def assert_same_policy(a: dict, b: dict) -> None:
+    assert a.keys() == b.keys()
+    for key in a:
+        assert np.array_equal(a[key], b[key]), key
+
+
+def test_training_writes_model_config_logs_and_a_checkpoint(run_dir):
     for name in ("model.zip", "best_model.zip", "config.yaml", "evaluations.npz", "training_summary.json"):
         assert (run_dir / name).is_file(), name
     config = yaml.safe_load((run_dir / "config.yaml").read_text())
     assert config["env_id"] == "tasktune/Position-v0" and config["net_arch"] == [32, 32]
-    assert config["learning_rate"] == load_hyperparameters("position")["learning_rate"]  # from the default block
+    assert config["learning_rate"] == load_hyperparameters("position").learning_rate  # from the default block
     assert list((run_dir / "logs" / "session_0").glob("events.out.tfevents.*"))
     progress = (run_dir / "logs" / "session_0" / "progress.csv").read_text()
     assert "rollout/success_rate" in progress and "rollout/ep_len_mean" in progress
-    assert latest_checkpoint(run_dir)[1] is not None  # the replay buffer is kept for a resume
+    assert latest_checkpoint(run_dir).name == "300"
+    assert list(np.load(run_dir / "evaluations.npz")["timesteps"]) == [100, 200, 300]
 
 
-def test_an_interrupted_training_resumes_where_it_stopped(run_dir, tmp_path):
+@pytest.mark.parametrize("item, message", [
+    ("learning_rat=0.1", "--set: learning_rat: unknown hyperparameter"),
+    ("learning_rate=fast", "--set: learning_rate: Input should be a valid number"),
+    ("gamma=2", "--set: gamma: Input should be less than or equal to 1"),
+    ("net_arch=[]", "--set: net_arch: List should have at least 1 item"),
+    ("learning_rate", "--set: expected KEY=VALUE"),
+])
+def test_hyperparameters_are_typed(item, message):
+    with pytest.raises(TaskTuneError, match=message.replace("[", r"\[")):
+        parse_overrides("position", [item])
+
+
+def test_a_resumed_training_ends_with_the_uninterrupted_model(run_dir, tmp_path):
+    import shutil
+
+    resumed = tmp_path / "resumed"
+    shutil.copytree(run_dir, resumed)
+    summary = train("position", resumed, steps=500, progress=False)
+    assert summary["timesteps"] == 500  # 300 done before, 200 more
+    assert (resumed / "logs" / "session_1" / "progress.csv").is_file()
+    straight = tmp_path / "straight"
+    train("position", straight, steps=500, seed=1, progress=False, overrides=TINY)
+    assert_same_policy(policy_parameters(resumed), policy_parameters(straight))
+    a, b = np.load(resumed / "evaluations.npz"), np.load(straight / "evaluations.npz")
+    for key in ("timesteps", "results", "ep_lengths", "successes"):
+        assert np.array_equal(a[key], b[key]), key
+
+
+def test_a_training_killed_with_sigkill_resumes_to_the_same_model(tmp_path):
+    """A real `tasktune train` is killed mid-run, after its first checkpoint and before its last; the
+    same command resumes it. The result is the model of a run that was never interrupted."""
+    args = ["train", "position", "--steps", "800", "--seed", "2", *sum((["--set", s] for s in TINY_SET), [])]
+    killed = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, "-c", "import sys; from tasktune.console import main; sys.exit(main())",
+                             *args, "--out", str(killed)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.monotonic() + 120
+    pointer = killed / "checkpoints" / "LATEST"
+    while not (pointer.is_file() and int(pointer.read_text() or 0) >= 200):
+        assert proc.poll() is None and time.monotonic() < deadline, "training ended before it could be killed"
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (killed / "model.zip").exists()  # it did not finish
+    done = tasktune(*args, "--out", str(killed))
+    assert done.returncode == 0, done.stderr
+    straight = tmp_path / "straight"
+    train("position", straight, steps=800, seed=2, progress=False, overrides=TINY)
+    assert_same_policy(policy_parameters(killed), policy_parameters(straight))
+    assert np.array_equal(np.load(killed / "evaluations.npz")["results"], np.load(straight / "evaluations.npz")["results"])
+
+
+def test_a_resume_refuses_other_hyperparameters(run_dir, tmp_path):
     import shutil
 
     copy = tmp_path / "copy"
     shutil.copytree(run_dir, copy)
-    summary = train("position", copy, steps=500, progress=False)
-    assert summary["timesteps"] == 500  # 300 done before, 200 more, not 500 more
-    assert (copy / "logs" / "session_1" / "progress.csv").is_file()
-    evaluations = np.load(copy / "evaluations.npz")["timesteps"]
-    assert list(evaluations) == [100, 200, 300, 400, 500]  # the first session's evaluations are kept
+    with pytest.raises(TaskTuneError, match="learning_rate=0.001 there, not 0.01"):
+        train("position", copy, steps=400, progress=False, overrides={"learning_rate": 0.01})
+    with pytest.raises(TaskTuneError, match="holds a training of 'position'"):
+        train("generic-position", copy, steps=400, progress=False)
 
 
-def test_evaluate_reports_success_and_required_steps(run_dir):
-    report = evaluate(run_dir, episodes=5, seed=3)
-    assert report["episodes"] == 5 and 0.0 <= report["success_rate"] <= 1.0
-    again = evaluate(run_dir, episodes=5, seed=3)
-    assert report == again  # seeded episodes, deterministic policy
+def test_evaluation_is_seeded_and_consistent(run_dir):
+    report = evaluate(run_dir, episodes=6, seed=3)
+    assert report == evaluate(run_dir, episodes=6, seed=3)  # seeded episodes, deterministic policy
+    assert report["success_rate_within_5"] <= report["success_rate"]
+    if report["required_steps_max"] is not None:
+        assert 1 <= report["required_steps_median"] <= report["required_steps_max"] <= 20
+
+
+def test_the_shipped_position_model_solves_fresh_episodes():
+    report = evaluate(SHIPPED, episodes=40, seed=777)
+    assert report["success_rate"] >= 0.95
+    assert report["required_steps_median"] <= 2
 
 
 def test_cli_evaluate_plot_and_rl_optimizer(run_dir, tmp_path):
@@ -63,13 +144,38 @@ def test_cli_evaluate_plot_and_rl_optimizer(run_dir, tmp_path):
                                "--vision-error", "none", "--out", str(tmp_path / "rl"), "--json"))
     assert opt["optimizer"] == "rl" and opt["executions"] >= 1
     first = json.loads((tmp_path / "rl" / "runlog.jsonl").read_text().splitlines()[1])
-    assert first["i"] == 1
+    assert first["i"] == 1 and first["optimizer"] == "rl"
 
 
-def test_warm_start_hands_the_model_s_best_to_the_optimizer(run_dir, tmp_path):
-    out = json_output(tasktune("optimize", "--warm-start", str(run_dir), "--seed", "1", "--budget", "8",
+def test_the_warm_start_executes_what_the_model_proposes_then_refines_its_best(tmp_path):
+    from tasktune.rl.envs import PositionEnv
+
+    out = json_output(tasktune("optimize", "--warm-start", str(SHIPPED), "--seed", "1", "--budget", "8",
                                "--until", "budget", "--out", str(tmp_path / "warm"), "--json"))
-    records = [json.loads(l) for l in (tmp_path / "warm" / "runlog.jsonl").read_text().splitlines()[1:]]
+    lines = (tmp_path / "warm" / "runlog.jsonl").read_text().splitlines()
+    header, records = json.loads(lines[0]), [json.loads(line) for line in lines[1:]]
     assert out["executions"] == len(records) == 8
-    assert [r["action"] for r in records[:3]] == [None, None, None]  # the model's proposals, all parameters
-    assert all(r["action"] == "object_peg_in_hole" for r in records[3:])  # then stage by stage
+    assert [p["optimizer"] for p in header["phases"]] == ["rl", "bobyqa"]
+    assert [r["optimizer"] for r in records] == ["rl"] * 3 + ["bobyqa"] * 5
+    # the first three are the programmed parameters, then the model's own moves from them
+    agent, _ = load_run(SHIPPED)
+    env = PositionEnv()
+    names = env.space.names
+    current = np.array([records[0]["params"][n] for n in names])
+    for record in records[1:3]:
+        env.params = current
+        action, _ = agent.predict(env.observe(), deterministic=True)
+        current = np.clip(current + np.clip(action, -1, 1) * env.space.delta_max, env.space.low, env.space.high)
+        assert np.allclose([record["params"][n] for n in names], current, atol=1e-12)
+    # BOBYQA's first execution is the best of the model's three
+    best = max(records[:3], key=lambda r: (r["task"]["success"], r["task"]["reward"]))
+    assert records[3]["params"] == best["params"]
+
+
+def test_bad_training_and_evaluation_input_is_one_line(tmp_path):
+    assert_one_line_error(tasktune("train", "nope"), "unknown model 'nope'")
+    assert_one_line_error(tasktune("train", "position", "--set", "learning_rat=1", "--out", str(tmp_path / "a")),
+                          "learning_rat", "unknown hyperparameter")
+    assert_one_line_error(tasktune("evaluate", str(tmp_path / "missing")), "no such model directory")
+    assert_one_line_error(tasktune("bench", "rl", str(tmp_path / "missing")), "no such model directory")
+    assert_one_line_error(tasktune("plot", str(tmp_path / "missing")), "missing")

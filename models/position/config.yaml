@@ -12,11 +12,9 @@ action_noise_std: 0.2
 net_arch:
 - 128
 - 128
-reward_offset: -1.0
 max_steps: 20
 eval_freq: 2500
 eval_episodes: 100
-checkpoint_freq: 10000
 torch_threads: 1
 env_id: tasktune/Position-v0
 env_kwargs:

@@ -10,7 +10,8 @@ from rich.console import Console
 from .execution import Executor
 from .optim.evaluators import SerialEvaluator
 from .optim.report import LiveProgress
-from .optim.run import Optimization, RunSpec
+from .optim.run import Optimization, Phase, RunSpec
+from .present import result_table
 from .scenario import Scenario
 from .spec.loader import load_task
 
@@ -22,11 +23,9 @@ DEMO_SCENARIO = Scenario(
 
 
 def run_demo(console: Console, optimizer: str = "bobyqa", mode: str = "stages") -> None:
-    from .cli import result_table
-
     task = load_task("peg-in-hole")
     scenario = DEMO_SCENARIO
-    spec = RunSpec(task="peg-in-hole", optimizer=optimizer, mode=mode, seed=0, budget=200,
+    spec = RunSpec(task="peg-in-hole", phases=[Phase(optimizer, mode)], seed=0, budget=200,
                    scenario=scenario.as_dict())
     with Executor(task) as executor:
         first = executor.execute(scenario.programmed_parameters(task.space), scenario.vision_error)

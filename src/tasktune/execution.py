@@ -1,4 +1,4 @@
-"""execute(task, params, scenario) -> ExecutionResult: the one operation everything builds on."""
+"""Executor(task).execute(params, vision_error) -> ExecutionResult: the one operation everything builds on."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Rewards as pure functions of measured distances: equations (6) and (7) of the paper."""
+"""Rewards as pure functions of measured distances: eq. (6) of the position models and eq. (7) of the
+force models."""
 
 from __future__ import annotations
 

@@ -52,3 +52,21 @@ def scenarios(task: TaskDefinition, count: int, seed: int, vision: bool = True) 
     """A fixed, seeded list of scenarios (the same for every method compared on them)."""
     rng = np.random.default_rng(seed)
     return [sample_scenario(task.space, task.spec.scenario, rng, vision) for _ in range(count)]
+
+
+Choice = str  # "sample" (drawn from the task file's scenario section with the seed) or "none"
+
+
+def resolve_scenario(task: TaskDefinition, vision: Choice | tuple[float, float],
+                     programming: Choice | dict[str, float], seed: int) -> Scenario:
+    """The scenario a user asked for: each error drawn ('sample'), absent ('none') or given."""
+    sampled = sample_scenario(task.space, task.spec.scenario, np.random.default_rng(seed))
+    if vision == "sample":
+        vision = sampled.vision_error
+    elif vision == "none":
+        vision = (0.0, 0.0)
+    if programming == "sample":
+        programming = sampled.programming_error
+    elif programming == "none":
+        programming = {}
+    return Scenario(tuple(vision), dict(programming))

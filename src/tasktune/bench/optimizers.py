@@ -1,11 +1,14 @@
-"""Table 3 reproduced and extended: every optimizer on the same seeded peg-in-hole scenarios.
+"""Table 3 reproduced and extended: every optimizer on the same seeded scenarios of a task.
 
-Entries are optimizer names, optionally with a decomposition mode: `hill-climb:stages`.
-Each (entry, run) pair is one optimization process with its own programming error and
-vision error (scenario `run` of a seeded list, the same for every optimizer) and seed `run`,
-stopped at the first full success or after `budget` executions. Processes run in a local
-process pool; every finished process is appended to the CSV at once, and a rerun skips the
-pairs already in it, so an interrupted benchmark resumes.
+An entry is a sequence of phases joined by '+', each an optimizer name with an optional
+decomposition mode: `hill-climb:stages`, or `rl+bobyqa:stages` (a trained model proposes the
+first `WARM_EXECUTIONS`, then BOBYQA refines stage by stage). Each (entry, run) pair is one
+optimization process with its own programming error and vision error (scenario `run` of a
+seeded list, the same for every entry) and seed `run`, stopped at the first full success or
+after `budget` executions. Processes run in a local process pool; every finished process is
+appended to the CSV at once, and a rerun skips the processes already in it, so an interrupted
+benchmark resumes. A row is only reused for the same entry, run, scenario seed, budget and task
+content: a rerun with other settings never mixes rows.
 """
 
 from __future__ import annotations
@@ -17,38 +20,53 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
+from ..errors import TaskTuneError
+from ..optim import registry
+from ..optim.run import Phase
 from ..scenario import scenarios
 from ..spec.loader import load_task
 
-COLUMNS = ["optimizer", "mode", "run", "seed", "vision_error", "programming_error", "success", "executions",
-           "executions_to_success", "executions_to_centering", "best_reward", "wall_time_s"]
+COLUMNS = ["optimizer", "mode", "run", "seed", "scenario_seed", "budget", "task", "task_hash", "vision_error",
+           "programming_error", "success", "executions", "executions_to_success", "executions_to_centering",
+           "best_reward", "wall_time_s"]
+KEY = ("optimizer", "run", "scenario_seed", "budget", "task_hash")
+WARM_EXECUTIONS = 3  # executions of every phase but the last
 
 _evaluators: dict = {}  # per worker process: task -> SerialEvaluator
 
 
-def split_entry(entry: str) -> tuple[str, str, bool]:
-    """'hill-climb', 'hill-climb:stages' or 'rl+bobyqa:stages' -> (optimizer, mode, rl warm start)."""
-    warm = entry.startswith("rl+")
-    name, _, mode = entry.removeprefix("rl+").partition(":")
-    return name, mode or "joint", warm
+def parse_entry(entry: str, options: dict[str, dict] | None = None) -> list[Phase]:
+    """'hill-climb', 'hill-climb:stages' or 'rl+bobyqa:stages' -> its phases (validated)."""
+    phases = []
+    parts = entry.split("+")
+    for i, part in enumerate(parts):
+        name, _, mode = part.strip().partition(":")
+        if name not in registry.names():
+            raise TaskTuneError(f"--optimizers: unknown optimizer '{name}' in '{entry}' "
+                                f"(known: {', '.join(registry.names())})")
+        mode = mode or "joint"
+        if mode not in registry.MODES:
+            raise TaskTuneError(f"--optimizers: unknown mode '{mode}' in '{entry}' (known: {', '.join(registry.MODES)})")
+        phase_options = dict((options or {}).get(name, {}))
+        registry.check(name, phase_options, {"model": "--model DIR"})
+        last = i == len(parts) - 1
+        phases.append(Phase(name, mode, phase_options, None if last else WARM_EXECUTIONS))
+    return phases
 
 
-def run_one(task_name: str, entry: str, run: int, scenario: dict, budget: int, options: dict) -> dict:
+def run_one(task_name: str, entry: str, run: int, scenario: dict, budget: int, phases: list[Phase]) -> dict:
     from ..optim.evaluators import SerialEvaluator
     from ..optim.run import Optimization, RunSpec
 
     task = load_task(task_name)
     if task_name not in _evaluators:
         _evaluators[task_name] = SerialEvaluator(task)
-    optimizer, mode, warm = split_entry(entry)
-    model = options.get("model")
-    spec = RunSpec(task=task_name, optimizer=optimizer, seed=run, budget=budget, scenario=scenario,
-                   options=options if optimizer == "rl" else {}, mode=mode, warm_start=model if warm else None)
+    spec = RunSpec(task=task_name, phases=phases, seed=run, budget=budget, scenario=scenario)
     summary = Optimization(spec, _evaluators[task_name], task=task).run()
     return {
-        "optimizer": entry, "mode": mode, "run": run, "seed": run,
+        "optimizer": entry, "mode": phases[-1].mode, "run": run, "seed": run,
         "vision_error": json.dumps(scenario["vision_error"]),
         "programming_error": json.dumps(scenario["programming_error"]),
         "success": summary.success, "executions": summary.executions,
@@ -59,25 +77,39 @@ def run_one(task_name: str, entry: str, run: int, scenario: dict, budget: int, o
 
 
 def read_rows(path: Path) -> list[dict]:
+    """The complete rows of a results CSV; a last line cut by a kill is dropped from the file."""
     if not path.is_file():
         return []
-    with open(path) as f:
-        return list(csv.DictReader(f))
+    text = path.read_text()
+    if text and not text.endswith("\n"):  # the process was killed while writing its last row
+        text = text[: text.rfind("\n") + 1]
+        path.write_text(text)
+    rows = list(csv.DictReader(text.splitlines()))
+    if rows and set(rows[0]) != set(COLUMNS):
+        raise TaskTuneError(f"{path}: written by another version of the benchmark (columns differ); "
+                            "move it away or choose another --out")
+    return rows
 
 
-def run_benchmark(optimizers: list[str], runs: int = 20, budget: int = 500, seed: int = 2024,
+def _key(row: dict) -> tuple[str, ...]:
+    return tuple(str(row[k]) for k in KEY)
+
+
+def run_benchmark(entries: list[str], runs: int = 20, budget: int = 500, seed: int = 2024,
                   workers: int = 2, out: Path = Path("benchmarks/results/optimizers"),
                   task_name: str = "peg-in-hole", progress: bool = True, options: dict | None = None) -> dict:
+    phases = {entry: parse_entry(entry, options) for entry in entries}
     out.mkdir(parents=True, exist_ok=True)
     csv_path = out / "runs.csv"
     task = load_task(task_name)
     cases = [s.as_dict() for s in scenarios(task, runs, seed)]
-    done = {(r["optimizer"], int(r["run"])) for r in read_rows(csv_path)}
-    todo = [(o, i) for o in optimizers for i in range(runs) if (o, i) not in done]
+    same = {"scenario_seed": seed, "budget": budget, "task": task_name, "task_hash": task.content_hash}
+    done = {_key(r) for r in read_rows(csv_path)}
+    todo = [(e, i) for e in entries for i in range(runs) if _key({"optimizer": e, "run": i, **same}) not in done]
     new_file = not csv_path.is_file()
     with open(csv_path, "a", newline="") as f, Progress(
         TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-        disable=not progress,
+        TimeRemainingColumn(), disable=not progress,
     ) as bar:
         writer = csv.DictWriter(f, COLUMNS)
         if new_file:
@@ -85,21 +117,21 @@ def run_benchmark(optimizers: list[str], runs: int = 20, budget: int = 500, seed
         job = bar.add_task("optimization processes", total=len(todo))
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(workers, mp_context=context) as pool:
-            futures = [pool.submit(run_one, task_name, o, i, cases[i], budget, (options or {}).get(o, {}))
-                       for o, i in todo]
+            futures = [pool.submit(run_one, task_name, e, i, cases[i], budget, phases[e]) for e, i in todo]
             for future in as_completed(futures):
                 try:
                     row = future.result()
                 except Exception as exc:  # one broken process must not stop the others; a rerun retries it
                     bar.console.print(f"[red]{exc.__class__.__name__}: {exc}[/red]")
                 else:
-                    writer.writerow(row)
+                    writer.writerow(row | same)
                     f.flush()
                 bar.advance(job)
-    rows = [r for r in read_rows(csv_path) if r["optimizer"] in optimizers and int(r["run"]) < runs]
-    table = summary_table(rows, optimizers, budget)
+    wanted = {_key({"optimizer": e, "run": i, **same}) for e in entries for i in range(runs)}
+    rows = [r for r in read_rows(csv_path) if _key(r) in wanted]
+    table = summary_table(rows, entries, budget)
     (out / "table.md").write_text(table + "\n")
-    box_plot(rows, optimizers, budget, out / "executions.png")
+    box_plot(rows, entries, budget, out / "executions.png", task_name)
     return {"csv": str(csv_path), "table": table, "plot": str(out / "executions.png")}
 
 
@@ -128,7 +160,7 @@ def summary_table(rows: list[dict], optimizers: list[str], budget: int) -> str:
     return "\n".join(lines)
 
 
-def box_plot(rows: list[dict], optimizers: list[str], budget: int, path: Path) -> None:
+def box_plot(rows: list[dict], optimizers: list[str], budget: int, path: Path, task_name: str) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -142,7 +174,7 @@ def box_plot(rows: list[dict], optimizers: list[str], budget: int, path: Path) -
     ax.set_xscale("log")
     ax.set_xlabel(f"executions to full success (never reached = {budget})")
     ax.grid(axis="x", alpha=0.3)
-    ax.set_title(f"peg-in-hole, {len(data[0]) if data else 0} scenarios per optimizer")
+    ax.set_title(f"{task_name}, {len(data[0]) if data else 0} scenarios per optimizer")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -1,23 +1,38 @@
 """Table 2 of the paper for trained models: simulation time, learning steps and time, the
-programming-error and vision-system-error goals, and required steps."""
+programming-error and vision-system-error goals, required steps, and success in PyBullet."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
 
-from ..rl.evaluate import evaluate
+from ..errors import TaskTuneError
+from ..rl.evaluate import evaluate, load_config
+from ..rl.registration import SIM_TWINS
 
 GOAL = 0.95  # success rate that counts as meeting a goal
 
 
+def simulation_time(run_dir: Path) -> float:
+    """Simulator time spent to build the model's training data (calibration or recordings), from
+    the run's data.json; a model trained in the calibrated cell reports the calibration's."""
+    path = run_dir / "data.json"
+    if path.is_file():
+        return float(json.loads(path.read_text()).get("simulation_time_s", 0.0))
+    return 0.0
+
+
 def model_indices(run_dir: Path, episodes: int = 200, sim_episodes: int = 0) -> dict:
-    summary = json.loads((run_dir / "training_summary.json").read_text())
+    config = load_config(run_dir)
+    summary_path = run_dir / "training_summary.json"
+    if not summary_path.is_file():
+        raise TaskTuneError(f"{run_dir}: no training_summary.json (the training did not finish)")
+    summary = json.loads(summary_path.read_text())
     plain = evaluate(run_dir, episodes=episodes, vision_error=False)
     vision = evaluate(run_dir, episodes=episodes, vision_error=True)
     row = {
         "model": run_dir.name,
-        "simulation_time_s": 0.0,  # trained in the fictitious cell: no simulator at all
+        "simulation_time_s": simulation_time(run_dir),
         "learning_steps": summary.get("learning_steps"),
         "learning_time_s": summary.get("learning_time_s"),
         "programming_error_goal": plain["success_rate"] >= GOAL,
@@ -28,11 +43,11 @@ def model_indices(run_dir: Path, episodes: int = 200, sim_episodes: int = 0) -> 
         "required_steps_mean": plain["required_steps_mean"],
         "required_steps_max": plain["required_steps_max"],
     }
-    if sim_episodes:
-        sim = evaluate(run_dir, episodes=sim_episodes, sim=True, vision_error=False)
+    if sim_episodes and config.env_id in SIM_TWINS:
+        sim = evaluate(run_dir, episodes=sim_episodes, sim=True)
         row.update(sim_success_rate=sim["success_rate"], sim_success_within_5=sim["success_rate_within_5"],
                    sim_required_steps_median=sim["required_steps_median"],
-                   sim_required_steps_max=sim["required_steps_max"])
+                   sim_required_steps_max=sim["required_steps_max"], sim_vision_error=sim["vision_error"])
     return row
 
 
@@ -42,14 +57,14 @@ def table(rows: list[dict]) -> str:
              "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         sim = (f"{100 * r['sim_success_rate']:.0f} % success ({100 * r['sim_success_within_5']:.0f} % within 5), "
-               f"median {r['sim_required_steps_median']:g}, max {r['sim_required_steps_max']}"
+               f"median {r['sim_required_steps_median']}, max {r['sim_required_steps_max']}"
                if "sim_success_rate" in r else "-")
         time = f"{r['learning_time_s'] / 60:.1f} min" if r["learning_time_s"] else "-"
         steps = "-" if r["required_steps_median"] is None else \
             f"{r['required_steps_median']:g} / {r['required_steps_mean']:.2f} / {r['required_steps_max']}"
         lines.append(
-            f"| {r['model']} | {r['simulation_time_s']:.0f} s | {r['learning_steps'] or 'not reached'} | {time} | "
-            f"{'yes' if r['programming_error_goal'] else 'no'} ({100 * r['success_rate']:.0f} %) | "
+            f"| {r['model']} | {r['simulation_time_s'] / 60:.1f} min | {r['learning_steps'] or 'not reached'} | "
+            f"{time} | {'yes' if r['programming_error_goal'] else 'no'} ({100 * r['success_rate']:.0f} %) | "
             f"{'yes' if r['vision_error_goal'] else 'no'} ({100 * r['success_rate_with_vision_error']:.0f} %) | "
             f"{steps} | {sim} |")
     return "\n".join(lines)

@@ -2,11 +2,11 @@
 
 `ask(n)` returns up to n candidate parameter vectors (at least one), `tell(candidates, trials)`
 reports what their executions gave, in the same order. The first candidate of every optimizer
-is the starting point (the operator's programmed parameters). Nothing outside this package
-knows which optimizer runs.
+is the starting point (the operator's programmed parameters). A candidate outside the bounds is
+clipped before anyone executes it; `last_clipped` names what was clipped, per candidate.
 
-State: an optimizer is a deterministic function of (space, start, seed, options) and the
-sequence of trials it was told, so its state is that sequence; `restore` replays it.
+An optimizer is a deterministic function of (space, start, seed, options) and the trials it was
+told, which is how a run resumes: its log is replayed through a fresh optimizer (optim/run.py).
 """
 
 from __future__ import annotations
@@ -70,6 +70,7 @@ class Optimizer(ABC):
         self.rng = np.random.default_rng(self.seed)
         self.history: list[tuple[np.ndarray, Trial]] = []
         self._start_asked = False
+        self.last_clipped: list[list[str]] = []
         self.best_x: np.ndarray | None = None
         self.best_trial: Trial | None = None
 
@@ -80,9 +81,11 @@ class Optimizer(ABC):
             raise ValueError("ask at least one candidate")
         if not self._start_asked:
             self._start_asked = True
+            self.last_clipped = [[]]
             return [self.start.copy()]
-        candidates = self._ask(n)
-        return [self.space.clip(c)[0] for c in candidates]
+        clipped = [self.space.clip(c) for c in self._ask(n)]
+        self.last_clipped = [names for _, names in clipped]
+        return [x for x, _ in clipped]
 
     def tell(self, candidates: Sequence[np.ndarray], trials: Sequence[Trial]) -> None:
         if len(candidates) != len(trials):
@@ -107,31 +110,6 @@ class Optimizer(ABC):
             raise RuntimeError("nothing has been told yet")
         return self.best_x, self.best_trial
 
-    # ------------------------------------------------------------------ state
-
-    def state(self) -> dict[str, Any]:
-        return {
-            "name": self.name,
-            "seed": self.seed,
-            "start": self.start.tolist(),
-            "options": self.options,
-            "history": [[x.tolist(), t.as_dict()] for x, t in self.history],
-        }
-
-    def restore(self, history: Sequence[tuple[Sequence[float], Trial]], batch: int = 1) -> None:
-        """Replay a recorded sequence of whole batches: the optimizer must ask exactly what was recorded."""
-        i = 0
-        while i < len(history):
-            asked = self.ask(batch)
-            told = history[i: i + len(asked)]
-            if len(told) < len(asked):
-                raise ReplayMismatch(f"the history ends inside a batch of {len(asked)} candidates")
-            for a, (x, _) in zip(asked, told):
-                if not np.allclose(a, x, rtol=0, atol=1e-12):
-                    raise ReplayMismatch(f"recorded candidate {i + 1} differs from what {self.name} proposes")
-            self.tell(asked, [t for _, t in told])
-            i += len(asked)
-
     # ------------------------------------------------------------------ for subclasses
 
     def _tell_start(self, x: np.ndarray, trial: Trial) -> None:
@@ -143,7 +121,3 @@ class Optimizer(ABC):
 
     @abstractmethod
     def _tell(self, candidates: list[np.ndarray], trials: list[Trial]) -> None: ...
-
-
-class ReplayMismatch(RuntimeError):
-    """A run log that the optimizer, with its seed, would not have produced."""

@@ -1,8 +1,15 @@
-"""Optimizer names as the CLI and the benchmark know them."""
+"""Optimizer names as the CLI and the benchmark know them.
+
+The training-free optimizers are built in. Other packages add theirs through the
+`tasktune.optimizers` entry-point group (tasktune's rl package registers `rl` there), or at run
+time with `register`; an entry point is imported only when its optimizer is asked for.
+"""
 
 from __future__ import annotations
 
 from functools import partial
+from importlib.metadata import entry_points
+from typing import Any, Callable
 
 from ..errors import TaskTuneError
 from .bobyqa import BOBYQA
@@ -11,13 +18,10 @@ from .hill_climb import HillClimber
 from .optuna_samplers import TPE, GaussianProcess
 from .random_search import RandomSearch
 
-def _policy(space, start, seed, **options):
-    from ..rl.policy_optimizer import PolicyOptimizer  # imports torch: only when asked for
+ENTRY_POINT_GROUP = "tasktune.optimizers"
+MODES = ("joint", "actions", "stages")
 
-    return PolicyOptimizer(space, start, seed, **options)
-
-
-OPTIMIZERS = {
+_BUILTIN: dict[str, Callable[..., Any]] = {
     "hill-climb": partial(HillClimber),
     "hill-climb-adaptive": partial(HillClimber, adaptive=True),
     "hill-climb-recency": partial(HillClimber, recency=True),
@@ -27,15 +31,60 @@ OPTIMIZERS = {
     "tpe": TPE,
     "gp": GaussianProcess,
     "bobyqa": BOBYQA,
-    "rl": _policy,
 }
+_registered: dict[str, Callable[..., Any]] = {}
+
+
+def register(name: str, factory: Callable[..., Any]) -> None:
+    """Add an optimizer: `factory(space, start, seed, **options)` returns an Optimizer."""
+    _registered[name] = factory
+
+
+def _plugins() -> dict[str, Any]:
+    return {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP)}
+
+
+def names() -> list[str]:
+    """Every optimizer that can be asked for (plugins are listed, not imported)."""
+    return list(_BUILTIN) + [n for n in (*_registered, *_plugins()) if n not in _BUILTIN]
+
+
+def factory(name: str) -> Callable[..., Any]:
+    if name in _BUILTIN:
+        return _BUILTIN[name]
+    if name not in _registered:
+        plugin = _plugins().get(name)
+        if plugin is None:
+            raise TaskTuneError(f"unknown optimizer '{name}' (known: {', '.join(names())})")
+        _registered[name] = plugin.load()
+    return _registered[name]
+
+
+def _attribute(name: str, attribute: str, default: Any) -> Any:
+    made = factory(name)
+    return getattr(made.func if isinstance(made, partial) else made, attribute, default)
+
+
+def required_options(name: str) -> tuple[str, ...]:
+    """Options the optimizer cannot run without (a trained model's directory, say)."""
+    return tuple(_attribute(name, "required_options", ()))
+
+
+def default_mode(name: str) -> str:
+    """How the optimizer is used when no --mode is given (stage by stage, or all parameters at once)."""
+    return _attribute(name, "default_mode", "stages")
+
+
+def check(name: str, options: dict[str, Any], option_flags: dict[str, str] | None = None) -> None:
+    """Refuse an unknown optimizer or a missing required option before anything runs."""
+    for option in required_options(name):
+        if options.get(option) is None:
+            flag = (option_flags or {}).get(option, option)
+            raise TaskTuneError(f"optimizer '{name}' needs {flag}")
+
 
 def make_optimizer(name: str, space, start, seed: int, **options):
-    try:
-        factory = OPTIMIZERS[name]
-    except KeyError:
-        raise TaskTuneError(f"unknown optimizer '{name}' (known: {', '.join(OPTIMIZERS)})") from None
-    optimizer = factory(space, start, seed, **options)
+    optimizer = factory(name)(space, start, seed, **options)
     optimizer.name = name
     return optimizer
 

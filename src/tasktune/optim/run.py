@@ -28,23 +28,41 @@ from .runlog import RunLog
 
 
 @dataclass
+class Phase:
+    """One optimizer's turn: `executions` of them (None: until the budget or the goal), in `mode`.
+
+    A warm start is two phases: a trained model proposes the first few executions, then another
+    optimizer refines from the best of them.
+    """
+
+    optimizer: str
+    mode: Literal["joint", "actions", "stages"] = "stages"
+    options: dict[str, Any] = field(default_factory=dict)
+    executions: int | None = None
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> "Phase":
+        return cls(**{k: data[k] for k in cls.__dataclass_fields__ if k in data})
+
+
+@dataclass
 class RunSpec:
     """Everything that determines an optimization process (stored in the run log's header)."""
 
     task: str
-    optimizer: str
+    phases: list[Phase]
     seed: int = 0
     budget: int = 500
     until: Literal["success", "budget"] = "success"
-    mode: Literal["joint", "actions", "stages"] = "joint"
     batch: int | None = None  # None: the optimizer's natural batch
     overrides: list[str] = field(default_factory=list)
-    options: dict[str, Any] = field(default_factory=dict)
     scenario: dict[str, Any] = field(default_factory=dict)
-    # A trained position model proposes the first `warm_steps` executions (joint), then the
-    # optimizer goes on from the best of them: "RL proposes, TOF refines".
-    warm_start: str | None = None
-    warm_steps: int = 3
+    task_hash: str | None = None  # content hash of the validated task: a resume on another task is refused
+
+    @property
+    def label(self) -> str:
+        """'bobyqa', or 'rl+bobyqa' for a warm start."""
+        return "+".join(p.optimizer for p in self.phases)
 
     def load(self) -> TaskDefinition:
         return load_task(self.task, self.overrides)
@@ -54,7 +72,9 @@ class RunSpec:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "RunSpec":
-        return cls(**{k: data[k] for k in cls.__dataclass_fields__ if k in data})
+        fields_ = {k: data[k] for k in cls.__dataclass_fields__ if k in data}
+        fields_["phases"] = [Phase.from_dict(p) for p in data.get("phases", [])]
+        return cls(**fields_)
 
 
 @dataclass
@@ -66,14 +86,17 @@ class Record:
     params: dict[str, float]
     trial: Trial  # judged as the optimizer saw it
     task: Trial  # judged on the whole task
+    optimizer: str = ""  # the phase's optimizer that proposed it
+    clipped: list[str] = field(default_factory=list)  # parameters its proposal had outside the bounds
 
     def as_entry(self) -> dict[str, Any]:
-        return {"i": self.index, "action": self.action, "params": self.params,
-                "trial": self.trial.as_dict(), "task": self.task.as_dict()}
+        return {"i": self.index, "action": self.action, "params": self.params, "optimizer": self.optimizer,
+                "clipped": self.clipped, "trial": self.trial.as_dict(), "task": self.task.as_dict()}
 
     @classmethod
     def from_entry(cls, e: dict[str, Any]) -> "Record":
-        return cls(e["i"], e["action"], e["params"], Trial.from_dict(e["trial"]), Trial.from_dict(e["task"]))
+        return cls(e["i"], e["action"], e["params"], Trial.from_dict(e["trial"]), Trial.from_dict(e["task"]),
+                   e.get("optimizer", ""), list(e.get("clipped", [])))
 
 
 @dataclass
@@ -100,7 +123,7 @@ def summarize(spec: RunSpec, records: list[Record], wall_time: float) -> RunSumm
     first = lambda flag: next((r.index for r in records if getattr(r.task, flag)), None)  # noqa: E731
     best = max(records, key=lambda r: (r.task.success, r.task.reward)) if records else None
     return RunSummary(
-        optimizer=spec.optimizer, seed=spec.seed, success=first("success") is not None,
+        optimizer=spec.label, seed=spec.seed, success=first("success") is not None,
         executions=len(records), executions_to_success=first("success"),
         executions_to_centering=first("centered"), best_reward=best.task.reward if best else float("nan"),
         best_params=best.params if best else {}, scenario=spec.scenario, wall_time_s=wall_time,
@@ -118,6 +141,8 @@ class Optimization:
                  progress: Progress | None = None, task: TaskDefinition | None = None):
         self.spec = spec
         self.task = task or spec.load()
+        if spec.task_hash is None:
+            spec.task_hash = self.task.content_hash
         self.evaluator = evaluator
         self.log = log
         self.progress = progress
@@ -132,29 +157,42 @@ class Optimization:
         if self.log is not None and not self.log.exists():
             self.log.create(self.spec.as_dict())
         params = self.scenario.programmed_parameters(self.task.space)
-        if self.spec.warm_start is not None:
-            self._tune(self.task.space.names, params, None, "success", optimizer="rl",
-                       options={"model": self.spec.warm_start}, limit=self.spec.warm_steps)
-        if self.spec.mode == "joint":
-            self._tune(self.task.space.names, params, action=None, goal="success")
-            return summarize(self.spec, self.records, time.perf_counter() - start)
-        for index in range(len(self.task.spec.actions)):
-            if self.spec.mode == "actions":
-                names = referenced_parameters(self.task.spec, index)
-                stages = [StageSpec(parameters=names, goal="success")] if names else []
-            else:
-                stages = action_stages(self.task.spec, index)
-            if not all(self._tune(s.parameters, params, index, s.goal) for s in stages):
-                break  # a stage that never reached its goal: the later ones cannot
+        for phase in self.spec.phases:
+            limit = None if phase.executions is None else len(self.records) + phase.executions
+            self._run_phase(phase, params, limit)
+            if self._finished():
+                break
         return summarize(self.spec, self.records, time.perf_counter() - start)
 
     def resume(self) -> RunSummary:
         """Continue the logged run: logged executions are replayed, not redone."""
+        if self.spec.task_hash != self.task.content_hash:
+            raise TaskTuneError(f"cannot resume {self.log.path}: the task {self.spec.task} changed since the run "
+                                "started (its content hash differs)")
         _, entries = self.log.read()
         self._replay = [Record.from_entry(e) for e in entries]
         return self.run()
 
     # ------------------------------------------------------------------ the loop
+
+    def _run_phase(self, phase: Phase, params: dict[str, float], limit: int | None) -> None:
+        if phase.mode == "joint":
+            self._tune(self.task.space.names, params, None, "success", phase, limit)
+            return
+        for index in range(len(self.task.spec.actions)):
+            if phase.mode == "actions":
+                names = referenced_parameters(self.task.spec, index)
+                stages = [StageSpec(parameters=names, goal="success")] if names else []
+            else:
+                stages = action_stages(self.task.spec, index)
+            if not all(self._tune(s.parameters, params, index, s.goal, phase, limit) for s in stages):
+                return  # a stage that never reached its goal: the later ones cannot
+
+    def _keeps_going(self, goal: str, action: int | None) -> bool:
+        """With --until budget, the task's own success does not end the search (an earlier action's
+        or a stage's goal still does: the next one is tuned from there)."""
+        last_action = action is None or action == len(self.task.spec.actions) - 1
+        return self.spec.until == "budget" and goal == "success" and last_action
 
     def _finished(self, limit: int | None = None) -> bool:
         spec = self.spec
@@ -162,8 +200,8 @@ class Optimization:
             return True
         return spec.until == "success" and any(r.task.success for r in self.records)
 
-    def _tune(self, names, params: dict[str, float], action: int | None, goal: str,
-              optimizer: str | None = None, options: dict | None = None, limit: int | None = None) -> bool:
+    def _tune(self, names, params: dict[str, float], action: int | None, goal: str, phase: Phase,
+              limit: int | None) -> bool:
         """Tune `names` in place in `params` until `goal` holds for the judged action (or task),
         or until `limit` executions in all."""
         if self._finished(limit):
@@ -171,8 +209,7 @@ class Optimization:
         space = self.task.space.subspace(names)
         start = space.to_vector(params)
         seed = self.spec.seed + (action or 0) + 100 * len(self.records)
-        optimizer = make_optimizer(optimizer or self.spec.optimizer, space, start, seed,
-                                   **(self.spec.options if options is None else options))
+        optimizer = make_optimizer(phase.optimizer, space, start, seed, **phase.options)
         batch = self.spec.batch or default_batch(optimizer)
         action_name = None if action is None else self.task.spec.actions[action].name
         last = self.records[-1] if self.records else None
@@ -187,12 +224,13 @@ class Optimization:
         while not self._finished(limit):
             left = min(self.spec.budget, limit or self.spec.budget) - len(self.records)
             candidates = optimizer.ask(min(batch, left))
+            clipped = optimizer.last_clipped
             jobs = [({**params, **space.to_dict(c)}, self.scenario.vision_error) for c in candidates]
             outcomes = self._evaluate(jobs, action, action_name)
             trials = [judged for judged, _ in outcomes]
             optimizer.tell(candidates, trials)
-            new = [Record(len(self.records) + i + 1, action_name, job[0], judged, task)
-                   for i, (job, (judged, task)) in enumerate(zip(jobs, outcomes))]
+            new = [Record(len(self.records) + i + 1, action_name, job[0], judged, task, optimizer.name, names)
+                   for i, (job, (judged, task), names) in enumerate(zip(jobs, outcomes, clipped))]
             for record in new:
                 self.records.append(record)
                 if self.progress is not None:
@@ -201,7 +239,7 @@ class Optimization:
             if self.log is not None and fresh:
                 self.log.append(fresh)
             reached = [getattr(t, goal) for t in trials]
-            if any(reached):
+            if any(reached) and not self._keeps_going(goal, action):
                 params.update(space.to_dict(candidates[reached.index(True)]))
                 return True
         params.update(space.to_dict(optimizer.best[0]))
@@ -214,11 +252,9 @@ class Optimization:
         for record, (params, _) in zip(logged, jobs):
             if record.action != action_name or any(abs(record.params[k] - v) > 1e-12 for k, v in params.items()):
                 raise TaskTuneError(
-                    f"cannot resume: execution {record.index} in the log is not what {self.spec.optimizer} "
+                    f"cannot resume: execution {record.index} in the log is not what {self.spec.label} "
                     f"with seed {self.spec.seed} proposes (was the log edited?)")
         outcomes = [(r.trial, r.task) for r in logged]
         if len(logged) < len(jobs):
             outcomes += [(e.judged(action), e.task) for e in self.evaluator.evaluate(jobs[len(logged):])]
         return outcomes
-
-

@@ -4,12 +4,16 @@ Observation: the current parameters (normalized to [-1, 1] over their bounds) an
 positions they produce (the TCP where it grasps and where it inserts, in the robot's frame, in
 metres); the generic model adds the object type (one-hot) and its dimensions.
 Action: [-1, 1]^n, scaled by each parameter's delta_max and added to the parameters.
-Reward: eq. (6). An episode starts from a sampled programming error (and a vision error when
-enabled), terminates on full success (grasped and inserted) and is truncated at `max_steps`.
-`info["is_success"]` is set at every step.
+Reward: eq. (6) plus `reward_offset`. Eq. (6) is positive whenever the object is held, so an agent
+that holds it and never finishes would out-earn one that succeeds; with the default offset of -1
+every step before success costs, and the reward trains with any standard client. `info["eq6"]`
+keeps the paper's reward. An episode starts from a sampled programming error (and a vision error
+when enabled) and terminates on full success (grasped and inserted); the time limit is the
+registration's `max_episode_steps`. `info["is_success"]` is set at every step.
 
 `PositionEnv` judges with the calibrated fictitious cell (no physics); `PositionSimEnv` has the
-same spaces and executes every step in the PyBullet cell.
+same spaces and executes every step in the PyBullet cell. `render_mode="rgb_array"` returns the
+PyBullet camera's picture of the scene; "human" shows it in the PyBullet GUI.
 """
 
 from __future__ import annotations
@@ -19,26 +23,73 @@ import numpy as np
 from gymnasium import spaces
 
 from ..params import Parameter, ParameterSpace
-from ..success import ActionOutcome
 from ..scenario import sample_scenario
 from ..spec.loader import TaskDefinition, load_task
 from ..spec.schema import Hole, radial_clearance
+from ..success import ActionOutcome
 from .cell_model import SHAPES, CellConstants, Layout, ObjectGeometry, predict
 
 PARAMETER_NAMES = ("grasp.x", "grasp.y", "grasp.z", "insert.x", "insert.y", "insert.z")
+REWARD_OFFSET = -1.0  # added to eq. (6): see the module docstring
+RENDER_MODES = ["rgb_array", "human"]
 
 
-class PositionEnv(gym.Env):
+class CellPicture:
+    """Rendering for the environments: a PyBullet cell of the task, posed to show the episode."""
+
+    metadata = {"render_modes": RENDER_MODES, "render_fps": 4}
+    render_mode: str | None = None
+
+    def _picture_task(self) -> TaskDefinition:
+        return self.definition
+
+    def pose_picture(self, cell) -> None:
+        """Arrange `cell` to show the current state (by default: the gripper at the grasp position)."""
+        cell.reset()
+        cell.robot.place(self.grasp_tcp())
+
+    def picture_cell(self):
+        from ..sim.cell import Cell
+
+        task = self._picture_task()
+        cached = getattr(self, "_picture", None)
+        if cached is None or cached[0] is not task:
+            self.close_picture()
+            self._picture = (task, Cell(task.spec, gui=self.render_mode == "human"))
+        return self._picture[1]
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() was called without a render_mode; pass render_mode='rgb_array' to gym.make")
+            return None
+        from ..sim.camera import snapshot
+
+        cell = self.picture_cell()
+        with cell.world.drawing_paused():
+            self.pose_picture(cell)
+        if self.render_mode == "rgb_array":
+            return snapshot(cell, self._picture_task().spec.camera)
+        return None
+
+    def close_picture(self) -> None:
+        cached = getattr(self, "_picture", None)
+        if cached is not None:
+            cached[1].close()
+            self._picture = None
+
+
+class PositionEnv(CellPicture, gym.Env):
     """Fictitious environment of the Position model on a task file (default: peg-in-hole)."""
 
-    metadata = {"render_modes": []}
-
-    def __init__(self, task: str = "peg-in-hole", vision_error: bool = False, max_steps: int = 20,
-                 constants: CellConstants | None = None):
+    def __init__(self, task: str = "peg-in-hole", vision_error: bool = False, reward_offset: float = REWARD_OFFSET,
+                 render_mode: str | None = None, constants: CellConstants | None = None):
+        if render_mode is not None and render_mode not in RENDER_MODES:
+            raise ValueError(f"render_mode must be one of {RENDER_MODES}, got {render_mode!r}")
+        self.render_mode = render_mode
         self.definition: TaskDefinition = load_task(task)
         self.space = self.definition.space.subspace(PARAMETER_NAMES)
-        self.vision = vision_error
-        self.max_steps = max_steps
+        self.vision = bool(vision_error)
+        self.reward_offset = float(reward_offset)
         self.constants = constants or CellConstants.load()
         spec = self.definition.spec
         peg, hole = spec.objects["peg"], spec.objects["hole"]
@@ -82,15 +133,18 @@ class PositionEnv(gym.Env):
         outcome = self.execute(self.params)
         self.steps += 1
         terminated = bool(outcome.grasped and outcome.inserted)
-        truncated = self.steps >= self.max_steps and not terminated
-        info = {"is_success": terminated, "grasped": outcome.grasped, "collided": outcome.collided,
-                "inserted": outcome.inserted, "params": self.space.to_dict(self.params)}
-        return self.observe(), float(outcome.reward), terminated, truncated, info
+        info = {"is_success": terminated, "eq6": float(outcome.reward), "grasped": outcome.grasped,
+                "collided": outcome.collided, "inserted": outcome.inserted, "params": self.space.to_dict(self.params)}
+        return self.observe(), float(outcome.reward) + self.reward_offset, terminated, False, info
 
     # ------------------------------------------------------------------ model of the cell
 
     def execute(self, params: np.ndarray) -> ActionOutcome:
         return predict(params[:3], params[3:], self.vision_error, self.geometry, self.layout, self.constants)
+
+    def grasp_tcp(self) -> np.ndarray:
+        """Where the gripper closes: the detected object frame plus the grasp offset."""
+        return self.layout.object_frame + np.array([*self.vision_error, 0.0]) + self.params[:3]
 
     def observe(self) -> np.ndarray:
         """Normalized parameters, then the TCP positions they produce (as the robot believes)."""
@@ -100,25 +154,48 @@ class PositionEnv(gym.Env):
         insert_tcp = self.layout.hole_frame + self.params[3:]
         return np.concatenate([(self.params - centre) / half, grasp_tcp, insert_tcp]).astype(np.float32)
 
+    def close(self):
+        self.close_picture()
 
-class PositionSimEnv(PositionEnv):
-    """The same spaces; every step executes the task in the PyBullet cell."""
 
-    def __init__(self, task: str = "peg-in-hole", vision_error: bool = False, max_steps: int = 20):
-        super().__init__(task, vision_error, max_steps)
-        self._executor = None
+class SimulatedSteps:
+    """Every step executes the task in its PyBullet cell (one client per environment instance);
+    the picture is the cell as that execution left it."""
+
+    _executor = None
+    _executor_task = None
 
     def execute(self, params: np.ndarray) -> ActionOutcome:
         from ..execution import Executor
 
-        if self._executor is None:
-            self._executor = Executor(self.definition)
-        return self._executor.execute(self.space.to_dict(params), tuple(self.vision_error)).actions[0]
+        task = self._picture_task()
+        if self._executor is None or self._executor_task is not task:
+            self.close_executor()
+            self._executor, self._executor_task = Executor(task), task
+        values = {**task.space.defaults, **self.space.to_dict(params)}
+        return self._executor.execute(values, tuple(self.vision_error)).actions[0]
 
-    def close(self):
+    def picture_cell(self):
+        if self.render_mode == "rgb_array" and self._executor is not None:
+            return self._executor.cell
+        return super().picture_cell()
+
+    def pose_picture(self, cell) -> None:
+        if self._executor is None or cell is not self._executor.cell:
+            super().pose_picture(cell)
+
+    def close_executor(self) -> None:
         if self._executor is not None:
             self._executor.close()
             self._executor = None
+
+    def close(self):
+        self.close_executor()
+        super().close()
+
+
+class PositionSimEnv(SimulatedSteps, PositionEnv):
+    """The Position model's spaces; every step executes the task in the PyBullet cell."""
 
 
 # Object families of the generic model: dimension ranges (metres).
@@ -130,6 +207,7 @@ GENERIC_SPACE = ParameterSpace([
 ])
 GRASP_BELOW_TOP = 0.015  # nominal TCP depth below an object's top (a sphere is grasped at its equator)
 APPROACH_ABOVE_OPENING = 0.015  # nominal height of the object's base above the hole at the insertion pose
+GENERIC_CLEARANCE = 0.002  # the hole is this much wider than the object (radius, or half-width)
 
 
 def nominal_parameters(obj: ObjectGeometry) -> np.ndarray:
@@ -139,9 +217,6 @@ def nominal_parameters(obj: ObjectGeometry) -> np.ndarray:
 
 def hole_depth_for(obj: ObjectGeometry) -> float:
     return obj.radius if obj.shape == "sphere" else 0.7 * obj.height
-
-
-GENERIC_CLEARANCE = 0.002  # the hole is this much wider than the object (radius, or half-width)
 
 
 def generic_hole(obj: ObjectGeometry, position=(0.0, 0.0)) -> Hole:
@@ -158,24 +233,26 @@ class GenericPositionEnv(PositionEnv):
     """The Generic position model's environment: a box, cylinder, cone or sphere of random size per
     episode, its type and dimensions in the observation, the hole made to fit it (2 mm clearance)."""
 
-    def __init__(self, vision_error: bool = False, max_steps: int = 20, constants: CellConstants | None = None):
-        super().__init__("peg-in-hole", vision_error, max_steps, constants)
+    def __init__(self, vision_error: bool = False, reward_offset: float = REWARD_OFFSET,
+                 render_mode: str | None = None, constants: CellConstants | None = None):
+        super().__init__("peg-in-hole", vision_error, reward_offset, render_mode, constants)
         self.space = GENERIC_SPACE
         self.action_space = spaces.Box(-1.0, 1.0, (self.space.dim,), dtype=np.float32)
         self.observation_space = spaces.Box(-2.0, 2.0, (self.observation_size(),), dtype=np.float32)
         self.params = self.space.to_vector(self.space.defaults)
+        self._tasks: dict[ObjectGeometry, TaskDefinition] = {}
 
     def observation_size(self) -> int:
         return self.space.dim + 6 + len(SHAPES) + 2
+
+    def nominal(self) -> np.ndarray:
+        return nominal_parameters(self.geometry)
 
     def sample_object(self) -> ObjectGeometry:
         shape = SHAPES[int(self.np_random.integers(len(SHAPES)))]
         radius = float(self.np_random.uniform(*GENERIC_RANGES["radius"]))
         height = 2 * radius if shape == "sphere" else float(self.np_random.uniform(*GENERIC_RANGES["height"]))
         return ObjectGeometry(shape, radius, height)
-
-    def nominal(self) -> np.ndarray:
-        return nominal_parameters(self.geometry)
 
     def sample_episode(self) -> None:
         self.geometry = self.sample_object()
@@ -184,7 +261,19 @@ class GenericPositionEnv(PositionEnv):
                              generic_clearance(self.geometry))
         super().sample_episode()
 
+    def _picture_task(self) -> TaskDefinition:
+        """The peg-in-hole task with this episode's object and its fitted hole."""
+        from .generic_tasks import generic_task
+
+        if self.geometry not in self._tasks:
+            self._tasks = {self.geometry: generic_task(self.geometry)}
+        return self._tasks[self.geometry]
+
     def observe(self) -> np.ndarray:
         one_hot = np.eye(len(SHAPES))[SHAPES.index(self.geometry.shape)]
         dims = [self.geometry.radius / GENERIC_RANGES["radius"][1], self.geometry.height / GENERIC_RANGES["height"][1]]
         return np.concatenate([super().observe(), one_hot, dims]).astype(np.float32)
+
+
+class GenericPositionSimEnv(SimulatedSteps, GenericPositionEnv):
+    """The Generic position model's spaces; every step executes the episode's object in PyBullet."""

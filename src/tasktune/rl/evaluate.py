@@ -1,5 +1,5 @@
 """Evaluate a trained model: success rate and required steps (executions to success) on fresh
-seeded episodes, in the fictitious environment or, with `sim`, in the PyBullet cell."""
+seeded episodes, in the fictitious environment or, with `sim`, in its PyBullet twin."""
 
 from __future__ import annotations
 
@@ -12,8 +12,8 @@ import yaml
 from rich.progress import track
 
 from ..errors import TaskTuneError
-
-SIM_IDS = {"tasktune/Position-v0": "tasktune/PositionSim-v0"}
+from .hyperparams import Hyperparameters, from_file
+from .registration import SIM_TWINS
 
 
 def model_path(run_dir: Path) -> Path:
@@ -24,37 +24,57 @@ def model_path(run_dir: Path) -> Path:
     raise TaskTuneError(f"{run_dir}: no model.zip (train one with `tasktune train`)")
 
 
+def load_config(run_dir: Path) -> Hyperparameters:
+    path = run_dir / "config.yaml"
+    if not run_dir.is_dir():
+        raise TaskTuneError(f"{run_dir}: no such model directory")
+    if not path.is_file():
+        raise TaskTuneError(f"{run_dir}: no config.yaml next to the model")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError:
+        raise TaskTuneError(f"{path}: malformed YAML") from None
+    return from_file(data, str(path))
+
+
 def load_run(run_dir: Path):
     from stable_baselines3 import TD3
 
-    config_path = run_dir / "config.yaml"
-    if not config_path.is_file():
-        raise TaskTuneError(f"{run_dir}: no config.yaml next to the model")
-    config = yaml.safe_load(config_path.read_text())
-    return TD3.load(model_path(run_dir), device="cpu"), config
+    config = load_config(run_dir)
+    path = model_path(run_dir)
+    try:
+        agent = TD3.load(path, device="cpu")
+    except Exception as exc:  # a zip that SB3 cannot read: name the file, not the internals
+        raise TaskTuneError(f"{path}: not a Stable-Baselines3 TD3 model ({exc.__class__.__name__})") from None
+    return agent, config
+
+
+def sim_twin(env_id: str) -> str:
+    if env_id not in SIM_TWINS:
+        raise TaskTuneError(f"--sim: no simulator-backed environment for {env_id}")
+    return SIM_TWINS[env_id]
 
 
 def evaluate(run_dir: Path, episodes: int = 100, seed: int = 12345, sim: bool = False,
              vision_error: bool | None = None, max_steps: int | None = None, progress: bool = False) -> dict[str, Any]:
     agent, config = load_run(run_dir)
-    env_id = config["env_id"]
-    if sim:
-        if env_id not in SIM_IDS:
-            raise TaskTuneError(f"--sim: no simulator-backed environment for {env_id}")
-        env_id = SIM_IDS[env_id]
-    kwargs = dict(config.get("env_kwargs", {}))
+    env_id = sim_twin(config.env_id) if sim else config.env_id
+    kwargs = dict(config.env_kwargs)
     if vision_error is not None:
         kwargs["vision_error"] = vision_error
-    env = gym.make(env_id, max_steps=max_steps or config["max_steps"], **kwargs)
+    env = gym.make(env_id, max_episode_steps=max_steps or config.max_steps, **kwargs)
+    if env.observation_space.shape != agent.observation_space.shape:
+        raise TaskTuneError(f"{run_dir}: the model observes {agent.observation_space.shape}, "
+                            f"{env_id} gives {env.observation_space.shape}")
     steps, successes = [], []
     episodes_iter = range(episodes)
     for episode in track(episodes_iter, description="episodes") if progress else episodes_iter:
         obs, _ = env.reset(seed=seed + episode)
-        for step in range(1, env.unwrapped.max_steps + 1):
+        step, done, info = 0, False, {}
+        while not done:
             action, _ = agent.predict(obs, deterministic=True)
             obs, _, terminated, truncated, info = env.step(action)
-            if terminated or truncated:
-                break
+            step, done = step + 1, terminated or truncated
         successes.append(bool(info["is_success"]))
         steps.append(step)
     env.close()

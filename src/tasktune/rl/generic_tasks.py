@@ -1,5 +1,6 @@
 """PyBullet versions of the generic model's objects: the peg-in-hole task with the peg replaced by
-a box, cylinder, cone or sphere and the hole made to fit it (2 mm radial clearance)."""
+a box, cylinder, cone or sphere, the hole made to fit it, and the generic model's parameter bounds
+(so that the simulator-backed generic environment can execute whatever the model proposes)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import yaml
 
 from ..spec.loader import TaskDefinition, task_from_dict
 from .cell_model import ObjectGeometry
-from .envs import generic_hole, nominal_parameters
+from .envs import GENERIC_SPACE, generic_hole, nominal_parameters
 
 
 def generic_task(obj: ObjectGeometry) -> TaskDefinition:
@@ -25,13 +26,9 @@ def generic_task(obj: ObjectGeometry) -> TaskDefinition:
         if obj.shape == "cone" and obj.top_radius is not None:
             shape["top_radius"] = obj.top_radius
     raw["objects"]["peg"] = shape
-    hole = raw["objects"]["hole"]
     fitted = generic_hole(obj)
-    hole.update(radius=fitted.radius, depth=fitted.depth, profile=fitted.profile)
-    nominal = nominal_parameters(obj)
-    for name, value in zip(("grasp.x", "grasp.y", "grasp.z", "insert.x", "insert.y", "insert.z"), nominal):
-        p = raw["parameters"][name]
-        p["default"] = float(value)
-        p["low"], p["high"] = min(p["low"], value - 0.03), max(p["high"], value + 0.03)
+    raw["objects"]["hole"].update(radius=fitted.radius, depth=fitted.depth, profile=fitted.profile)
+    for parameter, value in zip(GENERIC_SPACE, nominal_parameters(obj)):
+        raw["parameters"][parameter.name].update(default=float(value), low=parameter.low, high=parameter.high)
     raw["name"] = f"generic-{obj.shape}"
     return task_from_dict(raw, f"generic-{obj.shape}")

@@ -1,7 +1,9 @@
 # TD3 hyperparameters (Stable-Baselines3), as in rl-baselines3-zoo: a default block, one block per
 # model overriding it. `tasktune train MODEL` saves the merged block next to the model (config.yaml).
+# The reward is the environment's own (eq. 6 plus its reward_offset, see tasktune/rl/envs.py).
 default:
   total_timesteps: 50000
+  max_steps: 20                  # episode time limit
   learning_rate: 0.001
   buffer_size: 200000
   learning_starts: 1000
@@ -13,14 +15,8 @@ default:
   policy_delay: 2
   action_noise_std: 0.2          # Gaussian exploration noise, in action units ([-1, 1])
   net_arch: [128, 128]           # twice the steps per second of [256, 256] on one core
-  # Eq. (6) is positive whenever the object is held, so an agent that never finishes would
-  # collect more than one that succeeds; training rewards are shifted by this constant (the
-  # environment itself returns eq. (6)).
-  reward_offset: -1.0
-  max_steps: 20
-  eval_freq: 2500
+  eval_freq: 2500                # evaluation and checkpoint every this many steps
   eval_episodes: 100
-  checkpoint_freq: 10000
   torch_threads: 1
 
 position:
@@ -31,6 +27,5 @@ position:
 generic-position:
   env_id: tasktune/GenericPosition-v0
   env_kwargs: {vision_error: false}
-  total_timesteps: 200000             # full success from 80,000 (paper: 2,250,000)
+  total_timesteps: 200000             # full success from 60,000 (paper: 2,250,000)
   eval_freq: 20000
-  checkpoint_freq: 50000

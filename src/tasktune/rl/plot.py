@@ -4,6 +4,7 @@ against learning steps (training rollouts, and the periodic deterministic evalua
 from __future__ import annotations
 
 import csv
+import json
 from pathlib import Path
 
 import numpy as np
@@ -12,10 +13,18 @@ from ..errors import TaskTuneError
 
 
 def read_progress(run_dir: Path) -> dict[str, np.ndarray]:
+    """Training-rollout statistics of every session, in order. A session that was killed logged some
+    steps past its last checkpoint; the next session redid them, so they are dropped."""
+    starts_path = run_dir / "sessions.json"
+    starts = json.loads(starts_path.read_text()) if starts_path.is_file() else []
     rows = []
-    for path in sorted((run_dir / "logs").glob("session_*/progress.csv"), key=lambda p: int(p.parent.name[8:])):
+    paths = sorted((run_dir / "logs").glob("session_*/progress.csv"), key=lambda p: int(p.parent.name[8:]))
+    for path in paths:
+        session = int(path.parent.name[8:])
+        end = starts[session + 1] if session + 1 < len(starts) else np.inf
         with open(path) as f:
-            rows += [r for r in csv.DictReader(f) if r.get("time/total_timesteps")]
+            rows += [r for r in csv.DictReader(f)
+                     if r.get("time/total_timesteps") and float(r["time/total_timesteps"]) <= end]
     if not rows:
         raise TaskTuneError(f"{run_dir}: no training logs (logs/session_*/progress.csv)")
 

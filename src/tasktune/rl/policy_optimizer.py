@@ -20,6 +20,8 @@ class PolicyOptimizer(Optimizer):
     """
 
     name = "rl"
+    required_options = ("model",)
+    default_mode = "joint"  # it proposes all six parameters at once, as trained
 
     def __init__(self, space, start, seed=0, model: str | None = None):
         if model is None:
@@ -30,8 +32,7 @@ class PolicyOptimizer(Optimizer):
         from .evaluate import load_run
 
         self.agent, config = load_run(Path(model))
-        self.env = PositionEnv(max_steps=10**9, **{k: v for k, v in config.get("env_kwargs", {}).items()
-                                                    if k == "vision_error"})
+        self.env = PositionEnv(vision_error=config.env_kwargs.get("vision_error", False))
         self.current = self.start.copy()
 
     def _ask(self, n):

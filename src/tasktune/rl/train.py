@@ -1,16 +1,24 @@
-"""Train a position model with Stable-Baselines3 TD3: logs, periodic evaluation, checkpoints, resume.
+"""Train a model with Stable-Baselines3 TD3: logs, periodic evaluation, checkpoints, exact resume.
 
-A run directory holds config.yaml (the merged hyperparameters), model.zip (the final model),
-best_model.zip (the best periodic evaluation), evaluations.npz, logs/ (CSV and TensorBoard per
-session) and checkpoints/ (model and replay buffer), from which an interrupted run resumes.
+A run directory holds config.yaml (the hyperparameters), model.zip (the final model),
+best_model.zip (the best periodic evaluation), evaluations.npz, evaluation_times.json, logs/
+(CSV and TensorBoard per session) and checkpoints/ (the latest complete training state).
+
+Training advances in chunks of `eval_freq` steps; after each chunk the policy is evaluated and
+the whole training state is checkpointed: the agent (networks, optimizers, counters, last
+observation), the filled part of the replay buffer, the random generators (numpy, torch, Python)
+and both environments as they stand, mid-episode included. A run killed at any moment (SIGKILL)
+resumes from its last checkpoint and ends with exactly the model an uninterrupted run gives.
 """
 
 from __future__ import annotations
 
 import json
-import re
+import os
+import pickle
+import random
+import shutil
 import time
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -19,163 +27,238 @@ import numpy as np
 import yaml
 
 from ..errors import TaskTuneError
+from .hyperparams import Hyperparameters, from_file, load_hyperparameters
 
-MODELS = ("position", "generic-position")
+CHECKPOINTS = "checkpoints"
+LATEST = "LATEST"
 
 
-def load_hyperparameters(model: str, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
-    data = yaml.safe_load(resources.files("tasktune.rl").joinpath("hyperparams.yaml").read_text())
-    if model not in data or model == "default":
-        raise TaskTuneError(f"unknown model '{model}' (known: {', '.join(MODELS)})")
-    config = {**data["default"], **data[model], "model": model}
-    config.update(overrides or {})
+def make_env(config: Hyperparameters):
+    """The model's environment as training and evaluation see it: the env's own reward, the time
+    limit, and SB3's Monitor (episode statistics and the success rate)."""
+    from stable_baselines3.common.monitor import Monitor
+
+    env = gym.make(config.env_id, max_episode_steps=config.max_steps, **config.env_kwargs)
+    return Monitor(env, info_keywords=("is_success",))
+
+
+# ---------------------------------------------------------------------------- checkpoints
+
+
+def _write_atomically(path: Path, data: bytes) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def _buffer_arrays(buffer) -> dict[str, Any]:
+    """The filled part of a replay buffer (preallocated arrays would cost their full size on disk)."""
+    size = buffer.buffer_size if buffer.full else buffer.pos
+    names = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
+    return {"pos": buffer.pos, "full": buffer.full, **{n: getattr(buffer, n)[:size].copy() for n in names}}
+
+
+def _restore_buffer(buffer, data: dict[str, Any]) -> None:
+    for name, value in data.items():
+        if isinstance(value, np.ndarray):
+            getattr(buffer, name)[: len(value)] = value
+    buffer.pos, buffer.full = data["pos"], data["full"]
+
+
+def save_checkpoint(out: Path, agent, env, eval_env, progress: dict[str, Any]) -> None:
+    import cloudpickle
+    import torch
+
+    directory = out / CHECKPOINTS / str(agent.num_timesteps)
+    if directory.exists():
+        shutil.rmtree(directory)
+    directory.mkdir(parents=True)
+    agent.save(directory / "agent.zip")
+    state = {
+        "buffer": _buffer_arrays(agent.replay_buffer),
+        "rng": {"numpy": np.random.get_state(), "torch": torch.get_rng_state(), "python": random.getstate()},
+        "env": env, "eval_env": eval_env, "progress": progress,
+    }
+    _write_atomically(directory / "state.pkl", cloudpickle.dumps(state))
+    _write_atomically(out / CHECKPOINTS / LATEST, str(agent.num_timesteps).encode())
+    for old in (out / CHECKPOINTS).iterdir():
+        if old.is_dir() and old.name != str(agent.num_timesteps):
+            shutil.rmtree(old)
+
+
+def latest_checkpoint(out: Path) -> Path | None:
+    pointer = out / CHECKPOINTS / LATEST
+    if not pointer.is_file():
+        return None
+    directory = out / CHECKPOINTS / pointer.read_text().strip()
+    return directory if (directory / "state.pkl").is_file() else None
+
+
+def load_checkpoint(directory: Path):
+    import torch
+    from stable_baselines3 import TD3
+
+    with open(directory / "state.pkl", "rb") as f:
+        state = pickle.load(f)
+    agent = TD3.load(directory / "agent.zip", env=state["env"], device="cpu", force_reset=False)
+    _restore_buffer(agent.replay_buffer, state["buffer"])
+    rng = state["rng"]
+    np.random.set_state(rng["numpy"])
+    torch.set_rng_state(rng["torch"])
+    random.setstate(rng["python"])
+    return agent, state["env"], state["eval_env"], state["progress"]
+
+
+# ---------------------------------------------------------------------------- evaluation
+
+
+def evaluate_policy(agent, eval_env, episodes: int) -> tuple[list[float], list[int], list[bool]]:
+    """Deterministic episodes on the evaluation environment, which keeps drawing fresh ones."""
+    rewards, lengths, successes = [], [], []
+    for _ in range(episodes):
+        obs, _ = eval_env.reset()
+        total, steps, done, info = 0.0, 0, False, {}
+        while not done:
+            action, _ = agent.predict(obs, deterministic=True)
+            obs, reward, terminated, truncated, info = eval_env.step(action)
+            total, steps, done = total + float(reward), steps + 1, terminated or truncated
+        rewards.append(total)
+        lengths.append(steps)
+        successes.append(bool(info.get("is_success", False)))
+    return rewards, lengths, successes
+
+
+def _write_evaluations(out: Path, progress: dict[str, Any]) -> None:
+    ev = progress["evaluations"]
+    np.savez(out / "evaluations.npz", timesteps=np.array(ev["timesteps"]), results=np.array(ev["results"]),
+             ep_lengths=np.array(ev["lengths"]), successes=np.array(ev["successes"]))
+    (out / "evaluation_times.json").write_text(json.dumps(ev["times"]))
+
+
+# ---------------------------------------------------------------------------- training
+
+
+def _new_run(config: Hyperparameters):
+    from stable_baselines3 import TD3
+    from stable_baselines3.common.noise import NormalActionNoise
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    env = DummyVecEnv([lambda: make_env(config)])
+    eval_env = make_env(config)
+    eval_env.reset(seed=config.seed + 10_000)
+    n_actions = env.action_space.shape[0]
+    noise = NormalActionNoise(np.zeros(n_actions), config.action_noise_std * np.ones(n_actions))
+    agent = TD3(  # seeds Python's, numpy's and torch's generators and the environment
+        "MlpPolicy", env, learning_rate=config.learning_rate, buffer_size=config.buffer_size,
+        learning_starts=config.learning_starts, batch_size=config.batch_size, tau=config.tau, gamma=config.gamma,
+        train_freq=config.train_freq, gradient_steps=config.gradient_steps, policy_delay=config.policy_delay,
+        action_noise=noise, policy_kwargs={"net_arch": list(config.net_arch)}, seed=config.seed, device="cpu",
+        verbose=0,
+    )
+    progress = {"evaluations": {"timesteps": [], "results": [], "lengths": [], "successes": [], "times": []},
+                "best_mean_reward": -np.inf, "wall_time_s": 0.0, "sessions": []}
+    return agent, env, eval_env, progress
+
+
+def _config(model: str, out: Path, steps: int | None, seed: int | None, overrides: dict[str, Any] | None,
+            resuming: bool) -> Hyperparameters:
+    """A new run's hyperparameters, or a resumed run's saved ones: a resume may repeat the options
+    it was started with, but not change them."""
+    path = out / "config.yaml"
+    asked = {**(overrides or {}), **({} if seed is None else {"seed": seed})}
+    if resuming and path.is_file():
+        config = from_file(yaml.safe_load(path.read_text()), str(path))
+        if config.model != model:
+            raise TaskTuneError(f"{out} holds a training of '{config.model}', not '{model}'")
+        wanted = load_hyperparameters(model, asked).model_dump()
+        changed = [k for k in asked if wanted[k] != getattr(config, k)]
+        if changed:
+            raise TaskTuneError(f"{out} resumes with its saved config.yaml: {changed[0]}="
+                                f"{getattr(config, changed[0])!r} there, not {wanted[changed[0]]!r}")
+    else:
+        config = load_hyperparameters(model, asked)
+    if steps is not None:
+        config = config.model_copy(update={"total_timesteps": steps})
+    path.write_text(yaml.safe_dump(config.model_dump(), sort_keys=False))
     return config
 
 
-class RewardOffset(gym.RewardWrapper):
-    """Training-side shift of eq. (6): reaching success ends a stream of negative rewards."""
-
-    def __init__(self, env: gym.Env, offset: float):
-        super().__init__(env)
-        self.offset = offset
-
-    def reward(self, reward):
-        return reward + self.offset
-
-
-def make_env(config: dict[str, Any]):
-    """The model's environment as training sees it (the evaluation that picks the best model too,
-    so that "best" means fastest to succeed, not longest holding a positive reward)."""
-    from stable_baselines3.common.monitor import Monitor
-
-    env = gym.make(config["env_id"], max_steps=config["max_steps"], **config.get("env_kwargs", {}))
-    return Monitor(RewardOffset(env, config["reward_offset"]), info_keywords=("is_success",))
-
-
-def latest_checkpoint(directory: Path) -> tuple[Path, Path | None] | None:
-    models = sorted(directory.glob("checkpoints/td3_*_steps.zip"),
-                    key=lambda p: int(re.search(r"_(\d+)_steps", p.name).group(1)))
-    if not models:
-        return None
-    model = models[-1]
-    steps = re.search(r"_(\d+)_steps", model.name).group(1)
-    buffer = directory / "checkpoints" / f"td3_replay_buffer_{steps}_steps.pkl"
-    return model, buffer if buffer.is_file() else None
-
-
-def train(model: str, out: Path, steps: int | None = None, seed: int = 0, progress: bool = True,
+def train(model: str, out: Path, steps: int | None = None, seed: int | None = None, progress: bool = True,
           overrides: dict[str, Any] | None = None) -> dict[str, Any]:
     import torch
-    from stable_baselines3 import TD3
-    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
     from stable_baselines3.common.logger import configure
-    from stable_baselines3.common.noise import NormalActionNoise
 
-    TimedEvalCallback = _timed_eval_callback()
     out.mkdir(parents=True, exist_ok=True)
-    config_path = out / "config.yaml"
-    resume = latest_checkpoint(out)
-    if resume is not None and config_path.is_file():
-        config = yaml.safe_load(config_path.read_text())
-        if steps is not None:
-            config["total_timesteps"] = steps
-            config_path.write_text(yaml.safe_dump(config, sort_keys=False))
+    checkpoint = latest_checkpoint(out)
+    config = _config(model, out, steps, seed, overrides, resuming=checkpoint is not None)
+    torch.set_num_threads(config.torch_threads)
+    if checkpoint is not None:
+        agent, env, eval_env, state = load_checkpoint(checkpoint)
     else:
-        config = load_hyperparameters(model, overrides)
-        if steps is not None:
-            config["total_timesteps"] = steps
-        config["seed"] = seed
-        config_path.write_text(yaml.safe_dump(config, sort_keys=False))
-    torch.set_num_threads(int(config["torch_threads"]))
-    env, eval_env = make_env(config), make_env(config)
-    env.reset(seed=config["seed"])
-    eval_env.reset(seed=config["seed"] + 10_000)
-    n_actions = env.action_space.shape[0]
-    noise = NormalActionNoise(np.zeros(n_actions), config["action_noise_std"] * np.ones(n_actions))
-    if resume is not None:
-        agent = TD3.load(resume[0], env=env, device="cpu")
-        if resume[1] is not None:
-            agent.load_replay_buffer(resume[1])
-        agent.action_noise = noise
-    else:
-        agent = TD3(
-            "MlpPolicy", env, learning_rate=config["learning_rate"], buffer_size=config["buffer_size"],
-            learning_starts=config["learning_starts"], batch_size=config["batch_size"], tau=config["tau"],
-            gamma=config["gamma"], train_freq=config["train_freq"], gradient_steps=config["gradient_steps"],
-            policy_delay=config["policy_delay"], action_noise=noise,
-            policy_kwargs={"net_arch": list(config["net_arch"])}, seed=config["seed"], device="cpu", verbose=0,
-        )
-    session = len(list((out / "logs").glob("session_*"))) if (out / "logs").is_dir() else 0
+        agent, env, eval_env, state = _new_run(config)
+    session = len(state["sessions"])
+    state["sessions"].append(int(agent.num_timesteps))  # where this session's logs start
+    (out / "sessions.json").write_text(json.dumps(state["sessions"]))
     agent.set_logger(configure(str(out / "logs" / f"session_{session}"), ["csv", "tensorboard"]))
-    remaining = int(config["total_timesteps"]) - agent.num_timesteps
-    times_path = out / "evaluation_times.json"
-    earlier = json.loads(times_path.read_text())[-1][1] if times_path.is_file() else 0.0
-    evaluation = TimedEvalCallback(
-        eval_env, n_eval_episodes=config["eval_episodes"], eval_freq=config["eval_freq"],
-        best_model_save_path=str(out), log_path=str(out), deterministic=True, verbose=0,
-        times_path=times_path, earlier=earlier)
-    if resume is not None:
-        _continue_evaluations(evaluation, out, agent.num_timesteps)
-    callbacks = CallbackList([
-        evaluation,
-        CheckpointCallback(config["checkpoint_freq"], str(out / "checkpoints"), name_prefix="td3",
-                           save_replay_buffer=True, verbose=0),
-    ])
     started = time.perf_counter()
-    if remaining > 0:
-        agent.learn(remaining, callback=callbacks, progress_bar=progress, reset_num_timesteps=False,
-                    log_interval=10)
+    with _progress_bar(config.total_timesteps, agent.num_timesteps, progress) as bar:
+        while agent.num_timesteps < config.total_timesteps:
+            chunk_start = time.perf_counter()
+            chunk = min(config.eval_freq, config.total_timesteps - agent.num_timesteps)
+            agent.learn(chunk, callback=bar.callback(), reset_num_timesteps=False, log_interval=10)
+            rewards, lengths, successes = evaluate_policy(agent, eval_env, config.eval_episodes)
+            state["wall_time_s"] += time.perf_counter() - chunk_start
+            ev = state["evaluations"]
+            for key, value in (("timesteps", int(agent.num_timesteps)), ("results", rewards),
+                               ("lengths", lengths), ("successes", successes)):
+                ev[key].append(value)
+            ev["times"].append([int(agent.num_timesteps), state["wall_time_s"]])
+            if np.mean(rewards) > state["best_mean_reward"]:
+                state["best_mean_reward"] = float(np.mean(rewards))
+                agent.save(out / "best_model.zip")
+            _write_evaluations(out, state)
+            save_checkpoint(out, agent, env, eval_env, state)
     elapsed = time.perf_counter() - started
     agent.save(out / "model.zip")
-    summary = learning_summary(out) | {"session_wall_time_s": elapsed, "timesteps": agent.num_timesteps}
+    summary = learning_summary(out) | {"session_wall_time_s": elapsed, "timesteps": int(agent.num_timesteps)}
     (out / "training_summary.json").write_text(json.dumps(summary, indent=2))
     env.close()
     eval_env.close()
     return summary
 
 
-def _timed_eval_callback():
-    from stable_baselines3.common.callbacks import EvalCallback
+class _progress_bar:
+    """A rich progress bar over the whole run (all chunks and sessions), with an ETA."""
 
-    class TimedEvalCallback(EvalCallback):
-        """Also records the training wall time of every evaluation (Table 2's learning time);
-        `earlier` is the wall time of previous sessions of a resumed run."""
+    def __init__(self, total: int, done: int, enabled: bool):
+        from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
+                                   TimeRemainingColumn)
 
-        def __init__(self, *args, times_path: Path, earlier: float, **kwargs):
-            super().__init__(*args, **kwargs)
-            self.times_path, self.earlier, self.started = times_path, earlier, time.perf_counter()
+        self.progress = Progress(TextColumn("learning steps"), BarColumn(), MofNCompleteColumn(),
+                                 TimeElapsedColumn(), TimeRemainingColumn(), disable=not enabled)
+        self.task = self.progress.add_task("train", total=total, completed=done)
 
-        def _on_step(self) -> bool:
-            evaluating = self.eval_freq > 0 and self.n_calls % self.eval_freq == 0
-            keep_going = super()._on_step()
-            if evaluating:
-                times = json.loads(self.times_path.read_text()) if self.times_path.is_file() else []
-                times.append([int(self.num_timesteps), self.earlier + time.perf_counter() - self.started])
-                self.times_path.write_text(json.dumps(times))
-            return keep_going
+    def __enter__(self):
+        self.progress.__enter__()
+        return self
 
-    return TimedEvalCallback
+    def __exit__(self, *exc):
+        self.progress.__exit__(*exc)
 
+    def callback(self):
+        from stable_baselines3.common.callbacks import BaseCallback
 
-def _continue_evaluations(callback, out: Path, upto: int) -> None:
-    """A resumed run keeps its earlier evaluations (up to the checkpoint) and its best so far;
-    SB3's EvalCallback would otherwise start its history, and its best model, from scratch."""
-    path = out / "evaluations.npz"
-    if path.is_file():
-        data = np.load(path)
-        keep = data["timesteps"] <= upto
-        callback.evaluations_timesteps = data["timesteps"][keep].tolist()
-        callback.evaluations_results = data["results"][keep].tolist()
-        callback.evaluations_length = data["ep_lengths"][keep].tolist()
-        if "successes" in data:
-            callback.evaluations_successes = data["successes"][keep].tolist()
-        if keep.any():
-            callback.best_mean_reward = float(data["results"][keep].mean(axis=1).max())
-    times_path = out / "evaluation_times.json"
-    if times_path.is_file():
-        times = [t for t in json.loads(times_path.read_text()) if t[0] <= upto]
-        times_path.write_text(json.dumps(times))
-        callback.earlier = times[-1][1] if times else 0.0
+        bar = self
+
+        class Advance(BaseCallback):
+            def _on_step(self) -> bool:
+                bar.progress.update(bar.task, completed=self.num_timesteps)
+                return True
+
+        return Advance()
 
 
 def learning_summary(out: Path) -> dict[str, Any]:

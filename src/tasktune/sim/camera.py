@@ -5,10 +5,23 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from .bullet import pb
 from PIL import Image
 
 from ..spec.schema import CameraSpec
+from .bullet import pb
+
+
+def view_matrices(bullet, spec: CameraSpec) -> tuple[list[float], list[float]]:
+    view = bullet.computeViewMatrixFromYawPitchRoll(spec.target, spec.distance, spec.yaw, spec.pitch, 0, 2)
+    return view, bullet.computeProjectionMatrixFOV(50, spec.width / spec.height, 0.05, 5.0)
+
+
+def snapshot(cell, spec: CameraSpec, matrices=None) -> np.ndarray:
+    """The scene as the task's camera sees it: an H x W x 3 uint8 image (CPU renderer, no display)."""
+    view, proj = matrices or view_matrices(cell.bullet, spec)
+    w, h = spec.width, spec.height
+    _, _, rgba, _, _ = cell.bullet.getCameraImage(w, h, view, proj, renderer=pb.ER_TINY_RENDERER)
+    return np.asarray(rgba, dtype=np.uint8).reshape(h, w, 4)[:, :, :3].copy()
 
 
 class GifCamera:
@@ -19,10 +32,9 @@ class GifCamera:
         self._every = 1
 
     def attach(self, cell) -> None:
-        spec, b = self.spec, cell.bullet
+        spec = self.spec
         self._cell = cell
-        self._view = b.computeViewMatrixFromYawPitchRoll(spec.target, spec.distance, spec.yaw, spec.pitch, 0, 2)
-        self._proj = b.computeProjectionMatrixFOV(50, spec.width / spec.height, 0.05, 5.0)
+        self._matrices = view_matrices(cell.bullet, spec)
         self._every = max(1, round(1.0 / (spec.fps * cell.world.dt)))
         cell.world.step_hooks.append(self._capture)
         self._capture(force=True)
@@ -36,10 +48,7 @@ class GifCamera:
         cell = self._cell
         if not force and cell.world.steps % self._every:
             return
-        w, h = self.spec.width, self.spec.height
-        _, _, rgba, _, _ = cell.bullet.getCameraImage(w, h, self._view, self._proj, renderer=pb.ER_TINY_RENDERER)
-        rgb = np.asarray(rgba, dtype=np.uint8).reshape(h, w, 4)[:, :, :3]
-        self.frames.append(Image.fromarray(rgb))
+        self.frames.append(Image.fromarray(snapshot(cell, self.spec, self._matrices)))
 
     def save(self, path: str | Path) -> Path:
         path = Path(path)

@@ -47,6 +47,10 @@ class Cell:
     def __init__(self, spec: TaskSpec, gui: bool = False):
         self.spec = spec
         self.world = World(spec.physics, gui=gui)
+        with self.world.drawing_paused():
+            self._build(spec)
+
+    def _build(self, spec: TaskSpec) -> None:
         b = self.bullet = self.world.bullet
         col = b.createCollisionShape(pb.GEOM_BOX, halfExtents=TABLE_HALF_EXTENTS)
         vis = b.createVisualShape(pb.GEOM_BOX, halfExtents=TABLE_HALF_EXTENTS, rgbaColor=[0.85, 0.8, 0.7, 1])
@@ -70,6 +74,10 @@ class Cell:
         self.bullet.changeDynamics(obj.body, -1, lateralFriction=obj.spec.friction)
 
     def reset(self) -> None:
+        with self.world.drawing_paused():
+            self._reset()
+
+    def _reset(self) -> None:
         self.robot.reset()
         for obj in self.objects.values():
             if not obj.fixed:

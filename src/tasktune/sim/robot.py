@@ -11,6 +11,9 @@ from ..spec.schema import Physics
 TOOL_DOWN = np.array(pb.getQuaternionFromEuler([np.pi, 0.0, 0.0]))  # fingers close along world y
 
 
+_HOME_JOINTS: dict[tuple[float, ...], tuple[float, ...]] = {}
+
+
 class Panda:
     ARM_JOINTS = (0, 1, 2, 3, 4, 5, 6)
     FINGER_JOINTS = (9, 10)
@@ -38,7 +41,10 @@ class Panda:
         bullet.enableJointForceTorqueSensor(self.body, self.WRIST_JOINT, True)
         for finger in self.FINGER_JOINTS:
             bullet.changeDynamics(self.body, finger, lateralFriction=1.0)
-        self.home = self._joints_for(home_position, TOOL_DOWN)
+        key = tuple(float(v) for v in home_position)
+        if key not in _HOME_JOINTS:  # the same for every Panda: solved once per process
+            _HOME_JOINTS[key] = self._joints_for(home_position, TOOL_DOWN)
+        self.home = _HOME_JOINTS[key]
         self.reset()
 
     def _joints_for(self, position, orientation, rounds: int = 30) -> tuple[float, ...]:
@@ -49,6 +55,11 @@ class Panda:
                 self.bullet.resetJointState(self.body, joint, value, 0.0)
             q = self.solve_ik(position, orientation)
         return q
+
+    def place(self, position) -> None:
+        """Put the arm, at rest, with the TCP at `position` and the tool down (for pictures)."""
+        for joint, q in zip(self.ARM_JOINTS, self._joints_for(position, TOOL_DOWN, rounds=4)):
+            self.bullet.resetJointState(self.body, joint, q, 0.0)
 
     def reset(self) -> None:
         for joint, q in zip(self.ARM_JOINTS, self.home):

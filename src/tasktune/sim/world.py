@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 from typing import Callable
@@ -23,6 +24,7 @@ class World:
             # PyBullet's GUI calls exit() when it finds no X server; say so before it does.
             raise TaskTuneError("--gui needs a display, and DISPLAY is not set (run without --gui, or use --video)")
         self.physics = physics
+        self.gui = gui
         with c_output_silenced(enabled=not gui):  # connecting prints argv[0]=
             self.bullet = BulletClient(connection_mode=pb.GUI if gui else pb.DIRECT)
         self.bullet.setAdditionalSearchPath(pybullet_data.getDataPath())
@@ -37,6 +39,18 @@ class World:
         self.dt = physics.time_step
         self.steps = 0
         self.step_hooks: list[Callable[[], None]] = []
+
+    @contextlib.contextmanager
+    def drawing_paused(self):
+        """In the GUI, stop drawing while the scene is rebuilt (drawing every change costs seconds)."""
+        if not self.gui:
+            yield
+            return
+        self.bullet.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 0)
+        try:
+            yield
+        finally:
+            self.bullet.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 1)
 
     @property
     def time(self) -> float:

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import copy
+import hashlib
 from dataclasses import dataclass
+from functools import cached_property
 from importlib import resources
 from pathlib import Path
 from typing import Any, Iterable
@@ -31,6 +33,13 @@ class TaskDefinition:
     @property
     def name(self) -> str:
         return self.spec.name
+
+    @cached_property
+    def content_hash(self) -> str:
+        """SHA-256 of the validated task as written (overrides applied; comments, layout and fields
+        left at their defaults do not count, so a new schema option does not invalidate old runs).
+        Run logs, benchmark rows and recordings carry it; a resume against another task is refused."""
+        return hashlib.sha256(self.spec.model_dump_json(exclude_defaults=True).encode()).hexdigest()
 
 
 def load_task(task: str | Path, overrides: Iterable[str] = ()) -> TaskDefinition:

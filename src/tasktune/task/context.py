@@ -77,7 +77,6 @@ class ExecutionContext:
     action_object: str | None = None
     holding: str | None = None
     failure: str | None = None
-    failed_skill: str | None = None
 
     def value(self, v: float | str) -> float:
         return float(self.params[v]) if isinstance(v, str) else float(v)
@@ -105,7 +104,7 @@ class ExecutionContext:
 
     def fail(self, skill: str, reason: str) -> None:
         if self.failure is None:
-            self.failure, self.failed_skill = f"{skill}: {reason}", skill
+            self.failure = f"{skill}: {reason}"
 
     def note_collision(self, description: str) -> None:
         if self.action is not None:
