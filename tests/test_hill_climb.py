@@ -52,33 +52,40 @@ def run(optimizer, rewards):
     return xs
 
 
-def test_algorithm1_on_a_reward_sequence():
-    hc = HillClimber(space(), [0.0, 0.0], seed=3, min_probability=0.0)
-    xs = run(hc, [0.1, 0.5, 0.2, 0.3])
-    # k=1 improved over R_o=0.1: the performed actions get P = P*0 + 1 = 1; the others stay 1/3
-    # the best moves to x1 (0.5); x2 and x3 are drawn around x1, not around x0
-    assert hc.k == 3
-    assert np.allclose(hc.p_best, xs[1])
-    for x in xs[2:]:
-        assert np.all(np.abs(x - xs[1]) <= 0.1 + 1e-12)
-    # k=3 (reward 0.3 > previous 0.2) raised the performed actions by 1/3
-    assert hc.r_previous == 0.3 and hc.r_best == 0.5
+def test_algorithm1_golden_trajectory_through_ask_and_tell():
+    """Eqs. (1)-(5) computed by hand on a scripted reward sequence, with the draws the optimizer makes
+    (per iteration: rand[0:1] per parameter for eq. 3, then rand[0:1] per parameter for eq. 1)."""
+    delta, start, seed = 0.1, np.array([0.0, 0.0]), 3
+    rewards = [0.1, 0.5, 0.2, 0.3, 0.6, 0.4]  # the first is the start's
+    draws = np.random.default_rng(seed)
+    p = [[1 / 3, 1 / 3, 1 / 3] for _ in range(2)]  # P(v_i), P(v_eq), P(v_d) per parameter
+    p_best, r_best, r_o = start.copy(), rewards[0], rewards[0]
+    expected = [start.copy()]
+    for k, reward in enumerate(rewards[1:], start=1):
+        r_select, r_step = draws.random(2), draws.random(2)
+        x, chosen = p_best.copy(), []
+        for j in range(2):
+            r_v = r_select[j] * (p[j][0] + p[j][1] + p[j][2])  # eqs. (3)-(4)
+            v = 0 if r_v < p[j][0] else (1 if r_v < p[j][0] + p[j][1] else 2)  # eq. (2)
+            x[j] = p_best[j] + {0: delta * r_step[j], 1: 0.0, 2: -delta * r_step[j]}[v]  # eq. (1)
+            chosen.append(v)
+        expected.append(x)
+        for j, v in enumerate(chosen):  # eq. (5) on the performed actions
+            p[j][v] = p[j][v] * (k - 1) / k + (1 / k if reward > r_o else 0.0)
+        if reward > r_best:
+            p_best, r_best = x.copy(), reward
+        r_o = reward
 
-
-def test_eq5_weights_follow_the_iteration_number():
-    hc = HillClimber(space(1), [0.0], seed=0, min_probability=0.0)
-    run(hc, [0.0])  # the start, k = 0
-    before = hc.probabilities.copy()
-    (x,) = hc.ask(1)
-    action = hc._moves[0][0]
-    hc.tell([x], [trial(1.0)])  # k = 1, improved: P = P * 0 + 1
-    assert hc.probabilities[0, action] == pytest.approx(1.0)
-    (x,) = hc.ask(1)
-    action2 = hc._moves[0][0]
-    previous = hc.probabilities[0, action2]
-    hc.tell([x], [trial(0.5)])  # k = 2, worse than the previous reward: P = P * 1/2
-    assert hc.probabilities[0, action2] == pytest.approx(previous * 0.5)
-    assert before.shape == (1, 3)
+    hc = HillClimber(space(), start, seed=seed, min_probability=0.0)
+    proposed = []
+    for reward in rewards:
+        (x,) = hc.ask(1)
+        hc.tell([x], [trial(reward)])
+        proposed.append(x)
+    assert np.allclose(proposed, expected, rtol=0, atol=1e-15)
+    assert np.allclose(hc.probabilities, p, rtol=0, atol=1e-15)
+    assert np.array_equal(hc.p_best, p_best) and hc.r_best == 0.6 and hc.k == 5
+    assert len({tuple(np.round(x, 9)) for x in proposed}) > 3  # it moved
 
 
 def test_recency_variant_uses_a_constant_weight():

@@ -122,3 +122,40 @@ def test_a_rotated_tool_centres_the_peg_along_the_other_axis():
     with Executor(load_task("peg-in-hole", turn)) as ex:
         assert ex.execute({"grasp.x": 0.006}).inserted
         assert not ex.execute({"grasp.y": 0.006}).inserted
+
+
+def test_a_one_millimetre_clearance_admits_less_error_than_two():
+    """The README's variant: a 1 mm clearance hole (radius 3.1 cm) is only a --set away; an offset of
+    1.5 mm that the paper's 2 mm clearance forgives now jams."""
+    with Executor(load_task("peg-in-hole")) as wide, Executor(load_task("peg-in-hole", ["objects.hole.radius=0.031"])) as tight:
+        assert tight.execute().inserted
+        assert wide.execute({"insert.x": 0.0015}).inserted
+        assert not tight.execute({"insert.x": 0.0015}).inserted
+
+
+BOX_IN_SQUARE_HOLE = ["objects.peg={shape: box, size: [0.05, 0.05, 0.10], position: [0.5, -0.15], mass: 0.2}",
+                      "objects.hole.profile=square", "objects.hole.radius=0.027"]
+
+
+def test_a_box_goes_into_a_square_hole_within_its_clearance_only():
+    with Executor(load_task("peg-in-hole", BOX_IN_SQUARE_HOLE)) as ex:
+        assert ex.execute().inserted
+        assert ex.execute({"insert.x": 0.0015}).inserted
+        for offset in ({"insert.x": 0.003}, {"insert.y": 0.003}):
+            result = ex.execute(offset)
+            assert result.grasped and not result.inserted
+            assert result.object_poses["peg"]["position"][2] > 0.06  # held above the rim
+
+
+def test_a_yawed_box_is_grasped_along_its_sides_and_turned_to_a_yawed_hole():
+    """The object's frame carries its yaw, so the gripper closes across the box's faces; the hole's
+    frame carries its own, so the box arrives turned to fit (1 mm per side, no room for 0.2 rad)."""
+    from scipy.spatial.transform import Rotation
+
+    yawed = [BOX_IN_SQUARE_HOLE[0].replace("mass: 0.2", "mass: 0.2, yaw: 0.5"), *BOX_IN_SQUARE_HOLE[1:],
+             "objects.hole.yaw=0.3"]
+    with Executor(load_task("peg-in-hole", yawed)) as ex:
+        result = ex.execute()
+    assert result.inserted, result.failure
+    yaw = Rotation.from_quat(result.object_poses["peg"]["orientation"]).as_euler("xyz")[2]
+    assert (yaw - 0.3 + np.pi / 4) % (np.pi / 2) - np.pi / 4 == pytest.approx(0.0, abs=0.02)  # square: mod 90 deg
