@@ -82,7 +82,7 @@ def run(
     set_: list[str] = typer.Option([], "--set", help=SET_HELP),
     vision_error: Optional[str] = typer.Option(
         None, "--vision-error", help="Detected minus true object position X,Y (m), or 'sample' to draw it."),
-    seed: int = typer.Option(0, "--seed", help="Seed of a sampled vision error."),
+    seed: int = typer.Option(0, "--seed", min=0, help="Seed of a sampled vision error."),
     json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
     forces: bool = typer.Option(False, "--forces", help="With --json, include the force/torque histories."),
     gui: bool = typer.Option(False, "--gui", help="Watch in the PyBullet GUI."),
@@ -116,7 +116,7 @@ def run(
 def optimize(
     task: str = typer.Argument("peg-in-hole", help=TASK_HELP),
     optimizer: str = typer.Option(DEFAULT_OPTIMIZER, "--optimizer", "-o", help="Optimizer (see `tasktune optimizers`)."),
-    seed: int = typer.Option(0, "--seed", help="Seeds the optimizer and a sampled scenario."),
+    seed: int = typer.Option(0, "--seed", min=0, help="Seeds the optimizer and a sampled scenario."),
     budget: Optional[int] = typer.Option(None, "--budget", min=1,
                                          help="Maximum number of executions (default 500; with --resume, a raise)."),
     vision_error: str = typer.Option("sample", "--vision-error", help="X,Y in metres, 'sample' or 'none'."),
@@ -154,6 +154,8 @@ def optimize(
         choice(until, ("success", "budget"), "--until")
         mode = choice(mode or registry.default_mode(optimizer), registry.MODES, "--mode")
         options = {"model": str(model)} if model is not None else {}
+        if model is not None and "model" not in registry.required_options(optimizer):
+            raise TaskTuneError(f"--model: optimizer '{optimizer}' uses no trained model (did you mean --warm-start?)")
         registry.check(optimizer, options, {"model": "--model DIR (train one with `tasktune train position`)"})
         phases = [Phase(optimizer, mode, options)]
         if warm_start is not None:
@@ -193,7 +195,7 @@ def demo() -> None:
 def train(
     model: str = typer.Argument(..., help="position or generic-position"),
     steps: Optional[int] = typer.Option(None, "--steps", min=1, help="Learning steps (default: the YAML's)."),
-    seed: Optional[int] = typer.Option(None, "--seed", help="Seed of a new run (default 0; a resume keeps its own)."),
+    seed: Optional[int] = typer.Option(None, "--seed", min=0, help="Seed of a new run (default 0; a resume keeps its own)."),
     out: Optional[Path] = typer.Option(None, "--out", help="Run directory (default runs/train/<model>-s<seed>)."),
     set_: list[str] = typer.Option([], "--set", help="Override a hyperparameter, e.g. learning_rate=0.0005."),
 ) -> None:
@@ -213,7 +215,7 @@ def train(
 def evaluate(
     run_dir: Path = typer.Argument(..., help="A training run directory."),
     episodes: int = typer.Option(100, "--episodes", min=1),
-    seed: int = typer.Option(12345, "--seed"),
+    seed: int = typer.Option(12345, "--seed", min=0),
     sim: bool = typer.Option(False, "--sim", help="Execute in the PyBullet cell instead of the fictitious one."),
     vision_error: Optional[bool] = typer.Option(None, "--vision-error/--no-vision-error",
                                                 help="Episodes with vision errors (default: as trained)."),
@@ -241,7 +243,7 @@ def plot(run_dir: Path = typer.Argument(..., help="A training run directory.")) 
 @app.command()
 def calibrate(
     cases: int = typer.Option(600, "--cases", min=50, help="PyBullet executions to fit on, and as many to check."),
-    seed: int = typer.Option(0, "--seed"),
+    seed: int = typer.Option(0, "--seed", min=0),
     write: bool = typer.Option(False, "--write", help="Save the fitted constants as the package's calibration."),
     from_cases: Optional[Path] = typer.Option(None, "--from-cases", help="Refit on saved PyBullet outcomes."),
     json_out: bool = typer.Option(False, "--json"),
@@ -264,7 +266,7 @@ def calibrate(
 def bench_sim(
     runs: int = typer.Option(20, min=3, help="Executions timed per kind."),
     offsets: int = typer.Option(120, min=10, help="Boundary offsets compared against the fine reference."),
-    seed: int = typer.Option(0),
+    seed: int = typer.Option(0, min=0),
     out: Path = typer.Option(Path("benchmarks/results/sim.json"), "--out", help="Where the report is written."),
     json_out: bool = typer.Option(False, "--json"),
 ) -> None:
@@ -295,7 +297,7 @@ def bench_optimizers(
     optimizers_: str = typer.Option(BENCH_OPTIMIZERS, "--optimizers",
                                     help="Comma-separated entries: a name, optionally ':joint', ':actions' or "
                                          "':stages', and 'rl+' before it for a warm start by the --model."),
-    seed: int = typer.Option(2024, "--seed", help="Seed of the scenario list (the same for every optimizer)."),
+    seed: int = typer.Option(2024, "--seed", min=0, help="Seed of the scenario list (the same for every optimizer)."),
     workers: int = typer.Option(2, "--workers", min=1, help="Optimization processes run in parallel."),
     out: Path = typer.Option(Path("benchmarks/results/optimizers"), "--out", help="Where the CSV, table and plot go."),
     model: Optional[Path] = typer.Option(None, "--model", help="The trained model the entries that need one use."),

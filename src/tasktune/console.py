@@ -20,12 +20,16 @@ def _route_c_stdout_to_stderr() -> None:
         pass
 
 
-def main(argv: list[str] | None = None) -> int:
-    _route_c_stdout_to_stderr()
-    try:  # typer >= 0.20 vendors click
-        from typer._click import exceptions as click_exceptions
-    except ImportError:  # pragma: no cover
-        from click import exceptions as click_exceptions
+def main(argv: list[str] | None = None, route_c_stdout: bool = True) -> int:
+    """The `tasktune` command; `route_c_stdout=False` leaves the process's file descriptors alone
+    (for calling it inside another program, such as the tests)."""
+    if route_c_stdout:
+        _route_c_stdout_to_stderr()
+    try:  # typer >= 0.20 vendors click, with Abort and Exit in typer.exceptions
+        from typer._click.exceptions import UsageError
+        from typer.exceptions import Abort, Exit
+    except ImportError:  # pragma: no cover - an older typer on plain click
+        from click.exceptions import Abort, Exit, UsageError
 
     from .errors import TaskTuneError
 
@@ -33,17 +37,17 @@ def main(argv: list[str] | None = None) -> int:
         from .cli import app
 
         result = app(args=argv, prog_name="tasktune", standalone_mode=False)
-    except click_exceptions.UsageError as exc:
+    except UsageError as exc:
         where = f" ({exc.ctx.command_path})" if exc.ctx is not None else ""
         print(f"error{where}: {exc.format_message()}", file=sys.stderr)
         return _exit(2)
     except TaskTuneError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return _exit(2)
-    except (KeyboardInterrupt, click_exceptions.Abort):
+    except (KeyboardInterrupt, Abort):
         print("interrupted", file=sys.stderr)
         return _exit(130)
-    except click_exceptions.Exit as exc:
+    except Exit as exc:
         return _exit(exc.exit_code)
     return _exit(result if isinstance(result, int) else 0)
 

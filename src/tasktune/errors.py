@@ -1,8 +1,16 @@
 """User-facing errors: the CLI prints them as one line and exits with code 2."""
 
 
+def one_line(text: str) -> str:
+    """A message that stays on its line, whatever the user's input put in it (newlines, tabs)."""
+    return "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in str(text))
+
+
 class TaskTuneError(Exception):
     """An error the user caused and can fix (bad file, bad value, bad option)."""
+
+    def __init__(self, message: str = ""):
+        super().__init__(one_line(message))
 
 
 class TaskFileError(TaskTuneError):

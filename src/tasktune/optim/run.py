@@ -170,7 +170,11 @@ class Optimization:
             raise TaskTuneError(f"cannot resume {self.log.path}: the task {self.spec.task} changed since the run "
                                 "started (its content hash differs)")
         _, entries = self.log.read()
-        self._replay = [Record.from_entry(e) for e in entries]
+        try:
+            self._replay = [Record.from_entry(e) for e in entries]
+        except (KeyError, TypeError, ValueError) as exc:
+            raise TaskTuneError(f"{self.log.path}: an execution line is incomplete ({exc.__class__.__name__}: {exc})"
+                                ) from None
         return self.run()
 
     # ------------------------------------------------------------------ the loop

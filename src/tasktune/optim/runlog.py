@@ -59,6 +59,8 @@ class RunLog:
                     with open(self.path, "r+") as f:  # the last line, cut by a crash: drop it
                         f.truncate(offset)
                     break
+                if not isinstance(record, dict):
+                    raise TaskTuneError(f"{self.path}: line {number} is not a run-log entry")
                 if record.get("type") == "header":
                     header = record
                 elif record.get("type") == "execution":

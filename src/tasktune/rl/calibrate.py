@@ -16,6 +16,7 @@ import numpy as np
 import yaml
 from rich.progress import track
 
+from ..errors import TaskTuneError
 from ..execution import Executor
 from ..spec.loader import load_task
 from .cell_model import CellConstants, Layout, ObjectGeometry, predict
@@ -109,8 +110,7 @@ def calibrate(fit_cases: int = 600, check_cases: int = 600, seed: int = 0, progr
     """Fit on one sample, check on another; `out` receives the constants and both agreements,
     `cases_out` the PyBullet outcomes themselves (JSON); `cases_in` refits on saved outcomes."""
     if cases_in is not None:
-        saved = json.loads(cases_in.read_text())
-        fitting, checking = saved["fit"], saved["check"]
+        fitting, checking = read_cases(cases_in)
     else:
         fitting = collect(fit_cases, seed, progress)
         checking = collect(check_cases, seed + 1, progress)
@@ -129,6 +129,36 @@ def calibrate(fit_cases: int = 600, check_cases: int = 600, seed: int = 0, progr
         header = "# Written by `tasktune calibrate --write`: constants fitted on PyBullet executions.\n"
         out.write_text(header + yaml.safe_dump(report, sort_keys=False))
     return report
+
+
+CASE_KEYS = {"params": dict, "vision": list, "grasped": bool, "collided": bool, "inserted": bool}
+PARAMETERS = ("grasp.x", "grasp.y", "grasp.z", "insert.x", "insert.y", "insert.z")
+
+
+def read_cases(path: Path) -> tuple[list[dict], list[dict]]:
+    """Saved PyBullet outcomes ({"fit": [...], "check": [...]}), checked case by case."""
+    if not path.is_file():
+        raise TaskTuneError(f"--from-cases: {path}: no such file")
+    try:
+        saved = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise TaskTuneError(f"--from-cases: {path}: not JSON ({exc.__class__.__name__})") from None
+    if not isinstance(saved, dict) or not all(isinstance(saved.get(k), list) and saved[k] for k in ("fit", "check")):
+        raise TaskTuneError(f"--from-cases: {path}: expected non-empty 'fit' and 'check' lists of cases")
+    for part in ("fit", "check"):
+        for i, case in enumerate(saved[part]):
+            where = f"--from-cases: {path}: {part}.{i}"
+            if not isinstance(case, dict):
+                raise TaskTuneError(f"{where}: not a case")
+            for key, kind in CASE_KEYS.items():
+                if not isinstance(case.get(key), kind):
+                    raise TaskTuneError(f"{where}.{key}: expected a {kind.__name__}")
+            params, vision = case["params"], case["vision"]
+            if any(not isinstance(params.get(n), (int, float)) or isinstance(params.get(n), bool) for n in PARAMETERS):
+                raise TaskTuneError(f"{where}.params: expected numbers for {', '.join(PARAMETERS)}")
+            if len(vision) != 2 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vision):
+                raise TaskTuneError(f"{where}.vision: expected [x, y]")
+    return saved["fit"], saved["check"]
 
 
 def default_calibration_path() -> Path:

@@ -76,7 +76,8 @@ def _read(task: str | Path) -> tuple[str, dict[str, Any]]:
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark else None
-        raise TaskFileError(source, where, f"malformed YAML ({getattr(exc, 'problem', exc)})") from None
+        problem = " ".join(str(getattr(exc, "problem", None) or exc).split())  # one line, whatever YAML says
+        raise TaskFileError(source, where, f"malformed YAML ({problem})") from None
     if not isinstance(raw, dict):
         raise TaskFileError(source, None, "a task file must be a mapping of fields")
     return source, raw
@@ -91,7 +92,10 @@ def apply_overrides(raw: dict[str, Any], overrides: Iterable[str], source: str) 
         field = field.strip()
         if not sep or not field:
             raise TaskFileError("--set", item, "expected FIELD=VALUE")
-        value = yaml.safe_load(text) if text.strip() else None
+        try:
+            value = yaml.safe_load(text) if text.strip() else None
+        except yaml.YAMLError:
+            raise TaskFileError("--set", field, f"'{text}' is not a value (YAML)") from None
         if field in params:
             _set_parameter_value(params[field], field, value)
         else:
