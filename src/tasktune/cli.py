@@ -332,3 +332,25 @@ def bench_rl(
         print_json({"models": rows, "table": table(rows)})
     else:
         console().print(table(rows))
+
+
+@bench_app.command("soak")
+def bench_soak(
+    executions: int = typer.Option(10_000, "--executions", min=1, help="Random parameter sets to execute."),
+    seed: int = typer.Option(0, "--seed", min=0),
+    workers: int = typer.Option(2, "--workers", min=1, help="Processes executing variants in parallel."),
+    out: Path = typer.Option(Path("benchmarks/results/soak.json"), "--out", help="Where the report is written."),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """Simulator faults: random parameters over the whole bounds on random task variants; 0 crashes."""
+    from .bench.soak import run_soak
+
+    report = run_soak(executions, seed, workers, progress=not json_out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(report, indent=2))
+    if json_out:
+        print_json(report)
+    else:
+        console().print(report["markdown"])
+    if report["crashes"]:
+        raise typer.Exit(1)

@@ -10,6 +10,7 @@ from py_trees.common import Status
 
 from .errors import ParameterError
 from .result import ExecutionResult
+from .sim.bullet import pb
 from .sim.cell import Cell
 from .task.context import ExecutionContext, ForceRecorder
 from .spec.loader import TaskDefinition
@@ -54,15 +55,23 @@ class Executor:
             bind(self.root, ctx)
             max_steps = int(physics.max_sim_time / physics.time_step)
             while True:
-                self.root.tick_once()
-                if self.root.status != Status.RUNNING:
-                    break
-                if cell.world.steps > max_steps:
-                    ctx.fail(self.root.tip().name, f"timeout after {physics.max_sim_time:g} s of simulated time")
+                try:
+                    self.root.tick_once()
+                except pb.error as exc:  # the engine refused a command: a failed execution, not a crash
+                    ctx.fail(self.root.tip().name, f"simulator error: {exc}")
                     self.root.stop(Status.FAILURE)
                     break
-            for _ in range(round(physics.settle_time / physics.time_step)):  # released objects come to rest
-                cell.world.step()
+                if self.root.status != Status.RUNNING:
+                    break
+                problem = cell.divergence() or (cell.world.steps > max_steps and
+                                                f"timeout after {physics.max_sim_time:g} s of simulated time")
+                if problem:
+                    ctx.fail(self.root.tip().name, problem)
+                    self.root.stop(Status.FAILURE)
+                    break
+            if cell.divergence() is None:
+                for _ in range(round(physics.settle_time / physics.time_step)):  # released objects come to rest
+                    cell.world.step()
         finally:
             recorder.detach()
             if camera is not None:
@@ -72,7 +81,7 @@ class Executor:
         for name, obj in cell.objects.items():
             if not obj.fixed:
                 pos, orn = cell.base_pose(name)
-                poses[name] = {"position": [round(float(v), 6) for v in pos], "orientation": [round(float(v), 6) for v in orn]}
+                poses[name] = {"position": _rounded(pos), "orientation": _rounded(orn)}
         return ExecutionResult(
             params=values, vision_error=vision, actions=outcomes, failure=ctx.failure, object_poses=poses,
             forces=recorder.histories, force_sample_rate=physics.force_sample_rate,
@@ -87,3 +96,8 @@ class Executor:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def _rounded(values) -> list[float | None]:
+    """JSON-ready coordinates; a diverged simulation's non-finite ones become None."""
+    return [round(float(v), 6) if np.isfinite(v) else None for v in values]

@@ -30,10 +30,11 @@ class Distances:
 
     @classmethod
     def saturated(cls, d_go: float, d_hgo: float, d_fo: float, d_ot: float) -> "Distances":
-        return cls(
-            float(np.clip(d_go, 0, D_GO_MAX)), float(np.clip(d_hgo, 0, D_HGO_MAX)),
-            float(np.clip(d_fo, 0, D_FO_MAX)), float(np.clip(d_ot, 0, D_OT_MAX)),
-        )
+        def saturate(value: float, limit: float) -> float:  # not finite (a diverged simulation): far
+            return float(np.clip(np.nan_to_num(value, nan=limit, posinf=limit, neginf=0.0), 0, limit))
+
+        return cls(saturate(d_go, D_GO_MAX), saturate(d_hgo, D_HGO_MAX), saturate(d_fo, D_FO_MAX),
+                   saturate(d_ot, D_OT_MAX))
 
     def as_dict(self) -> dict[str, float]:
         return asdict(self)

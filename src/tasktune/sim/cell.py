@@ -14,6 +14,7 @@ from .world import World
 
 TABLE_HALF_EXTENTS = (0.75, 0.75, 0.02)
 TABLE_CENTER = (0.35, 0.0, -0.02)
+MAX_REACH = 5.0  # m from the robot's base: an object further away was thrown by an exploding contact
 
 
 @dataclass
@@ -117,6 +118,23 @@ class Cell:
         pos, orn = self.bullet.getBasePositionAndOrientation(obj.body)
         rot = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
         return np.array(pos) - rot[:, 2] * obj.origin_height, np.array(orn)
+
+    def divergence(self) -> str | None:
+        """Why the simulation can no longer be trusted (a non-finite or exploding pose), or None."""
+        for name, obj in self.objects.items():
+            if obj.fixed:
+                continue
+            position, _ = self.bullet.getBasePositionAndOrientation(obj.body)
+            if not np.all(np.isfinite(position)):
+                return f"simulation diverged: {name}'s pose is not finite"
+            if np.linalg.norm(position) > MAX_REACH:
+                return f"simulation diverged: {name} flew {np.linalg.norm(position):.1f} m away"
+            if position[2] < -2 * TABLE_HALF_EXTENTS[2] - 0.01:
+                return f"simulation diverged: {name} fell through the table"
+        tcp, _ = self.robot.tcp_pose()
+        if not np.all(np.isfinite(tcp)):
+            return "simulation diverged: the robot's pose is not finite"
+        return None
 
     def tilt_deg(self, name: str) -> float:
         _, orn = self.bullet.getBasePositionAndOrientation(self.objects[name].body)

@@ -71,7 +71,10 @@ class Skill(py_trees.behaviour.Behaviour):
         n = self.cell.spec.physics.steps_per_tick
         if setpoint is not None:
             q_from = robot.q_cmd
-            q_goal = np.asarray(robot.track(*setpoint(self.t + n * world.dt)))
+            target = setpoint(self.t + n * world.dt)
+            q_goal = np.asarray(robot.track(*target))
+            if not np.all(np.isfinite(q_goal)):
+                return self.failed(f"no inverse-kinematics solution for the TCP at {np.round(target[0], 3).tolist()}")
         for k in range(n):
             if setpoint is not None:
                 robot.command_joints(q_from + (q_goal - q_from) * ((k + 1) / n))
