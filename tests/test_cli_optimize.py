@@ -3,21 +3,22 @@ import json
 from cli_helpers import assert_one_line_error, json_output, tasktune
 
 
-def test_optimize_json_and_artifacts(tmp_path):
-    out = json_output(tasktune("optimize", "peg-in-hole", "--optimizer", "hill-climb", "--seed", "2",
-                               "--budget", "60", "--out", str(tmp_path / "run"), "--json"))
-    for key in ("optimizer", "seed", "success", "executions_to_success", "executions_to_centering",
-                "best_reward", "best_params"):
-        assert key in out
-    assert out["optimizer"] == "hill-climb" and out["seed"] == 2
+def test_optimize_succeeds_stops_there_and_leaves_its_artifacts(tmp_path):
+    """The default (BOBYQA by stages) on a sampled scenario: it reaches success and stops at it."""
+    out = json_output(tasktune("optimize", "peg-in-hole", "--seed", "2", "--budget", "150",
+                               "--out", str(tmp_path / "run"), "--json"))
+    assert out["optimizer"] == "bobyqa" and out["seed"] == 2
+    assert out["success"] and out["executions_to_success"] == out["executions"] <= 150
+    assert out["executions_to_centering"] <= out["executions_to_success"]
     assert (tmp_path / "run" / "reward.png").stat().st_size > 1000
     lines = (tmp_path / "run" / "runlog.jsonl").read_text().splitlines()
     assert len(lines) == out["executions"] + 1  # header + one line per execution
-    if out["success"]:
-        assert out["executions_to_success"] == out["executions"]
+    last = json.loads(lines[-1])
+    assert last["task"]["success"] and last["params"] == out["best_params"]
+    assert json.loads((tmp_path / "run" / "summary.json").read_text())["best_params"] == out["best_params"]
 
 
-def test_interrupted_run_resumes_without_redoing(tmp_path):
+def test_a_finished_run_continues_with_a_raised_budget_without_redoing(tmp_path):
     run = tmp_path / "run"
     first = json_output(tasktune("optimize", "--optimizer", "random", "--seed", "5", "--budget", "4",
                                  "--until", "budget", "--out", str(run), "--json"))
@@ -41,3 +42,14 @@ def test_bad_optimize_arguments_are_one_line(tmp_path):
                           "grasp.q")
     assert_one_line_error(tasktune("optimize", "--budget", "0"), "--budget")
     assert_one_line_error(tasktune("optimize", "--resume", str(tmp_path / "missing")), "no run log")
+
+
+def test_pybullet_s_own_output_stays_out_of_what_users_read():
+    quiet = tasktune("run", "peg-grasp", "--json")
+    assert quiet.returncode == 0
+    for banner in ("pybullet build time", "argv[0]"):
+        assert banner not in quiet.stdout + quiet.stderr
+    json.loads(quiet.stdout)  # stdout is the JSON object and nothing else
+    loud = tasktune("--verbose", "run", "peg-grasp", "--json")
+    assert "pybullet build time" in loud.stdout + loud.stderr
+    json.loads(loud.stdout)  # C-level output goes to stderr even then

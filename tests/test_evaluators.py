@@ -1,4 +1,5 @@
-"""Serial, process-pool and Ray evaluators give the same optimization trajectory on the real cell."""
+"""R4, determinism: serial, process-pool and Ray evaluators give bit-identical trajectories on the real
+cell, with optimizers whose next proposal depends on what the last executions returned."""
 
 import dataclasses
 import os
@@ -9,34 +10,54 @@ from tasktune.optim.evaluators import PoolEvaluator, RayEvaluator, SerialEvaluat
 from tasktune.optim.run import Optimization, Phase, RunSpec
 from tasktune.scenario import Scenario
 
+OPTIMIZERS = [("hill-climb", "joint"), ("cma", "joint"), ("bobyqa", "stages")]
 
-def spec():
-    scenario = Scenario((0.002, -0.001), {"grasp.x": 0.004, "insert.x": 0.006}).as_dict()
-    return RunSpec(task="peg-in-hole", phases=[Phase("random", "joint")], seed=3, budget=6, until="budget", batch=3,
+
+def spec(optimizer, mode):
+    scenario = Scenario((0.002, -0.001), {"grasp.x": 0.004, "insert.x": 0.006, "grasp.y": -0.003}).as_dict()
+    return RunSpec(task="peg-in-hole", phases=[Phase(optimizer, mode)], seed=3, budget=14, until="budget",
                    scenario=scenario)
 
 
-def trajectory(evaluator, task):
-    try:
-        summary = Optimization(spec(), evaluator, task=task).run()
-    finally:
-        evaluator.close()
+def trajectory(evaluator, task, optimizer, mode):
+    summary = Optimization(spec(optimizer, mode), evaluator, task=task).run()
     return [(r.params, dataclasses.replace(r.task, wall_time_s=0.0)) for r in summary.records]
 
 
 @pytest.fixture(scope="module")
 def serial(peg_task):
-    return trajectory(SerialEvaluator(peg_task), peg_task)
+    evaluator = SerialEvaluator(peg_task)
+    yield {o: trajectory(evaluator, peg_task, *o) for o in OPTIMIZERS}
+    evaluator.close()
 
 
-def test_pool_matches_serial(peg_task, serial):
-    assert trajectory(PoolEvaluator(peg_task, workers=2), peg_task) == serial
-
-
-def test_ray_matches_serial(peg_task, serial, tmp_path_factory):
+@pytest.fixture(scope="module")
+def ray_evaluator(peg_task, tmp_path_factory):
     ray = pytest.importorskip("ray")
+    os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"  # every Ray socket on 127.0.0.1
     os.environ.setdefault("RAY_TMPDIR", str(tmp_path_factory.mktemp("ray")))
+    evaluator = RayEvaluator(peg_task, workers=2)
+    yield evaluator
+    evaluator.close()
+    ray.shutdown()
+
+
+def test_the_trajectories_depend_on_the_feedback(serial):
+    """Not a test of evaluators: a check that these optimizers do move on what they are told."""
+    for optimizer in OPTIMIZERS:
+        params = [p for p, _ in serial[optimizer]]
+        assert len({tuple(sorted(p.items())) for p in params}) > 5, optimizer
+
+
+@pytest.mark.parametrize("optimizer", OPTIMIZERS, ids=lambda o: o[0])
+def test_a_process_pool_gives_the_serial_trajectory(optimizer, peg_task, serial):
+    evaluator = PoolEvaluator(peg_task, workers=2)
     try:
-        assert trajectory(RayEvaluator(peg_task, workers=2), peg_task) == serial
+        assert trajectory(evaluator, peg_task, *optimizer) == serial[optimizer]
     finally:
-        ray.shutdown()
+        evaluator.close()
+
+
+@pytest.mark.parametrize("optimizer", OPTIMIZERS, ids=lambda o: o[0])
+def test_ray_gives_the_serial_trajectory(optimizer, peg_task, serial, ray_evaluator):
+    assert trajectory(ray_evaluator, peg_task, *optimizer) == serial[optimizer]

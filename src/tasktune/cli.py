@@ -27,7 +27,7 @@ WARM_EXECUTIONS = 3
 @app.callback()
 def main_options(verbose: bool = typer.Option(False, "--verbose", help="Show PyBullet's own output.")) -> None:
     if verbose:
-        from .sim.bullet import VERBOSE_ENV
+        from .sim import VERBOSE_ENV
 
         os.environ[VERBOSE_ENV] = "1"  # worker processes inherit it
 

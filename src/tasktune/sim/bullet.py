@@ -9,7 +9,7 @@ import ctypes
 import os
 import sys
 
-VERBOSE_ENV = "TASKTUNE_VERBOSE"
+from . import VERBOSE_ENV
 
 
 def verbose() -> bool:

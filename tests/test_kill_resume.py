@@ -1,0 +1,101 @@
+"""R3, SIGKILL: real `tasktune optimize` and `tasktune bench optimizers` processes are killed mid-run
+and resumed; the result is what an uninterrupted run gives, with no execution lost or duplicated.
+(The same for `tasktune train` is in test_training.py.)"""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from cli_helpers import assert_one_line_error, json_output, tasktune
+
+MODEL = str(Path(__file__).resolve().parents[1] / "models" / "position")
+ENTRY = [sys.executable, "-c", "import sys; from tasktune.console import main; sys.exit(main())"]
+
+
+def kill_when(args, ready, cwd=None, timeout=120):
+    """Start `tasktune ARGS` in its own process group and SIGKILL the group once `ready()` holds."""
+    proc = subprocess.Popen([*ENTRY, *args], cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.monotonic() + timeout
+    while not ready():
+        assert proc.poll() is None, "the run ended before it could be killed"
+        assert time.monotonic() < deadline, "the run never got far enough to be killed"
+        time.sleep(0.01)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+
+
+def log_lines(run: Path) -> list[str]:
+    path = run / "runlog.jsonl"
+    return path.read_text().splitlines() if path.is_file() else []
+
+
+def trajectory(run: Path) -> list[tuple]:
+    """Every execution of a run: its index, parameters and outcome (wall time aside)."""
+    out = []
+    for line in log_lines(run)[1:]:
+        e = json.loads(line)
+        out.append((e["i"], e["action"], e["optimizer"], json.dumps(e["params"]), json.dumps(
+            {k: v for k, v in e["task"].items() if k != "wall_time_s"})))
+    return out
+
+
+@pytest.mark.parametrize("extra", [[], ["--warm-start", MODEL]], ids=["bobyqa-stages", "warm-start"])
+def test_a_killed_optimization_resumes_to_the_uninterrupted_trajectory(extra, tmp_path):
+    args = ["optimize", "--seed", "4", "--budget", "30", "--until", "budget", *extra]
+    straight = json_output(tasktune(*args, "--out", str(tmp_path / "straight"), "--json"))
+    killed = tmp_path / "killed"
+    kill_when([*args, "--out", str(killed)], lambda: len(log_lines(killed)) >= 9)
+    assert 8 <= len(log_lines(killed)) - 1 < 30  # killed mid-run (the last line may be cut)
+    resumed = json_output(tasktune("optimize", "--resume", str(killed), "--json"))
+    assert trajectory(killed) == trajectory(tmp_path / "straight")
+    assert [t[0] for t in trajectory(killed)] == list(range(1, 31))  # none lost, none twice
+    for key in ("best_params", "best_reward", "executions", "executions_to_success", "executions_to_centering"):
+        assert resumed[key] == straight[key], key
+
+
+def test_a_resume_on_a_changed_task_file_is_refused(tmp_path):
+    from importlib import resources
+
+    task = tmp_path / "task.yaml"
+    task.write_text(resources.files("tasktune.tasks").joinpath("peg-in-hole.yaml").read_text())
+    run = tmp_path / "run"
+    json_output(tasktune("optimize", str(task), "--budget", "2", "--until", "budget", "--out", str(run), "--json"))
+    task.write_text(task.read_text().replace("radius: 0.032", "radius: 0.031"))
+    assert_one_line_error(tasktune("optimize", "--resume", str(run), "--budget", "4"),
+                          "cannot resume", "changed since the run started")
+    task.write_text(task.read_text().replace("radius: 0.031", "radius: 0.032") + "\n# a comment does not count\n")
+    assert json_output(tasktune("optimize", "--resume", str(run), "--budget", "4", "--json"))["executions"] == 4
+
+
+def rows(path: Path) -> list[dict]:
+    with open(path) as f:
+        return sorted(({k: v for k, v in r.items() if k != "wall_time_s"} for r in csv.DictReader(f)),
+                      key=lambda r: (r["optimizer"], int(r["run"]), r["budget"]))
+
+
+def test_a_killed_benchmark_resumes_with_every_process_once(tmp_path):
+    args = ["bench", "optimizers", "--optimizers", "hill-climb:stages,cma", "--runs", "3", "--budget", "20",
+            "--workers", "2"]
+    straight, killed = tmp_path / "straight", tmp_path / "killed"
+    done = tasktune(*args, "--out", str(straight))
+    assert done.returncode == 0, done.stderr
+    csv_path = killed / "runs.csv"
+    kill_when([*args, "--out", str(killed)], lambda: csv_path.is_file() and len(csv_path.read_text().splitlines()) >= 3)
+    assert len(rows(csv_path)) < 6
+    again = tasktune(*args, "--out", str(killed))
+    assert again.returncode == 0, again.stderr
+    assert rows(csv_path) == rows(straight / "runs.csv")  # six processes, each once, identical outcomes
+    # a rerun with another budget adds its own rows and never mixes them into this table
+    other = tasktune(*[a if a != "20" else "3" for a in args], "--out", str(killed))
+    assert other.returncode == 0, other.stderr
+    budgets = [r["budget"] for r in rows(csv_path)]
+    assert budgets.count("20") == 6 and budgets.count("3") == 6
+    assert "| cma | 3 |" in (killed / "table.md").read_text()
