@@ -36,6 +36,16 @@ def print_json(data: dict) -> None:
     typer.echo(json.dumps(data))
 
 
+def publish_report(report: dict, out: Path, json_out: bool) -> None:
+    """A benchmark's report: written to `out` as JSON, printed as JSON or as its Markdown table."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(report, indent=2))
+    if json_out:
+        print_json(report)
+    else:
+        console().print(report["markdown"])
+
+
 def parse_pair(text: str, option: str) -> tuple[float, float]:
     parts = text.split(",")
     try:
@@ -250,7 +260,8 @@ def calibrate(
 ) -> None:
     """Fit the fictitious cell to PyBullet and report their agreement on grasped / collided / inserted."""
     from .present import calibration_lines
-    from .rl.calibrate import calibrate as run_calibration, default_calibration_path
+    from .rl.calibrate import calibrate as run_calibration
+    from .rl.calibrate import default_calibration_path
 
     report = run_calibration(cases, cases, seed, progress=not json_out,
                              out=default_calibration_path() if write else None,
@@ -273,13 +284,7 @@ def bench_sim(
     """Median wall time of a full and a grasp-only execution, and agreement with a fine reference."""
     from .bench.sim_speed import run_sim_benchmark
 
-    report = run_sim_benchmark(runs=runs, offsets=offsets, seed=seed, progress=not json_out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(report, indent=2))
-    if json_out:
-        print_json(report)
-    else:
-        console().print(report["markdown"])
+    publish_report(run_sim_benchmark(runs=runs, offsets=offsets, seed=seed, progress=not json_out), out, json_out)
 
 
 BENCH_OPTIMIZERS = ("bobyqa:stages,gp:stages,hill-climb:stages,hill-climb-adaptive-recency:stages,"
@@ -346,11 +351,26 @@ def bench_soak(
     from .bench.soak import run_soak
 
     report = run_soak(executions, seed, workers, progress=not json_out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(report, indent=2))
-    if json_out:
-        print_json(report)
-    else:
-        console().print(report["markdown"])
+    publish_report(report, out, json_out)
     if report["crashes"]:
         raise typer.Exit(1)
+
+
+@bench_app.command("zoo")
+def bench_zoo(
+    steps: int = typer.Option(30_000, "--steps", min=1, help="Learning steps per RL Zoo training."),
+    seeds: str = typer.Option("0,1,2", "--seeds", help="Comma-separated training seeds."),
+    episodes: int = typer.Option(200, "--episodes", min=1, help="Fresh episodes per evaluation."),
+    out: Path = typer.Option(Path("benchmarks/results/rl_zoo"), "--out", help="Logs and report (report.json)."),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """A standard client: RL Zoo trains tasktune/Position-v0 from the shipped file; success on fresh seeds."""
+    from .bench.rl_zoo import run_zoo_benchmark
+
+    try:
+        seed_list = tuple(int(s) for s in seeds.split(",") if s.strip())
+    except ValueError:
+        raise TaskTuneError(f"--seeds: expected comma-separated integers, got '{seeds}'") from None
+    if not seed_list or min(seed_list) < 0:
+        raise TaskTuneError(f"--seeds: expected non-negative integers, got '{seeds}'")
+    publish_report(run_zoo_benchmark(steps, seed_list, episodes, out), out / "report.json", json_out)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from typing import Mapping
+from typing import Mapping, Union
 
 import numpy as np
 from py_trees.common import Status
@@ -12,10 +12,13 @@ from .errors import ParameterError
 from .result import ExecutionResult
 from .sim.bullet import pb
 from .sim.cell import Cell
-from .task.context import ExecutionContext, ForceRecorder
 from .spec.loader import TaskDefinition
+from .task.context import ExecutionContext, ForceRecorder
 from .task.outcome import judge_action
 from .task.tree import bind, build_tree
+
+
+VisionError = Union[tuple[float, float], Mapping[str, tuple[float, float]]]
 
 
 class Executor:
@@ -36,19 +39,32 @@ class Executor:
         values.update(self.task.space.check(params or {}, where="parameters"))
         return values
 
+    def localization_errors(self, vision_error: VisionError) -> dict[str, np.ndarray]:
+        """Per object, detected minus true position; a bare (x, y) is the task's vision object's."""
+        errors = vision_error if isinstance(vision_error, Mapping) else {self.task.vision_object: vision_error}
+        checked = {}
+        for name, error in errors.items():
+            if name not in self.cell.objects:
+                raise ParameterError(f"vision error: unknown object '{name}' (known: {', '.join(self.cell.objects)})")
+            error = np.asarray(error, dtype=float).reshape(-1)
+            if error.shape != (2,) or not np.all(np.isfinite(error)):
+                raise ParameterError(f"vision error of {name} must be two finite numbers, got {error.tolist()}")
+            checked[name] = error
+        return checked
+
     def execute(
-        self, params: Mapping[str, float] | None = None, vision_error: tuple[float, float] = (0.0, 0.0),
-        camera=None,
+        self, params: Mapping[str, float] | None = None, vision_error: VisionError = (0.0, 0.0),
+        camera=None, displacement: Mapping[str, tuple[float, float]] | None = None,
     ) -> ExecutionResult:
+        """One execution from the initial state. `vision_error`: detected minus true position, (x, y) for the
+        task's vision object or per object; `displacement`: objects moved from their spec position."""
         values = self.parameters(params)
-        vision = (float(vision_error[0]), float(vision_error[1]))
-        if not all(np.isfinite(vision)):
-            raise ParameterError(f"vision error must be finite, got {vision}")
+        errors = self.localization_errors(vision_error)
         start = time.perf_counter()
         cell, physics = self.cell, self.task.spec.physics
-        cell.reset()
+        cell.reset(dict(displacement or {}))
         recorder = ForceRecorder(cell, physics.force_sample_rate)
-        ctx = ExecutionContext(cell, values, vision, recorder)
+        ctx = ExecutionContext(cell, values, errors, recorder)
         if camera is not None:
             camera.attach(cell)
         try:
@@ -83,7 +99,8 @@ class Executor:
                 pos, orn = cell.base_pose(name)
                 poses[name] = {"position": _rounded(pos), "orientation": _rounded(orn)}
         return ExecutionResult(
-            params=values, vision_error=vision, actions=outcomes, failure=ctx.failure, object_poses=poses,
+            params=values, vision_error=tuple(errors.get(self.task.vision_object, np.zeros(2)).tolist()),
+            vision_errors={k: v.tolist() for k, v in errors.items()}, actions=outcomes, failure=ctx.failure, object_poses=poses,
             forces=recorder.histories, force_sample_rate=physics.force_sample_rate,
             sim_steps=cell.world.steps, sim_time_s=cell.world.time, wall_time_s=time.perf_counter() - start,
         )

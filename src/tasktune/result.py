@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -15,7 +15,8 @@ class ExecutionResult:
     """What happened in one execution. Top-level flags aggregate the actions (all / any)."""
 
     params: dict[str, float]
-    vision_error: tuple[float, float]
+    vision_error: tuple[float, float]  # the task's vision object's
+    vision_errors: dict[str, list[float]]  # every object's localization error
     actions: list[ActionOutcome]
     failure: str | None
     object_poses: dict[str, dict[str, list[float]]]
@@ -68,6 +69,7 @@ class ExecutionResult:
             "distances": {k: round(v, 6) for k, v in self.distances.as_dict().items()},
             "params": self.params,
             "vision_error": list(self.vision_error),
+            "vision_errors": self.vision_errors,
             "object_poses": self.object_poses,
             "actions": [
                 {

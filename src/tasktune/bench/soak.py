@@ -88,7 +88,14 @@ def failure_kind(failure: str) -> str:
 
 
 def run_soak(executions: int = 10_000, seed: int = 0, workers: int = 1, progress: bool = True) -> dict:
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
 
     rng = np.random.default_rng(seed)
     groups, refused = [], collections.Counter()

@@ -16,7 +16,6 @@ import time
 from dataclasses import asdict, dataclass, field
 from typing import Any, Callable, Literal
 
-
 from ..errors import TaskTuneError
 from ..scenario import Scenario
 from ..spec.loader import TaskDefinition, action_stages, load_task, referenced_parameters

@@ -9,6 +9,7 @@ the agreement is reported on a second, independent one.
 from __future__ import annotations
 
 import json
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -109,11 +110,13 @@ def calibrate(fit_cases: int = 600, check_cases: int = 600, seed: int = 0, progr
               out: Path | None = None, cases_out: Path | None = None, cases_in: Path | None = None) -> dict:
     """Fit on one sample, check on another; `out` receives the constants and both agreements,
     `cases_out` the PyBullet outcomes themselves (JSON); `cases_in` refits on saved outcomes."""
+    started = time.perf_counter()
     if cases_in is not None:
         fitting, checking = read_cases(cases_in)
     else:
         fitting = collect(fit_cases, seed, progress)
         checking = collect(check_cases, seed + 1, progress)
+    simulated = time.perf_counter() - started
     if cases_out is not None and cases_in is None:
         cases_out.parent.mkdir(parents=True, exist_ok=True)
         cases_out.write_text(json.dumps({"fit": fitting, "check": checking}))
@@ -124,6 +127,8 @@ def calibrate(fit_cases: int = 600, check_cases: int = 600, seed: int = 0, progr
         "check": agreement(checking, constants),
         "defaults_on_check": agreement(checking, CellConstants()),
         "seed": seed,
+        # the PyBullet time behind the fictitious cell (Table 2's simulation time of its models)
+        "simulation_time_s": round(simulated, 1) if cases_in is None else saved_simulation_time(),
     }
     if out is not None:
         header = "# Written by `tasktune calibrate --write`: constants fitted on PyBullet executions.\n"
@@ -159,6 +164,11 @@ def read_cases(path: Path) -> tuple[list[dict], list[dict]]:
             if len(vision) != 2 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vision):
                 raise TaskTuneError(f"{where}.vision: expected [x, y]")
     return saved["fit"], saved["check"]
+
+
+def saved_simulation_time() -> float | None:
+    data = yaml.safe_load(default_calibration_path().read_text()) or {}
+    return data.get("simulation_time_s")
 
 
 def default_calibration_path() -> Path:

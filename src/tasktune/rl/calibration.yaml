@@ -30,3 +30,4 @@ defaults_on_check:
   all_three: 0.8483333333333334
   inserted_in_pybullet: 42
 seed: 0
+simulation_time_s: 102.6

@@ -157,6 +157,13 @@ class PositionEnv(CellPicture, gym.Env):
     def close(self):
         self.close_picture()
 
+    def simulation_cost(self) -> dict:
+        """The PyBullet time behind this environment's data (Table 2's simulation time)."""
+        from .calibrate import saved_simulation_time
+
+        return {"source": "the fictitious cell's calibration against PyBullet (tasktune calibrate)",
+                "simulation_time_s": saved_simulation_time()}
+
 
 class SimulatedSteps:
     """Every step executes the task in its PyBullet cell (one client per environment instance);

@@ -57,14 +57,23 @@ def sim_twin(env_id: str) -> str:
 
 def evaluate(run_dir: Path, episodes: int = 100, seed: int = 12345, sim: bool = False,
              vision_error: bool | None = None, max_steps: int | None = None, progress: bool = False) -> dict[str, Any]:
+    """A training run's model on fresh seeded episodes of its environment (or of its PyBullet twin)."""
     agent, config = load_run(run_dir)
     env_id = sim_twin(config.env_id) if sim else config.env_id
     kwargs = dict(config.env_kwargs)
     if vision_error is not None:
         kwargs["vision_error"] = vision_error
-    env = gym.make(env_id, max_episode_steps=max_steps or config.max_steps, **kwargs)
+    report = evaluate_agent(agent, env_id, kwargs, max_steps or config.max_steps, episodes, seed, progress,
+                            where=str(run_dir))
+    return report | {"model": str(model_path(run_dir))}
+
+
+def evaluate_agent(agent, env_id: str, env_kwargs: dict[str, Any], max_steps: int, episodes: int, seed: int,
+                   progress: bool = False, where: str = "the model") -> dict[str, Any]:
+    """Any Stable-Baselines3 agent (ours, RL Zoo's) on `episodes` episodes seeded seed, seed + 1, ..."""
+    env = gym.make(env_id, max_episode_steps=max_steps, **env_kwargs)
     if env.observation_space.shape != agent.observation_space.shape:
-        raise TaskTuneError(f"{run_dir}: the model observes {agent.observation_space.shape}, "
+        raise TaskTuneError(f"{where}: the model observes {agent.observation_space.shape}, "
                             f"{env_id} gives {env.observation_space.shape}")
     steps, successes = [], []
     episodes_iter = range(episodes)
@@ -81,11 +90,10 @@ def evaluate(run_dir: Path, episodes: int = 100, seed: int = 12345, sim: bool = 
     solved = np.array([s for s, ok in zip(steps, successes) if ok])
     return {
         "env_id": env_id, "episodes": episodes, "seed": seed,
-        "vision_error": kwargs.get("vision_error", False),
+        "vision_error": env_kwargs.get("vision_error", False),
         "success_rate": float(np.mean(successes)),
         "success_rate_within_5": float(np.mean([ok and s <= 5 for s, ok in zip(steps, successes)])),
         "required_steps_mean": float(solved.mean()) if solved.size else None,
         "required_steps_median": float(np.median(solved)) if solved.size else None,
         "required_steps_max": int(solved.max()) if solved.size else None,
-        "model": str(model_path(run_dir)),
     }

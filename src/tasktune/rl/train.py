@@ -225,6 +225,9 @@ def train(model: str, out: Path, steps: int | None = None, seed: int | None = No
     agent.save(out / "model.zip")
     summary = learning_summary(out) | {"session_wall_time_s": elapsed, "timesteps": int(agent.num_timesteps)}
     (out / "training_summary.json").write_text(json.dumps(summary, indent=2))
+    cost = getattr(eval_env.unwrapped, "simulation_cost", None)
+    if cost is not None:
+        (out / "data.json").write_text(json.dumps(cost(), indent=2))
     env.close()
     eval_env.close()
     return summary
@@ -234,8 +237,14 @@ class _progress_bar:
     """A rich progress bar over the whole run (all chunks and sessions), with an ETA."""
 
     def __init__(self, total: int, done: int, enabled: bool):
-        from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
-                                   TimeRemainingColumn)
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
 
         self.progress = Progress(TextColumn("learning steps"), BarColumn(), MofNCompleteColumn(),
                                  TimeElapsedColumn(), TimeRemainingColumn(), disable=not enabled)

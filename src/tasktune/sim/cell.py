@@ -5,9 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from .bullet import pb
 
 from ..spec.schema import Hole, ObjectSpec, TaskSpec
+from .bullet import pb
 from .robot import Panda
 from .shapes import build_shapes
 from .world import World
@@ -25,15 +25,20 @@ class SimObject:
     visual: int
     origin_height: float  # of the body origin (centre of mass) above the table
     body: int = -1
+    placement: tuple[float, float] | None = None  # where it truly stands (x, y); None: its spec position
 
     @property
     def fixed(self) -> bool:
         return isinstance(self.spec, Hole)
 
     @property
+    def position(self) -> tuple[float, float]:
+        return self.placement if self.placement is not None else tuple(self.spec.position)
+
+    @property
     def frame(self) -> np.ndarray:
         """The true frame at the start: base centre on the table, or a hole's opening centre."""
-        x, y = self.spec.position
+        x, y = self.position
         return np.array([x, y, self.origin_height if self.fixed else 0.0])
 
 
@@ -68,22 +73,32 @@ class Cell:
         self.reset()
 
     def _spawn(self, obj: SimObject) -> None:
-        x, y = obj.spec.position
+        x, y = obj.position
         orn = pb.getQuaternionFromEuler([0, 0, obj.spec.yaw])
         mass = 0.0 if obj.fixed else obj.spec.mass
         obj.body = self.bullet.createMultiBody(mass, obj.collision, obj.visual, [x, y, obj.origin_height], orn)
         self.bullet.changeDynamics(obj.body, -1, lateralFriction=obj.spec.friction)
 
-    def reset(self) -> None:
+    def reset(self, displacement: dict[str, tuple[float, float]] | None = None) -> None:
+        """The initial state, with the objects named in `displacement` moved by (dx, dy) from where their
+        spec puts them (how a recording moves the true object while the robot's belief stays put)."""
         with self.world.drawing_paused():
-            self._reset()
+            self._reset(displacement or {})
 
-    def _reset(self) -> None:
+    def _reset(self, displacement: dict[str, tuple[float, float]]) -> None:
         self.robot.reset()
-        for obj in self.objects.values():
+        for name, obj in self.objects.items():
+            before = obj.position
+            shift = displacement.get(name)
+            obj.placement = None if shift is None else (obj.spec.position[0] + float(shift[0]),
+                                                        obj.spec.position[1] + float(shift[1]))
             if not obj.fixed:
                 self.bullet.removeBody(obj.body)
                 self._spawn(obj)
+            elif obj.position != before:  # a fixed body is moved, not re-created (its id stays)
+                x, y = obj.position
+                self.bullet.resetBasePositionAndOrientation(obj.body, [x, y, obj.origin_height],
+                                                            pb.getQuaternionFromEuler([0, 0, obj.spec.yaw]))
         self.world.steps = 0
         for _ in range(max(1, round(self.spec.physics.reset_settle_time / self.world.dt))):  # arm at rest
             self.world.step()

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
-from .bullet import pb
 
 from .. import hand
 from ..spec.schema import Physics
+from .bullet import pb
 
 TOOL_DOWN = np.array(pb.getQuaternionFromEuler([np.pi, 0.0, 0.0]))  # fingers close along world y
 

@@ -7,9 +7,9 @@ origin (its centre of mass) above the table point under the object.
 from __future__ import annotations
 
 import numpy as np
-from .bullet import pb
 
 from ..spec.schema import ROUND_HOLE_WALLS, Box, Cone, Cylinder, Hole, ObjectSpec, Sphere
+from .bullet import pb
 
 # PyBullet drops the 17th piece of a compound shape silently (measured: a hole of 16 walls and a
 # floor loses its floor).

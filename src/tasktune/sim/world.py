@@ -7,7 +7,6 @@ import os
 import sys
 from typing import Callable
 
-
 from ..errors import TaskTuneError
 from ..spec.schema import Physics
 from .bullet import BulletClient, c_output_silenced, pb, pybullet_data

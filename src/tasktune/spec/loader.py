@@ -34,6 +34,11 @@ class TaskDefinition:
     def name(self) -> str:
         return self.spec.name
 
+    @property
+    def vision_object(self) -> str | None:
+        """The object a bare vision error (X,Y) applies to: the scenario's, else the first action's."""
+        return self.spec.scenario.vision_object or next((a.object for a in self.spec.actions if a.object), None)
+
     @cached_property
     def content_hash(self) -> str:
         """SHA-256 of the validated task as written (overrides applied; comments, layout and fields

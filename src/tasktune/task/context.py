@@ -70,7 +70,7 @@ class ActionRecord:
 class ExecutionContext:
     cell: Cell
     params: dict[str, float]
-    vision_error: tuple[float, float]
+    vision_errors: dict[str, np.ndarray]  # object -> detected minus true position (x, y)
     recorder: ForceRecorder
     actions: dict[str, ActionRecord] = field(default_factory=dict)
     action: ActionRecord | None = None
@@ -89,14 +89,9 @@ class ExecutionContext:
             return self.cell.robot.tcp_target[0].copy(), 0.0
         obj = self.cell.objects[name]
         frame = obj.frame.copy()
-        if name == self.cell.spec.scenario.vision_object or (
-            self.cell.spec.scenario.vision_object is None and name == self._first_object()
-        ):
-            frame[:2] += self.vision_error
+        if name in self.vision_errors:
+            frame[:2] += self.vision_errors[name]
         return frame, obj.spec.yaw
-
-    def _first_object(self) -> str | None:
-        return next((a.object for a in self.cell.spec.actions if a.object), None)
 
     def begin_action(self, name: str, obj: str | None) -> None:
         self.action = self.actions.setdefault(name, ActionRecord(name))

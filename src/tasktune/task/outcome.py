@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..success import ActionOutcome
 from ..sim.cell import Cell
 from ..spec.schema import ActionSpec, object_height, radial_clearance
-from ..success import Criteria, EndState, judge
+from ..success import ActionOutcome, Criteria, EndState, judge
 from .context import ActionRecord
 
 
@@ -16,7 +15,7 @@ def end_state(cell: Cell, spec: ActionSpec, record: ActionRecord) -> EndState:
     base, _ = cell.base_pose(spec.object)
     seat = None
     if spec.target is not None:
-        x, y = cell.objects[spec.target].spec.position
+        x, y = cell.objects[spec.target].position
         seat = np.array([x, y, 0.0])  # a hole's floor is the table
     return EndState(
         grasped=record.grasped, collided=record.collided, grasp_target=record.grasp_target,

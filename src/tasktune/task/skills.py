@@ -14,8 +14,8 @@ from scipy.spatial.transform import Rotation
 
 from ..hand import MIN_OBJECT_WIDTH
 from ..sim.robot import TOOL_DOWN
-from .context import ExecutionContext
 from ..spec.schema import GripperSpec, MoveToSpec, TactileSpec
+from .context import ExecutionContext
 
 
 def min_jerk(s: float) -> float:

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import py_trees
 
-from .context import ExecutionContext
 from ..spec.schema import ActionSpec, TaskSpec
+from .context import ExecutionContext
 from .skills import SKILLS
 
 

@@ -1,0 +1,95 @@
+"""The environments trained by a standard client: RL Zoo (rl_zoo3) with the shipped hyperparameter
+file, the env's own reward, and our evaluation on fresh seeds (the same as `tasktune evaluate`).
+
+The RL Zoo file (tasktune/rl/rl_zoo_td3.yml) is our hyperparams.yaml translated to RL Zoo's keys;
+`zoo_hyperparameters` is that translation, and a test keeps the shipped file equal to it.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ..errors import TaskTuneError
+from ..rl.hyperparams import load_hyperparameters
+
+ZOO_MODELS = ("position", "generic-position")
+
+
+def zoo_file() -> Path:
+    return Path(str(resources.files("tasktune.rl").joinpath("rl_zoo_td3.yml")))
+
+
+def zoo_hyperparameters() -> dict[str, dict[str, Any]]:
+    """RL Zoo's TD3 block per environment id, from the typed hyperparameters of `tasktune train`."""
+    blocks = {}
+    for model in ZOO_MODELS:
+        h = load_hyperparameters(model)
+        blocks[h.env_id] = {
+            "n_timesteps": h.total_timesteps, "policy": "MlpPolicy", "learning_rate": h.learning_rate,
+            "buffer_size": h.buffer_size, "learning_starts": h.learning_starts, "batch_size": h.batch_size,
+            "tau": h.tau, "gamma": h.gamma, "train_freq": h.train_freq, "gradient_steps": h.gradient_steps,
+            "policy_delay": h.policy_delay, "noise_type": "normal", "noise_std": h.action_noise_std,
+            "policy_kwargs": f"dict(net_arch={list(h.net_arch)})", "env_kwargs": dict(h.env_kwargs),
+        }
+    return blocks
+
+
+def zoo_file_text() -> str:
+    header = ("# RL Zoo (rl_zoo3) hyperparameters for tasktune's position models: the same TD3 settings as\n"
+              "# tasktune/rl/hyperparams.yaml. The reward is the environment's own and the time limit its\n"
+              "# registration's (20 steps). Usage:\n"
+              "#   python -m rl_zoo3.train --algo td3 --env tasktune/Position-v0 --gym-packages tasktune \\\n"
+              "#       --conf-file $(python -c 'import tasktune.bench.rl_zoo as z; print(z.zoo_file())')\n")
+    return header + yaml.safe_dump(zoo_hyperparameters(), sort_keys=False)
+
+
+def train_with_zoo(env_id: str, steps: int, seed: int, log_folder: Path, extra: list[str] | None = None) -> Path:
+    """Run `python -m rl_zoo3.train` on the shipped file; returns the saved model's path."""
+    command = [sys.executable, "-m", "rl_zoo3.train", "--algo", "td3", "--env", env_id, "--gym-packages", "tasktune",
+               "--conf-file", str(zoo_file()), "-n", str(steps), "--seed", str(seed), "-f", str(log_folder),
+               "--eval-freq", "-1", "--num-threads", "1", "--device", "cpu", "--vec-env", "dummy", "--verbose", "0",
+               *(extra or [])]
+    done = subprocess.run(command, capture_output=True, text=True)
+    if done.returncode != 0:
+        last = (done.stderr.strip().splitlines() or ["(no output)"])[-1]
+        raise TaskTuneError(f"rl_zoo3.train failed: {last}")
+    models = sorted(log_folder.glob(f"td3/{env_id.replace('/', '-')}_*/*.zip"), key=lambda p: p.stat().st_mtime)
+    models = [m for m in models if not m.name.startswith("best_")]
+    if not models:
+        raise TaskTuneError(f"rl_zoo3.train saved no model under {log_folder}")
+    return models[-1]
+
+
+def run_zoo_benchmark(steps: int = 30_000, seeds: tuple[int, ...] = (0, 1, 2), episodes: int = 200,
+                      out: Path = Path("benchmarks/results/rl_zoo")) -> dict[str, Any]:
+    """Train tasktune/Position-v0 with RL Zoo once per seed, evaluate each on fresh episodes."""
+    from stable_baselines3 import TD3
+
+    from ..rl.evaluate import evaluate_agent
+
+    env_id = "tasktune/Position-v0"
+    runs = []
+    for seed in seeds:
+        started = time.perf_counter()
+        model = train_with_zoo(env_id, steps, seed, out / "logs")
+        wall = time.perf_counter() - started
+        agent = TD3.load(model, device="cpu")
+        report = evaluate_agent(agent, env_id, {"vision_error": False}, 20, episodes, seed=100_000 + 1000 * seed)
+        runs.append({**report, "training_seed": seed, "evaluation_seed": report.pop("seed"), "model": str(model),
+                     "train_wall_time_s": round(wall, 1)})
+    rates = [r["success_rate"] for r in runs]
+    summary = {"env_id": env_id, "steps": steps, "episodes": episodes, "runs": runs,
+               "success_rate_mean": sum(rates) / len(rates), "success_rate_min": min(rates)}
+    summary["markdown"] = "\n".join(
+        ["| training seed | success on fresh episodes | required steps (median / max) | training wall time |",
+         "|---|---|---|---|"]
+        + [f"| {r['training_seed']} | {100 * r['success_rate']:.1f} % of {r['episodes']} | {r['required_steps_median']} / "
+           f"{r['required_steps_max']} | {r['train_wall_time_s']:.0f} s |" for r in runs])
+    return summary
