@@ -374,3 +374,36 @@ def bench_zoo(
     if not seed_list or min(seed_list) < 0:
         raise TaskTuneError(f"--seeds: expected non-negative integers, got '{seeds}'")
     publish_report(run_zoo_benchmark(steps, seed_list, episodes, out), out / "report.json", json_out)
+
+
+@app.command()
+def record(
+    kind: Optional[str] = typer.Argument(None, help="The recording: grasp, insertion or peg-in-hole (the task's forces section)."),
+    task: str = typer.Option("peg-in-hole", "--task", help=TASK_HELP),
+    out: Optional[Path] = typer.Option(None, "--out", help="The HDF5 file (default recordings/<task>-<kind>.h5)."),
+    resume: Optional[Path] = typer.Option(None, "--resume", help="Continue this interrupted recording."),
+    workers: int = typer.Option(1, "--workers", min=1, help="Parallel executions (a local process pool)."),
+    ray: bool = typer.Option(False, "--ray", help="Execute on Ray (local, or RAY_ADDRESS)."),
+    ray_address: Optional[str] = typer.Option(None, "--ray-address", help="Join this Ray cluster."),
+    set_: list[str] = typer.Option([], "--set", help=SET_HELP),
+    json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Record wrist force histories over a grid of offsets from the correct position (HDF5)."""
+    from .forces.recording import record as make_recording
+    from .spec.loader import load_task
+
+    if resume is not None:
+        if out is not None or set_:
+            raise TaskTuneError("--resume continues a recording as it was started: no --out or --set with it")
+        path = resume
+    else:
+        path = out or Path("recordings") / f"{load_task(task, set_).name}-{kind}.h5"
+    summary = make_recording(kind, task, path, resume=resume is not None, workers=workers, ray=ray,
+                             ray_address=ray_address, progress=not json_out, overrides=list(set_))
+    if json_out:
+        print_json(summary)
+    else:
+        outcomes = ", ".join(f"{k} {v}" for k, v in summary["outcomes"].items())
+        console().print(f"{summary['recording']}: {summary['done']} of {summary['points']} points ({outcomes}); "
+                        f"{summary['simulation_time_s']:.0f} s of executions, {summary['session_wall_time_s']:.0f} s "
+                        f"this session on {summary['workers']} worker(s)")

@@ -102,8 +102,14 @@ class Executor:
             params=values, vision_error=tuple(errors.get(self.task.vision_object, np.zeros(2)).tolist()),
             vision_errors={k: v.tolist() for k, v in errors.items()}, actions=outcomes, failure=ctx.failure, object_poses=poses,
             forces=recorder.histories, force_sample_rate=physics.force_sample_rate,
+            phases=self.phase_histories(recorder),
             sim_steps=cell.world.steps, sim_time_s=cell.world.time, wall_time_s=time.perf_counter() - start,
         )
+
+    def phase_histories(self, recorder: ForceRecorder) -> dict[str, tuple[np.ndarray, float]]:
+        """The task file's force phases: (length x 6 wrench, duration) each."""
+        forces = self.task.spec.forces
+        return {name: recorder.phase(skills, forces.length) for name, skills in forces.phases.items()}
 
     def close(self) -> None:
         self.cell.close()

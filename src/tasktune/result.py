@@ -22,6 +22,7 @@ class ExecutionResult:
     object_poses: dict[str, dict[str, list[float]]]
     forces: dict[str, np.ndarray]  # skill name -> (n, 6) wrist wrench samples
     force_sample_rate: float
+    phases: dict[str, tuple[np.ndarray, float]]  # force phase -> (resampled wrench history, duration s)
     sim_steps: int
     sim_time_s: float
     wall_time_s: float

@@ -10,34 +10,39 @@ from __future__ import annotations
 import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol, Sequence
+
+import numpy as np
 
 from ..execution import Executor
 from ..spec.loader import TaskDefinition
 from .base import Trial
 
-Job = tuple[dict[str, float], tuple[float, float]]  # parameters, vision error
+# parameters, vision error (x, y or per object) and, optionally, true objects moved from their spec
+Job = tuple  # (params, vision_error) or (params, vision_error, displacement)
 
 
 @dataclass(frozen=True)
 class Evaluation:
-    """One execution judged on the whole task and on each of its actions."""
+    """One execution judged on the whole task and on each of its actions, with its force phases."""
 
     params: dict[str, float]
     task: Trial
     actions: tuple[Trial, ...]
+    phases: dict = field(default_factory=dict)  # force phase -> (length x 6 history, duration s)
 
     def judged(self, action: int | None) -> Trial:
         return self.task if action is None else self.actions[action]
 
 
 def evaluate_with(executor: Executor, job: Job) -> Evaluation:
-    params, vision = job
-    result = executor.execute(params, vision)
+    params, vision, *rest = job
+    result = executor.execute(params, vision, displacement=rest[0] if rest else None)
     return Evaluation(
         result.params, Trial.from_result(result),
         tuple(Trial.from_result(result, i) for i in range(len(result.actions))),
+        {name: (history.astype(np.float32), duration) for name, (history, duration) in result.phases.items()},
     )
 
 

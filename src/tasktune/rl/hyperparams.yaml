@@ -29,3 +29,23 @@ generic-position:
   env_kwargs: {vision_error: false}
   total_timesteps: 200000             # full success from 60,000 (paper: 2,250,000)
   eval_freq: 20000
+
+# The force models learn from the recordings (`tasktune record`), with eq. (7) and vision errors.
+grasp-forces:
+  env_id: tasktune/GraspForces-v0
+  env_kwargs: {vision_error: true}
+  total_timesteps: 45000
+  net_arch: [256, 256]
+
+insertion-forces:
+  env_id: tasktune/InsertionForces-v0
+  env_kwargs: {vision_error: true}
+  total_timesteps: 30000
+  net_arch: [256, 256]
+
+peg-in-hole-forces:
+  env_id: tasktune/PegInHoleForces-v0
+  env_kwargs: {vision_error: true}
+  total_timesteps: 190000
+  net_arch: [256, 256]
+  eval_freq: 10000

@@ -14,12 +14,21 @@ ENTRY_POINTS = {
     "tasktune/PositionSim-v0": "tasktune.rl.envs:PositionSimEnv",
     "tasktune/GenericPosition-v0": "tasktune.rl.envs:GenericPositionEnv",
     "tasktune/GenericPositionSim-v0": "tasktune.rl.envs:GenericPositionSimEnv",
+    "tasktune/GraspForces-v0": "tasktune.rl.force_envs:GraspForcesEnv",
+    "tasktune/GraspForcesSim-v0": "tasktune.rl.force_envs:GraspForcesSimEnv",
+    "tasktune/InsertionForces-v0": "tasktune.rl.force_envs:InsertionForcesEnv",
+    "tasktune/InsertionForcesSim-v0": "tasktune.rl.force_envs:InsertionForcesSimEnv",
+    "tasktune/PegInHoleForces-v0": "tasktune.rl.force_envs:PegInHoleForcesEnv",
+    "tasktune/PegInHoleForcesSim-v0": "tasktune.rl.force_envs:PegInHoleForcesSimEnv",
 }
 ENV_IDS: tuple[str, ...] = tuple(ENTRY_POINTS)
 # The simulator-backed twin of each fictitious environment (same spaces, PyBullet every step).
 SIM_TWINS = {
     "tasktune/Position-v0": "tasktune/PositionSim-v0",
     "tasktune/GenericPosition-v0": "tasktune/GenericPositionSim-v0",
+    "tasktune/GraspForces-v0": "tasktune/GraspForcesSim-v0",
+    "tasktune/InsertionForces-v0": "tasktune/InsertionForcesSim-v0",
+    "tasktune/PegInHoleForces-v0": "tasktune/PegInHoleForcesSim-v0",
 }
 
 

@@ -41,10 +41,12 @@ class TaskDefinition:
 
     @cached_property
     def content_hash(self) -> str:
-        """SHA-256 of the validated task as written (overrides applied; comments, layout and fields
-        left at their defaults do not count, so a new schema option does not invalidate old runs).
+        """SHA-256 of the task as it executes: the validated spec with overrides applied; comments,
+        layout, fields left at their defaults (so a new schema option does not invalidate old runs)
+        and what does not change an execution (description, camera, force recordings) do not count.
         Run logs, benchmark rows and recordings carry it; a resume against another task is refused."""
-        return hashlib.sha256(self.spec.model_dump_json(exclude_defaults=True).encode()).hexdigest()
+        executed = self.spec.model_dump_json(exclude_defaults=True, exclude={"description", "camera", "forces"})
+        return hashlib.sha256(executed.encode()).hexdigest()
 
 
 def load_task(task: str | Path, overrides: Iterable[str] = ()) -> TaskDefinition:
@@ -204,12 +206,43 @@ def _cross_check(spec: TaskSpec, source: str) -> None:
                 for v in values:
                     if isinstance(v, str) and v not in params:
                         raise TaskFileError(source, f"{where}.{field}", f"unknown parameter '{v}'")
+    _check_forces(spec, source)
     vision = spec.scenario.vision_object
     if vision is not None and vision not in objects:
         raise TaskFileError(source, "scenario.vision_object", f"unknown object '{vision}'")
     for name in spec.scenario.programming_error:
         if name not in params:
             raise TaskFileError(source, "scenario.programming_error", f"unknown parameter '{name}'")
+
+
+def _check_forces(spec: TaskSpec, source: str) -> None:
+    """Phases name skills of one action; recordings name phases, parameters and objects that exist."""
+    forces = spec.forces
+    skill_action = {(s.name or f"{s.skill}_{i}"): a.name for a in spec.actions for i, s in enumerate(a.skills)}
+    for phase, skills in forces.phases.items():
+        for skill in skills:
+            if skill not in skill_action:
+                raise TaskFileError(source, f"forces.phases.{phase}", f"unknown skill '{skill}'")
+        if len({skill_action[s] for s in skills}) > 1:
+            raise TaskFileError(source, f"forces.phases.{phase}", "a phase's skills must belong to one action")
+    actions = [a.name for a in spec.actions]
+    for name, recording in forces.recordings.items():
+        where = f"forces.recordings.{name}"
+        if recording.action is not None and recording.action not in actions:
+            raise TaskFileError(source, f"{where}.action", f"unknown action '{recording.action}'")
+        for phase in recording.phases:
+            if phase not in forces.phases:
+                raise TaskFileError(source, f"{where}.phases", f"unknown phase '{phase}'")
+        for i, axis in enumerate(recording.axes):
+            if axis.parameter not in spec.parameters:
+                raise TaskFileError(source, f"{where}.axes.{i}.parameter", f"unknown parameter '{axis.parameter}'")
+            if axis.object not in spec.objects:
+                raise TaskFileError(source, f"{where}.axes.{i}.object", f"unknown object '{axis.object}'")
+        if len({a.parameter for a in recording.axes}) < len(recording.axes):
+            raise TaskFileError(source, f"{where}.axes", "a parameter is varied twice")
+        for obj in recording.errors or []:
+            if obj not in spec.objects:
+                raise TaskFileError(source, f"{where}.errors", f"unknown object '{obj}'")
 
 
 def _value_fields(skill) -> list[tuple[str, tuple]]:

@@ -255,6 +255,46 @@ class CameraSpec(Strict):
     fps: PositiveFloat = 15.0
 
 
+# ----------------------------------------------------------------------------- force recordings
+
+
+class RecordingAxis(Strict):
+    """One varied offset of a recording: the parameter it offsets, realised by moving the object.
+
+    The robot executes the parameter's nominal value while the true object stands shifted the other
+    way, so the commanded path is the same at every grid point and the wrench history depends on the
+    contact only (varying the commanded parameter would let the arm's own dynamics tell the offset).
+    """
+
+    parameter: str
+    object: str
+    axis: Literal["x", "y"]
+
+
+class RecordingSpec(Strict):
+    """A grid of offsets relative to the correct position, each executed in PyBullet.
+
+    A grid of `points` per axis over `span` places its points at the centres of `points` equal cells:
+    40 points over 4 cm are -19.5, -18.5, ..., +19.5 mm (1 mm apart); 8 points, -17.5 ... +17.5 mm.
+    """
+
+    action: str | None = None  # default: the first action
+    axes: list[RecordingAxis] = Field(min_length=1, max_length=4)
+    phases: list[str] = Field(min_length=1)  # the histories the recording keeps
+    points: int = Field(ge=2, le=200)
+    span: PositiveFloat = 0.04  # m, the grid's extent per axis
+    errors: list[str] | None = None  # objects with localization errors in episodes (default: the axes')
+
+
+class ForcesSpec(Strict):
+    """Wrist force/torque histories by phase (each phase: consecutive skills of one action), resampled
+    to `length` samples per execution, and the grid recordings the force models learn from."""
+
+    phases: dict[str, list[str]] = {}
+    length: int = Field(64, ge=4, le=1024)
+    recordings: dict[str, RecordingSpec] = {}
+
+
 class TaskSpec(Strict):
     name: str
     description: str = ""
@@ -267,3 +307,4 @@ class TaskSpec(Strict):
     reward: Literal["eq6"] = "eq6"
     scenario: ScenarioSpec = ScenarioSpec()
     camera: CameraSpec = CameraSpec()
+    forces: ForcesSpec = ForcesSpec()

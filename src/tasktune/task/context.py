@@ -16,6 +16,7 @@ class ForceRecorder:
     cell: Cell
     sample_rate: float
     histories: dict[str, np.ndarray] = field(default_factory=dict)
+    raw: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)  # skill -> every step's (t, wrench)
     _times: list[float] = field(default_factory=list)
     _samples: list[np.ndarray] = field(default_factory=list)
     _skill: str | None = None
@@ -34,8 +35,22 @@ class ForceRecorder:
     def end(self) -> None:
         if self._skill is None:
             return
-        self.histories[self._skill] = resample(np.array(self._times), np.array(self._samples), self.sample_rate)
+        times, samples = np.array(self._times), np.array(self._samples).reshape(-1, 6)
+        self.raw[self._skill] = (times, samples)
+        self.histories[self._skill] = resample(times, samples, self.sample_rate)
         self._skill = None
+
+    def phase(self, skills: list[str], length: int) -> tuple[np.ndarray, float]:
+        """The wrench over consecutive skills, resampled to `length` samples from the first step to the
+        last (so the event that ends the phase is its last sample), and the phase's duration in seconds.
+        A phase that never ran (an earlier skill failed) is zeros and lasts 0 s."""
+        parts = [self.raw[s] for s in skills if s in self.raw and len(self.raw[s][0])]
+        if not parts:
+            return np.zeros((length, 6)), 0.0
+        times = np.concatenate([t for t, _ in parts])
+        samples = np.concatenate([w for _, w in parts])
+        grid = np.linspace(times[0], times[-1], length)
+        return np.stack([np.interp(grid, times, samples[:, k]) for k in range(6)], axis=1), float(times[-1] - times[0])
 
     def detach(self) -> None:
         self.end()

@@ -55,3 +55,27 @@ scenario:
     insert.x: 0.01
     insert.y: 0.01
     insert.z: 0.02
+
+# Wrist force/torque histories of the grasp and of the insertion, and the grid recordings of the
+# force models (`tasktune record grasp|insertion|peg-in-hole`). Offsets are relative to the correct
+# position: each is realised by moving the true object, the robot executing the nominal parameters.
+forces:
+  phases:
+    grasp: [approach_grasp, close, move_above_hole]   # ends at rest above the hole, the peg in hand
+    insertion: [insert]
+  length: 64
+  recordings:
+    grasp:
+      axes: [{parameter: grasp.x, object: peg, axis: x}, {parameter: grasp.y, object: peg, axis: y}]
+      phases: [grasp]
+      points: 40                 # 1 mm apart: -19.5 ... +19.5 mm
+    insertion:
+      axes: [{parameter: insert.x, object: hole, axis: x}, {parameter: insert.y, object: hole, axis: y}]
+      phases: [insertion]
+      points: 40
+    peg-in-hole:
+      axes: [{parameter: grasp.x, object: peg, axis: x}, {parameter: grasp.y, object: peg, axis: y},
+             {parameter: insert.x, object: hole, axis: x}, {parameter: insert.y, object: hole, axis: y}]
+      phases: [grasp, insertion]
+      points: 8                  # 5 mm apart: -17.5 ... +17.5 mm
+      errors: [peg]              # the vision error of the paper: the peg's

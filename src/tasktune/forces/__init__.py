@@ -1,0 +1,1 @@
+"""Force recordings: grids of wrist force histories, their HDF5 files and their interpolation."""

@@ -1,0 +1,78 @@
+"""ForceField: given an offset from the correct position, the wrench history a recording implies.
+
+Between grid points the histories (and the phase durations) are interpolated linearly by scipy's
+RegularGridInterpolator; outside the recorded grid they are zero, and `in_known_range` says so.
+The recorded outcome at an offset is that of the nearest grid point.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import RegularGridInterpolator
+
+from ..errors import TaskTuneError
+from .recording import FLAGS, Header, open_recording, read_header
+
+
+@dataclass
+class Lookup:
+    histories: dict[str, np.ndarray]  # phase -> (length, 6)
+    durations: dict[str, float]
+    in_known_range: bool
+
+
+class ForceField:
+    def __init__(self, path: Path):
+        self.path = Path(path)
+        with open_recording(self.path) as f:
+            self.header: Header = read_header(f, str(self.path))
+            done = f["done"][:]
+            if not done.all():
+                raise TaskTuneError(f"{self.path}: incomplete recording ({int(done.sum())} of {done.size} points): "
+                                    f"finish it with `tasktune record --resume {self.path}`")
+            forces = {p: f[f"forces/{p}"][...].astype(np.float64) for p in self.header.phases}
+            durations = {p: f[f"durations/{p}"][...].astype(np.float64) for p in self.header.phases}
+            self.outcomes = {flag: f[f"outcome/{flag}"][...].reshape(self.grid.shape) for flag in FLAGS}
+            self.simulation_time_s = float(f["wall_time"][...].sum())
+        axes = (self.grid.values,) * len(self.grid.parameters)
+        self.phases = tuple(self.header.phases)
+        self.length = self.header.length
+        stacked = np.concatenate(
+            [np.concatenate([forces[p].reshape(self.grid.size, -1), durations[p][:, None]], axis=1) for p in self.phases],
+            axis=1)
+        self._interpolate = RegularGridInterpolator(axes, stacked.reshape(*self.grid.shape, -1), method="linear",
+                                                    bounds_error=False, fill_value=0.0)
+        self.scales = {p: np.maximum(forces[p].reshape(-1, 6).std(axis=0), 1e-3) for p in self.phases}
+        self.typical_durations = {p: max(float(np.median(durations[p])), 1e-3) for p in self.phases}
+
+    @property
+    def grid(self):
+        return self.header.grid
+
+    def in_known_range(self, offset) -> bool:
+        return bool(np.all(np.abs(np.asarray(offset, dtype=float)) <= self.grid.limit + 1e-12))
+
+    def __call__(self, offset) -> Lookup:
+        offset = np.asarray(offset, dtype=float).reshape(-1)
+        if offset.shape != (len(self.grid.parameters),):
+            raise ValueError(f"expected {len(self.grid.parameters)} offsets, got {offset.shape}")
+        values = self._interpolate(offset[None, :])[0]
+        histories, durations, at = {}, {}, 0
+        for phase in self.phases:
+            size = self.length * 6
+            histories[phase] = values[at: at + size].reshape(self.length, 6)
+            durations[phase] = float(values[at + size])
+            at += size + 1
+        return Lookup(histories, durations, self.in_known_range(offset))
+
+    def outcome(self, offset, flag: str = "success") -> bool:
+        """The recorded outcome at the grid point nearest to `offset` (False outside the grid)."""
+        offset = np.asarray(offset, dtype=float).reshape(-1)
+        if not self.in_known_range(offset):
+            return False
+        step = self.grid.span / self.grid.points
+        index = tuple(np.clip(np.round((offset + self.grid.span / 2) / step - 0.5).astype(int), 0, self.grid.points - 1))
+        return bool(self.outcomes[flag][index])

@@ -1,0 +1,266 @@
+"""`tasktune record`: a grid recording of wrist force histories in one HDF5 file (h5py).
+
+Layout (every dataset fixed-shape, one row per grid point, histories chunked per point):
+
+    /offsets (N, axes)            the grid point's offsets, m
+    /done (N,)                    the point is complete; a resume executes only the others
+    /outcome/<flag> (N,)          grasped, collided, centered, inserted, success; reward (eq. 6)
+    /outcome/failure (N,)         the failure reason, or ""
+    /forces/<phase> (N, L, 6)     the phase's wrench history resampled to L samples
+    /durations/<phase> (N,)       the phase's duration, s (L samples span it)
+    /wall_time (N,)               the execution's wall time, s (the recording's simulation time)
+    attrs: kind, task, task_hash, grid (JSON), phases (JSON: phase -> skills), length,
+           sample_rate (the wrist sensor's, Hz), tasktune_version
+
+The file is written in HDF5's single-writer/multiple-reader mode, which keeps it readable when the
+writer is killed; a point's data is flushed before its done flag. Resuming reads the complete
+points of such a file and rewrites it (HDF5 will not reopen a crashed SWMR file for writing).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import dataclass
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import TaskTuneError
+from ..spec.loader import TaskDefinition, load_task
+from .grid import Grid, execution_of
+
+FLAGS = ("grasped", "collided", "centered", "inserted", "success")
+
+
+def tasktune_version() -> str:
+    try:
+        return version("tasktune")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "unknown"
+
+
+def _h5py():
+    import h5py
+
+    return h5py
+
+
+@dataclass(frozen=True)
+class Header:
+    """What a recording is of: enough to rebuild its task and refuse a resume against another."""
+
+    kind: str
+    task: str  # the task as given to `record` (built-in name or path)
+    overrides: tuple[str, ...]  # its --set overrides
+    task_hash: str
+    grid: Grid
+    phases: dict[str, list[str]]
+    length: int
+    sample_rate: float
+
+    @classmethod
+    def for_task(cls, task: TaskDefinition, kind: str, task_name: str, overrides=()) -> "Header":
+        recordings = task.spec.forces.recordings
+        if kind not in recordings:
+            known = ", ".join(recordings) or "none"
+            raise TaskTuneError(f"{task_name}: no recording '{kind}' in its forces section (recordings: {known})")
+        spec = recordings[kind]
+        forces = task.spec.forces
+        return cls(kind, task_name, tuple(overrides), task.content_hash, Grid.of(spec),
+                   {p: forces.phases[p] for p in spec.phases}, forces.length, task.spec.physics.force_sample_rate)
+
+    def load_task(self) -> TaskDefinition:
+        return load_task(self.task, list(self.overrides))
+
+    def attrs(self) -> dict[str, Any]:
+        return {"kind": self.kind, "task": self.task, "overrides": json.dumps(list(self.overrides)),
+                "task_hash": self.task_hash,
+                "grid": json.dumps(self.grid.as_dict()), "phases": json.dumps(self.phases), "length": self.length,
+                "sample_rate": self.sample_rate, "tasktune_version": tasktune_version()}
+
+    @classmethod
+    def from_attrs(cls, attrs, where: str) -> "Header":
+        try:
+            grid = json.loads(attrs["grid"])
+            return cls(str(attrs["kind"]), str(attrs["task"]), tuple(json.loads(attrs["overrides"])),
+                       str(attrs["task_hash"]),
+                       Grid(tuple(grid["parameters"]), tuple(grid["objects"]), tuple(grid["directions"]),
+                            int(grid["points"]), float(grid["span"])),
+                       json.loads(attrs["phases"]), int(attrs["length"]), float(attrs["sample_rate"]))
+        except (KeyError, ValueError, TypeError) as exc:
+            raise TaskTuneError(f"{where}: not a tasktune recording (attribute {exc} is missing or malformed)") from None
+
+
+def _create(path: Path, header: Header):
+    h5py = _h5py()
+    n, length = header.grid.size, header.length
+    f = h5py.File(path, "w", libver="latest")
+    f.create_dataset("offsets", data=header.grid.offsets())
+    f.create_dataset("done", (n,), dtype=bool, chunks=(min(n, 256),))
+    f.create_dataset("wall_time", (n,), dtype="f8", chunks=(min(n, 256),))
+    for flag in FLAGS:
+        f.create_dataset(f"outcome/{flag}", (n,), dtype=bool, chunks=(min(n, 256),))
+    f.create_dataset("outcome/reward", (n,), dtype="f8", chunks=(min(n, 256),))
+    f.create_dataset("outcome/failure", (n,), dtype=h5py.string_dtype(), chunks=(min(n, 256),))
+    for phase in header.phases:
+        f.create_dataset(f"forces/{phase}", (n, length, 6), dtype="f4", chunks=(1, length, 6),
+                         compression="gzip", compression_opts=6, shuffle=True)
+        f.create_dataset(f"durations/{phase}", (n,), dtype="f4", chunks=(min(n, 256),))
+    f.attrs.update(header.attrs())
+    f.swmr_mode = True
+    return f
+
+
+def open_recording(path: Path):
+    """A recording for reading, even one whose writer was killed (SWMR)."""
+    h5py = _h5py()
+    if not path.is_file():
+        raise TaskTuneError(f"{path}: no such recording (make one with `tasktune record`)")
+    try:
+        return h5py.File(path, "r", libver="latest", swmr=True)
+    except OSError:
+        try:
+            return h5py.File(path, "r")
+        except OSError as exc:
+            raise TaskTuneError(f"{path}: not a readable HDF5 recording ({exc.__class__.__name__}); "
+                                "record it again") from None
+
+
+def read_header(f, where: str) -> Header:
+    header = Header.from_attrs(f.attrs, where)
+    for name in ("offsets", "done", "wall_time", *(f"forces/{p}" for p in header.phases)):
+        if name not in f:
+            raise TaskTuneError(f"{where}: not a tasktune recording (no dataset '{name}')")
+    return header
+
+
+class Writer:
+    """Appends executed grid points to a recording; every point is on disk before it counts as done."""
+
+    def __init__(self, path: Path, header: Header, carried: dict[str, np.ndarray] | None = None):
+        self.path, self.header = path, header
+        self.file = _create(path, header)
+        if carried is not None:  # the complete points of an interrupted file
+            for name, values in carried.items():
+                self.file[name][...] = values
+            self.file.flush()
+
+    def done(self) -> np.ndarray:
+        return self.file["done"][:]
+
+    def write(self, indices: list[int], evaluations: list) -> None:
+        f = self.file
+        for i, ev in zip(indices, evaluations):
+            for flag in FLAGS:
+                f[f"outcome/{flag}"][i] = getattr(ev.task, flag)
+            f["outcome/reward"][i] = ev.task.reward
+            f["outcome/failure"][i] = ev.task.failure or ""
+            f["wall_time"][i] = ev.task.wall_time_s
+            for phase in self.header.phases:
+                history, duration = ev.phases[phase]
+                f[f"forces/{phase}"][i] = history
+                f[f"durations/{phase}"][i] = duration
+        f.flush()  # the points' data (and the file's end-of-allocation) on disk first ...
+        for i in indices:
+            f["done"][i] = True
+        f.flush()  # ... then their done flags
+
+    def close(self) -> None:
+        self.file.close()
+
+
+def _datasets(f) -> list[str]:
+    names: list[str] = []
+    f.visititems(lambda name, node: names.append(name) if hasattr(node, "shape") else None)
+    return names
+
+
+def _carry_over(path: Path) -> tuple[Header, dict[str, np.ndarray]]:
+    """The complete points of a recording whose writer may have been killed: only their rows are
+    read (an unfinished point's chunk may point past the end of the file)."""
+    with open_recording(path) as f:
+        header = read_header(f, str(path))
+        done = np.flatnonzero(f["done"][:])
+        carried = {}
+        for name in _datasets(f):
+            dataset = f[name]
+            values = np.zeros(dataset.shape, dtype=dataset.dtype) if dataset.dtype.kind != "O" else \
+                np.full(dataset.shape, "", dtype=object)
+            if name == "offsets":
+                values[...] = dataset[...]
+            elif len(done):
+                values[done] = dataset[done] if dataset.ndim == 1 else np.stack([dataset[i] for i in done])
+            carried[name] = values
+        return header, carried
+
+
+def record(kind: str | None, task_name: str, out: Path, *, resume: bool = False, workers: int = 1,
+           ray: bool = False, ray_address: str | None = None, progress: bool = True,
+           overrides: list[str] | None = None) -> dict[str, Any]:
+    """Make (or continue) a recording; returns its summary."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    from ..optim.evaluators import make_evaluator
+
+    if resume:
+        header, carried = _carry_over(out)
+        if kind is not None and kind != header.kind:
+            raise TaskTuneError(f"--resume {out}: it is a '{header.kind}' recording, not '{kind}'")
+        task = header.load_task()
+        expected = Header.for_task(task, header.kind, header.task, header.overrides)
+        if expected.task_hash != header.task_hash:
+            raise TaskTuneError(f"--resume {out}: the task {header.task} changed since the recording started "
+                                "(its content hash differs)")
+        if (expected.grid, expected.phases, expected.length) != (header.grid, header.phases, header.length):
+            raise TaskTuneError(f"--resume {out}: the task's '{header.kind}' grid or phases changed since the "
+                                "recording started")
+    else:
+        if out.exists():
+            raise TaskTuneError(f"{out} exists: continue it with `tasktune record --resume {out}`, or choose --out")
+        if kind is None:
+            raise TaskTuneError("record: give the recording (grasp, insertion, peg-in-hole) or --resume FILE")
+        task = load_task(task_name, overrides or [])
+        header, carried = Header.for_task(task, kind, task_name, overrides or []), None
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp")
+    writer = Writer(tmp if resume else out, header, carried)
+    if resume:
+        writer.close()
+        os.replace(tmp, out)  # the rewritten file takes the interrupted one's place
+        h5py = _h5py()
+        writer.file = h5py.File(out, "r+", libver="latest")
+        writer.file.swmr_mode = True
+    offsets = header.grid.offsets()
+    todo = [int(i) for i in np.flatnonzero(~writer.done())]
+    started = time.perf_counter()
+    evaluator = make_evaluator(task, workers, ray, ray_address)
+    batch = max(1, evaluator.workers) * 4
+    try:
+        with Progress(TextColumn(f"recording {header.kind}"), BarColumn(), MofNCompleteColumn(),
+                      TimeElapsedColumn(), TimeRemainingColumn(), disable=not progress) as bar:
+            job = bar.add_task("points", total=header.grid.size, completed=header.grid.size - len(todo))
+            for start in range(0, len(todo), batch):
+                indices = todo[start: start + batch]
+                jobs = [execution_of(task, header.grid, offsets[i]) for i in indices]
+                writer.write(indices, evaluator.evaluate(jobs))
+                bar.advance(job, len(indices))
+    finally:
+        evaluator.close()
+        writer.close()
+    return summarize(out) | {"session_wall_time_s": round(time.perf_counter() - started, 1),
+                             "executed": len(todo), "workers": evaluator.workers}
+
+
+def summarize(path: Path) -> dict[str, Any]:
+    with open_recording(path) as f:
+        header = read_header(f, str(path))
+        done = f["done"][:]
+        outcome = {flag: int(f[f"outcome/{flag}"][:][done].sum()) for flag in FLAGS}
+        return {"recording": str(path), "kind": header.kind, "task": header.task, "points": header.grid.size,
+                "done": int(done.sum()), "complete": bool(done.all()), "outcomes": outcome,
+                "simulation_time_s": round(float(f["wall_time"][:][done].sum()), 1),
+                "grid": header.grid.as_dict(), "phases": header.phases, "length": header.length}

@@ -1,0 +1,265 @@
+"""Gymnasium environments of the force models (paper, sections III-D 3 and 4; reward eq. 7).
+
+Observation: the model's parameters (normalized to [-1, 1] over their bounds), the TCP positions they
+produce (as the robot believes them), and each recorded phase's wrist force/torque history,
+resampled to `history_length` samples and divided by the recording's per-channel spread, with the
+phase's duration. Action: [-1, 1]^n × δmax added to the parameters.
+
+Reward: eq. (7) plus `reward_offset` (default -1, for the reason eq. (6) has one: see envs.py). In
+the known range (the offset from the correct position within the recorded grid): 1 - d(current,
+correct); outside: 0 - d(current, theoretical), the theoretical position being the one that would be
+correct were the object where it was detected. Distances saturated to [0, 1] m; `info["eq7"]` keeps
+the paper's reward.
+
+Episodes start from a programming error plus a localization error of the recording's objects (the
+scenario's limits), kept within the recorded area. The fictitious environments take the histories
+from the interpolated recording (no physics; 0.1 N / 0.005 N m of noise, so that a policy reads
+the contact, not the last digits); their simulator-backed twins execute every step in PyBullet and
+observe the measured history. Success is physical: in the twin, the execution's own; in the
+fictitious environment, the recorded outcome at the nearest grid point (1 mm grids), or for the 5 mm
+peg-in-hole grid, every offset within `success_radius`.
+
+The errors are realised in the twin the way the recordings realise offsets: the true object stands
+moved, the robot believes it where its spec puts it.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from ..errors import TaskTuneError
+from ..forces.field import ForceField
+from ..rewards import eq7_reward
+from ..spec.schema import MoveToSpec
+from .envs import REWARD_OFFSET, RENDER_MODES, CellPicture
+
+FORCE_NOISE = (0.1, 0.005)  # std of the noise added to forces (N) and torques (N m) in the fictitious envs
+HISTORY_LENGTH = 16  # samples per phase in the observation
+SUCCESS_RADIUS = 0.0015  # m: the 5 mm grid's success rule (inside the 1 mm recordings' success region)
+FEATURE_LIMIT = 10.0
+
+
+def shipped_recording(task: str, kind: str) -> Path:
+    return Path(str(resources.files("tasktune").joinpath("recordings", f"{task}-{kind}.h5")))
+
+
+class ForceEnv(CellPicture, gym.Env):
+    """Fictitious environment of a force model; `recording=PATH` selects another recording."""
+
+    KIND = ""  # the recording of the task file's forces section this model learns from
+    TASK = "peg-in-hole"
+
+    def __init__(self, recording: str | Path | None = None, vision_error: bool = True,
+                 reward_offset: float = REWARD_OFFSET, render_mode: str | None = None,
+                 force_noise: tuple[float, float] | None = FORCE_NOISE, history_length: int = HISTORY_LENGTH,
+                 success_radius: float = SUCCESS_RADIUS):
+        if render_mode is not None and render_mode not in RENDER_MODES:
+            raise ValueError(f"render_mode must be one of {RENDER_MODES}, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.recording = Path(recording) if recording is not None else shipped_recording(self.TASK, self.KIND)
+        self.field = ForceField(self.recording)
+        if self.KIND and self.field.header.kind != self.KIND:
+            raise TaskTuneError(f"{self.recording}: a '{self.field.header.kind}' recording, this environment needs "
+                                f"a '{self.KIND}' one")
+        self.definition = self.field.header.load_task()
+        grid = self.field.grid
+        self.space = self.definition.space.subspace(grid.parameters)
+        self.nominal = self.space.to_vector(self.space.defaults)
+        spec = self.definition.spec.forces.recordings[self.field.header.kind]
+        self.error_objects = tuple(spec.errors or dict.fromkeys(grid.objects))
+        self.vision = bool(vision_error)
+        self.reward_offset = float(reward_offset)
+        self.force_noise = force_noise
+        self.history_length = int(history_length)
+        self.success_radius = float(success_radius)
+        self._tcp_skills = self._skills_moved_by(grid.parameters)
+        n = self.space.dim
+        self.action_space = spaces.Box(-1.0, 1.0, (n,), dtype=np.float32)
+        size = n + 3 * len(self._tcp_skills) + len(self.field.phases) * (6 * self.history_length + 1)
+        self.observation_space = spaces.Box(-FEATURE_LIMIT, FEATURE_LIMIT, (size,), dtype=np.float32)
+        self.params = self.nominal.copy()
+        self.errors = {o: np.zeros(2) for o in self.error_objects}
+        self.last_features = np.zeros(size - n - 3 * len(self._tcp_skills), dtype=np.float32)
+
+    # ------------------------------------------------------------------ geometry
+
+    def _skills_moved_by(self, names) -> list[MoveToSpec]:
+        """The move_to skills whose offsets the model's parameters set (their TCPs are observed)."""
+        return [s for a in self.definition.spec.actions for s in a.skills
+                if isinstance(s, MoveToSpec) and any(v in names for v in s.offset)]
+
+    def _values(self) -> dict[str, float]:
+        return {**self.definition.space.defaults, **self.space.to_dict(self.params)}
+
+    def tcp_positions(self) -> np.ndarray:
+        """Where the robot believes each observed move puts the TCP (object frames as specified)."""
+        values, out = self._values(), []
+        for skill in self._tcp_skills:
+            obj = self.definition.spec.objects[skill.frame]
+            height = getattr(obj, "depth", 0.0) if obj.shape == "hole" else 0.0
+            c, s = np.cos(obj.yaw), np.sin(obj.yaw)
+            dx, dy, dz = (values[v] if isinstance(v, str) else float(v) for v in skill.offset)
+            out.append([obj.position[0] + c * dx - s * dy, obj.position[1] + s * dx + c * dy, height + dz])
+        return np.asarray(out, dtype=float).reshape(-1)
+
+    def offset(self) -> np.ndarray:
+        """The current parameters' offset from the correct position (the true objects'), per axis."""
+        grid = self.field.grid
+        out = self.params - self.nominal
+        for j, (obj, direction) in enumerate(zip(grid.objects, grid.directions)):
+            if obj in self.errors:
+                yaw = self.definition.spec.objects[obj].yaw
+                along = np.array([np.cos(yaw), np.sin(yaw)]) if direction == "x" else np.array([-np.sin(yaw), np.cos(yaw)])
+                out[j] += float(self.errors[obj] @ along)
+        return out
+
+    # ------------------------------------------------------------------ episode
+
+    def sample_episode(self) -> None:
+        """Programming error plus localization errors, redrawn until the offset is in the recorded area."""
+        scenario = self.definition.spec.scenario
+        limits = np.array([scenario.programming_error.get(p.name, p.delta_max) for p in self.space])
+        limit = scenario.vision_error if self.vision else 0.0
+        for _ in range(100):
+            self.errors = {o: self.np_random.uniform(-limit, limit, 2) for o in self.error_objects}
+            self.params = np.clip(self.nominal + self.np_random.uniform(-1, 1, self.space.dim) * limits,
+                                  self.space.low, self.space.high)
+            if self.field.in_known_range(self.offset()):
+                return
+        offset = self.offset()  # rare: pull the parameters back so that the offset is on the grid's edge
+        inside = np.clip(offset, -self.field.grid.limit, self.field.grid.limit)
+        self.params = np.clip(self.params + inside - offset, self.space.low, self.space.high)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self.sample_episode()
+        if options and "params" in options:
+            self.params = self.space.to_vector({**self.space.defaults, **options["params"]})
+        if options and "errors" in options:
+            self.errors = {o: np.asarray(options["errors"].get(o, (0.0, 0.0)), dtype=float) for o in self.error_objects}
+        self.last_features = self.features(*self.measure()[:2])
+        return self.observe(), {"params": self.space.to_dict(self.params), "offset": self.offset().tolist()}
+
+    def step(self, action):
+        action = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+        self.params = np.clip(self.params + action * self.space.delta_max, self.space.low, self.space.high)
+        histories, durations, success = self.measure()
+        self.last_features = self.features(histories, durations)
+        offset = self.offset()
+        eq7 = eq7_reward(self.field.in_known_range(offset), float(np.linalg.norm(offset)),
+                         float(np.linalg.norm(self.params - self.nominal)))
+        info = {"is_success": bool(success), "eq7": eq7, "in_known_range": self.field.in_known_range(offset),
+                "offset": offset.tolist(), "params": self.space.to_dict(self.params)}
+        return self.observe(), eq7 + self.reward_offset, bool(success), False, info
+
+    # ------------------------------------------------------------------ what the model sees
+
+    def measure(self) -> tuple[dict, dict, bool]:
+        """The histories at the current parameters and whether the task succeeds (the recording's)."""
+        offset = self.offset()
+        lookup = self.field(offset)
+        histories = lookup.histories
+        if self.force_noise is not None:
+            noise = np.array([*[self.force_noise[0]] * 3, *[self.force_noise[1]] * 3])
+            histories = {p: h + self.np_random.normal(0.0, 1.0, h.shape) * noise for p, h in histories.items()}
+        return histories, lookup.durations, self.recorded_success(offset)
+
+    def recorded_success(self, offset: np.ndarray) -> bool:
+        if self.field.grid.span / self.field.grid.points <= 0.0011:  # a 1 mm grid: what happened there
+            return self.field.outcome(offset, "success")
+        return bool(np.all(np.abs(offset) <= self.success_radius))
+
+    def features(self, histories: dict, durations: dict) -> np.ndarray:
+        parts = []
+        at = np.linspace(0.0, 1.0, self.history_length)
+        for phase in self.field.phases:
+            history = np.asarray(histories[phase], dtype=float)
+            t = np.linspace(0.0, 1.0, len(history))
+            resampled = np.stack([np.interp(at, t, history[:, k]) for k in range(6)], axis=1)
+            parts.append((resampled / self.field.scales[phase]).reshape(-1))
+            parts.append([durations[phase] / self.field.typical_durations[phase]])
+        return np.clip(np.concatenate(parts), -FEATURE_LIMIT, FEATURE_LIMIT).astype(np.float32)
+
+    def observe(self) -> np.ndarray:
+        normalized = 2 * (self.params - self.space.low) / (self.space.high - self.space.low) - 1
+        return np.concatenate([normalized, self.tcp_positions(), self.last_features]).astype(np.float32)
+
+    # ------------------------------------------------------------------ pictures and costs
+
+    def grasp_tcp(self) -> np.ndarray:
+        return self.tcp_positions()[:3]
+
+    def simulation_cost(self) -> dict:
+        return {"source": f"the recording {self.recording.name} ({self.field.grid.size} PyBullet executions)",
+                "simulation_time_s": round(self.field.simulation_time_s, 1)}
+
+    def close(self):
+        self.close_picture()
+
+
+class ForceSimEnv(ForceEnv):
+    """The same spaces and reward; every step executes the task in PyBullet and observes its history."""
+
+    _executor = None
+
+    def __init__(self, recording: str | Path | None = None, vision_error: bool = True,
+                 reward_offset: float = REWARD_OFFSET, render_mode: str | None = None,
+                 history_length: int = HISTORY_LENGTH, success_radius: float = SUCCESS_RADIUS):
+        super().__init__(recording, vision_error, reward_offset, render_mode, None, history_length, success_radius)
+
+    def measure(self) -> tuple[dict, dict, bool]:
+        from ..execution import Executor
+
+        if self._executor is None:
+            self._executor = Executor(self.definition)
+        vision = {o: tuple(e) for o, e in self.errors.items()}
+        moved = {o: (-float(e[0]), -float(e[1])) for o, e in self.errors.items()}  # the belief stays put
+        result = self._executor.execute(self._values(), vision, displacement=moved)
+        self.last_result = result
+        histories = {p: result.phases[p][0] for p in self.field.phases}
+        durations = {p: result.phases[p][1] for p in self.field.phases}
+        return histories, durations, result.success
+
+    def picture_cell(self):
+        if self.render_mode == "rgb_array" and self._executor is not None:
+            return self._executor.cell
+        return super().picture_cell()
+
+    def pose_picture(self, cell) -> None:
+        if self._executor is None or cell is not self._executor.cell:
+            super().pose_picture(cell)
+
+    def close(self):
+        if self._executor is not None:
+            self._executor.close()
+            self._executor = None
+        super().close()
+
+
+class GraspForcesEnv(ForceEnv):
+    KIND = "grasp"
+
+
+class InsertionForcesEnv(ForceEnv):
+    KIND = "insertion"
+
+
+class PegInHoleForcesEnv(ForceEnv):
+    KIND = "peg-in-hole"
+
+
+class GraspForcesSimEnv(ForceSimEnv):
+    KIND = "grasp"
+
+
+class InsertionForcesSimEnv(ForceSimEnv):
+    KIND = "insertion"
+
+
+class PegInHoleForcesSimEnv(ForceSimEnv):
+    KIND = "peg-in-hole"

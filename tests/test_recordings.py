@@ -1,0 +1,141 @@
+"""Force recordings: the grid, the HDF5 file (resumable after SIGKILL, identical serially and with two
+workers), the interpolation over offsets, and the physics behind it (the offset is the contact's)."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from cli_helpers import assert_one_line_error, json_output, tasktune
+from tasktune.execution import Executor
+from tasktune.forces.field import ForceField
+from tasktune.forces.grid import Grid, execution_of
+from tasktune.forces.recording import record
+from tasktune.spec.loader import load_task
+
+SMALL = ["forces.recordings.insertion.points=5"]  # 25 points, 1 cm apart
+ENTRY = [sys.executable, "-c", "import sys; from tasktune.console import main; sys.exit(main())"]
+
+
+def datasets(path: Path) -> dict[str, np.ndarray]:
+    with h5py.File(path, "r") as f:
+        names = []
+        f.visititems(lambda name, node: names.append(name) if hasattr(node, "shape") else None)
+        return {name: f[name][...] for name in names if name != "wall_time"}
+
+
+def assert_same_recording(a: Path, b: Path) -> None:
+    first, second = datasets(a), datasets(b)
+    assert first.keys() == second.keys()
+    for name in first:
+        assert np.array_equal(first[name], second[name]), name
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory):
+    path = tmp_path_factory.mktemp("rec") / "serial.h5"
+    record("insertion", "peg-in-hole", path, progress=False, overrides=SMALL)
+    return path
+
+
+def test_forty_points_over_four_centimetres_are_the_centres_of_millimetre_cells():
+    spec = load_task("peg-in-hole").spec.forces.recordings
+    fine, coarse = Grid.of(spec["grasp"]), Grid.of(spec["peg-in-hole"])
+    assert fine.values[0] == pytest.approx(-0.0195) and fine.values[-1] == pytest.approx(0.0195)
+    assert np.allclose(np.diff(fine.values), 0.001) and fine.size == 1600
+    assert coarse.values.tolist() == pytest.approx([-0.0175, -0.0125, -0.0075, -0.0025, 0.0025, 0.0075, 0.0125, 0.0175])
+    assert coarse.size == 4096 and coarse.offsets().shape == (4096, 4)
+
+
+def test_an_offset_is_the_true_object_moved_with_the_commanded_path_unchanged():
+    """Moving the hole by -5 mm while the robot believes it in place is the same contact as commanding
+    the insertion 5 mm off: the same outcome and nearly the same final wrench."""
+    task = load_task("peg-in-hole")
+    grid = Grid.of(task.spec.forces.recordings["insertion"])
+    params, vision, moved = execution_of(task, grid, np.array([0.005, 0.0]))
+    assert params == task.space.defaults and moved == {"hole": (-0.005, 0.0)} and vision == {"hole": (0.005, -0.0)}
+    with Executor(task) as ex:
+        recorded = ex.execute(params, vision, displacement=moved)
+        commanded = ex.execute({"insert.x": 0.005})
+        nominal = ex.execute(params, {"hole": (0.0, 0.0)}, displacement={"hole": (0.0, 0.0)})
+    assert not recorded.inserted and not commanded.inserted and nominal.inserted
+    assert np.allclose(recorded.phases["insertion"][0][-1, :3], commanded.phases["insertion"][0][-1, :3], atol=1.0)
+    assert recorded.phases["insertion"][1] < 0.5 * nominal.phases["insertion"][1]  # jammed early
+
+
+def test_the_recording_holds_every_point_with_its_outcome_and_attributes(serial):
+    with h5py.File(serial, "r") as f:
+        assert f["done"][:].all() and f["forces/insertion"].shape == (25, 64, 6)
+        assert f["forces/insertion"].chunks == (1, 64, 6)
+        assert f.attrs["kind"] == "insertion" and f.attrs["task_hash"] == load_task("peg-in-hole", SMALL).content_hash
+        assert f.attrs["sample_rate"] == 60.0 and f.attrs["tasktune_version"]
+        centre = 12  # offsets (0, 0) of the 5 x 5 grid
+        assert np.allclose(f["offsets"][centre], 0.0)
+        assert f["outcome/inserted"][centre] and f["outcome/inserted"][:].sum() == 1  # only there, 1 cm apart
+
+
+def test_two_workers_record_the_same_file(serial, tmp_path):
+    parallel = tmp_path / "parallel.h5"
+    record("insertion", "peg-in-hole", parallel, workers=2, progress=False, overrides=SMALL)
+    assert_same_recording(serial, parallel)
+
+
+def test_a_recording_killed_with_sigkill_resumes_to_the_same_file(serial, tmp_path):
+    killed = tmp_path / "killed.h5"
+    proc = subprocess.Popen([*ENTRY, "record", "insertion", "--set", SMALL[0], "--out", str(killed), "--json"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.monotonic() + 120
+
+    def done() -> int:
+        try:
+            with h5py.File(killed, "r", libver="latest", swmr=True) as f:
+                return int(f["done"][:].sum())
+        except (OSError, KeyError):
+            return 0
+
+    while done() < 8:
+        assert proc.poll() is None and time.monotonic() < deadline, "the recording ended before it was killed"
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert 8 <= done() < 25
+    resumed = json_output(tasktune("record", "--resume", str(killed), "--json"))
+    assert resumed["complete"] and resumed["executed"] < 25 - 7
+    assert_same_recording(serial, killed)
+
+
+def test_interpolation_is_exact_at_grid_points_between_them_in_between_and_zero_outside(serial):
+    field = ForceField(serial)
+    with h5py.File(serial, "r") as f:
+        recorded, offsets = f["forces/insertion"][...], f["offsets"][...]
+    for i in (0, 7, 12, 24):
+        assert np.allclose(field(offsets[i]).histories["insertion"], recorded[i], atol=1e-5)
+    a, b = field(offsets[12]).histories["insertion"], field(offsets[13]).histories["insertion"]
+    middle = field((offsets[12] + offsets[13]) / 2).histories["insertion"]
+    assert np.all(middle >= np.minimum(a, b) - 1e-6) and np.all(middle <= np.maximum(a, b) + 1e-6)
+    assert np.allclose(middle, (a + b) / 2, atol=1e-5)
+    outside = field([0.025, 0.0])
+    assert not outside.in_known_range and not np.any(outside.histories["insertion"])
+    assert field([0.016, -0.016]).in_known_range  # the grid's last points are at +-1.6 cm
+    assert field.outcome([0.001, -0.002]) and not field.outcome([0.01, 0.0])
+
+
+def test_bad_recording_input_is_one_line(serial, tmp_path):
+    assert_one_line_error(tasktune("record", "insertion", "--set", SMALL[0], "--out", str(serial)), "--resume")
+    assert_one_line_error(tasktune("record", "nope", "--out", str(tmp_path / "x.h5")), "no recording 'nope'")
+    assert_one_line_error(tasktune("record", "--resume", str(tmp_path / "missing.h5")), "no such recording")
+    garbage = tmp_path / "garbage.h5"
+    garbage.write_bytes(b"not hdf5 at all")
+    assert_one_line_error(tasktune("record", "--resume", str(garbage)), "not a readable HDF5 recording")
+    other = tmp_path / "other.h5"
+    other.write_bytes(serial.read_bytes())
+    with h5py.File(other, "r+") as f:
+        f.attrs["task_hash"] = "0" * 64
+    assert_one_line_error(tasktune("record", "--resume", str(other)), "changed since the recording started")
+    assert_one_line_error(tasktune("record", "--resume", str(serial), "--out", str(tmp_path / "y.h5")), "--resume")
