@@ -243,11 +243,21 @@ def evaluate(
 
 
 @app.command()
-def plot(run_dir: Path = typer.Argument(..., help="A training run directory.")) -> None:
-    """Figures 5-6: success rate, episode length and reward against learning steps (PNG)."""
+def plot(path: Path = typer.Argument(..., help="A training run directory, or a recording (.h5).")) -> None:
+    """A training run: success rate, episode length and reward against learning steps (Figures 5-12).
+    A recording: heat maps of peak lateral force, peak torque and outcome over its grid, with how
+    observable each offset axis is from the histories."""
+    if path.suffix == ".h5":
+        from .forces.pictures import heat_maps
+
+        picture, observable = heat_maps(path)
+        console().print(str(picture))
+        for name, value in observable.items():
+            console().print(f"{name}: R² {value['r2']:.2f}, RMSE {value['rmse_mm']:.1f} mm from the history")
+        return
     from .rl.plot import plot_training
 
-    console().print(str(plot_training(run_dir)))
+    console().print(str(plot_training(path)))
 
 
 @app.command()

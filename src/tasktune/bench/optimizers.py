@@ -2,7 +2,8 @@
 
 An entry is a sequence of phases joined by '+', each an optimizer name with an optional
 decomposition mode: `hill-climb:stages`, or `rl+bobyqa:stages` (a trained model proposes the
-first `WARM_EXECUTIONS`, then BOBYQA refines stage by stage). Each (entry, run) pair is one
+first `WARM_EXECUTIONS`, then BOBYQA refines stage by stage). A model-driven phase takes the
+--model directory, or its own: `rl@models/peg-in-hole-forces+bobyqa:stages`. Each (entry, run) pair is one
 optimization process with its own programming error and vision error (scenario `run` of a
 seeded list, the same for every entry) and seed `run`, stopped at the first full success or
 after `budget` executions. Processes run in a local process pool; every finished process is
@@ -43,6 +44,7 @@ def parse_entry(entry: str, options: dict[str, dict] | None = None) -> list[Phas
     parts = entry.split("+")
     for i, part in enumerate(parts):
         name, _, mode = part.strip().partition(":")
+        name, _, model = name.partition("@")  # rl@models/peg-in-hole-forces: this phase's own model
         if name not in registry.names():
             raise TaskTuneError(f"--optimizers: unknown optimizer '{name}' in '{entry}' "
                                 f"(known: {', '.join(registry.names())})")
@@ -50,7 +52,11 @@ def parse_entry(entry: str, options: dict[str, dict] | None = None) -> list[Phas
         if mode not in registry.MODES:
             raise TaskTuneError(f"--optimizers: unknown mode '{mode}' in '{entry}' (known: {', '.join(registry.MODES)})")
         phase_options = dict((options or {}).get(name, {}))
-        registry.check(name, phase_options, {"model": "--model DIR"})
+        if model:
+            if "model" not in registry.required_options(name):
+                raise TaskTuneError(f"--optimizers: '{name}' in '{entry}' uses no trained model")
+            phase_options["model"] = model
+        registry.check(name, phase_options, {"model": "--model DIR (or NAME@DIR in the entry)"})
         last = i == len(parts) - 1
         phases.append(Phase(name, mode, phase_options, None if last else WARM_EXECUTIONS))
     return phases

@@ -103,3 +103,40 @@ def heat_maps(path: Path, out: Path | None = None) -> tuple[Path, dict]:
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out, observable
+
+
+def flat_finger_figure(path: Path, out: Path | None = None) -> tuple[Path, dict]:
+    """The grasp's flat-finger question on a grasp recording: how well each axis of the grasp offset
+    is recovered from the history where the peg is held (cross-validated), and the payload torque
+    that carries the offset along the pads once the peg hangs in the hand."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    data = load(path)
+    header, grasped = data["header"], data["done"] & data["outcome"]["grasped"]
+    held = observability(data, mask=grasped)
+    everywhere = observability(data)
+    offsets, phase = data["offsets"], next(iter(header.phases))
+    static_ty = data["forces"][phase][:, -8:, 4].mean(axis=1)  # the end of the phase: at rest, peg in hand
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for j, name in enumerate(header.grid.parameters):
+        axes[0].bar(j - 0.2, everywhere[name]["r2"], 0.4, color="tab:grey", label="every point" if j == 0 else None)
+        axes[0].bar(j + 0.2, held[name]["r2"], 0.4, color="tab:blue", label="peg held" if j == 0 else None)
+    axes[0].set_xticks(range(len(header.grid.parameters)), header.grid.parameters)
+    axes[0].set_ylim(0, 1)
+    axes[0].set_ylabel("R² of the offset from the history")
+    axes[0].legend(fontsize=8)
+    axes[0].set_title("observable share of each grasp offset")
+    shown = axes[1].scatter(1000 * offsets[grasped, 0], static_ty[grasped], c=1000 * offsets[grasped, 1], s=8,
+                            cmap="coolwarm")
+    fig.colorbar(shown, ax=axes[1], label=f"{header.grid.parameters[1]} offset (mm)")
+    axes[1].set_xlabel(f"{header.grid.parameters[0]} offset (mm)")
+    axes[1].set_ylabel("wrist Ty at rest, peg in hand (N m)")
+    axes[1].set_title("the payload's torque tells the offset along the pads")
+    fig.tight_layout()
+    out = out or path.with_name(path.stem + "-observability.png")
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out, {"held": held, "everywhere": everywhere}

@@ -6,7 +6,7 @@ Layout (every dataset fixed-shape, one row per grid point, histories chunked per
     /done (N,)                    the point is complete; a resume executes only the others
     /outcome/<flag> (N,)          grasped, collided, centered, inserted, success; reward (eq. 6)
     /outcome/failure (N,)         the failure reason, or ""
-    /forces/<phase> (N, L, 6)     the phase's wrench history resampled to L samples
+    /forces/<phase> (N, L, 6)     the phase's wrench history resampled to L samples (float16)
     /durations/<phase> (N,)       the phase's duration, s (L samples span it)
     /wall_time (N,)               the execution's wall time, s (the recording's simulation time)
     attrs: kind, task, task_hash, grid (JSON), phases (JSON: phase -> skills), length,
@@ -70,7 +70,13 @@ class Header:
             raise TaskTuneError(f"{task_name}: no recording '{kind}' in its forces section (recordings: {known})")
         spec = recordings[kind]
         forces = task.spec.forces
-        return cls(kind, task_name, tuple(overrides), task.content_hash, Grid.of(spec),
+        grid = Grid.of(spec)
+        for name in grid.parameters:  # the robot executes nominal values; the offsets must be reachable ones
+            p = task.space[name]
+            if not p.low <= p.default - grid.limit and p.default + grid.limit <= p.high:
+                raise TaskTuneError(f"{task_name}: forces.recordings.{kind}: its grid (+-{1000 * grid.limit:g} mm) "
+                                    f"does not fit {name}'s bounds [{p.low:g}, {p.high:g}] around {p.default:g}")
+        return cls(kind, task_name, tuple(overrides), task.content_hash, grid,
                    {p: forces.phases[p] for p in spec.phases}, forces.length, task.spec.physics.force_sample_rate)
 
     def load_task(self) -> TaskDefinition:
@@ -107,8 +113,9 @@ def _create(path: Path, header: Header):
     f.create_dataset("outcome/reward", (n,), dtype="f8", chunks=(min(n, 256),))
     f.create_dataset("outcome/failure", (n,), dtype=h5py.string_dtype(), chunks=(min(n, 256),))
     for phase in header.phases:
-        f.create_dataset(f"forces/{phase}", (n, length, 6), dtype="f4", chunks=(1, length, 6),
-                         compression="gzip", compression_opts=6, shuffle=True)
+        # half precision (0.05 % of the value, far below the sensor noise the models are trained with)
+        f.create_dataset(f"forces/{phase}", (n, length, 6), dtype="f2", chunks=(1, length, 6),
+                         compression="gzip", compression_opts=9, shuffle=True)
         f.create_dataset(f"durations/{phase}", (n,), dtype="f4", chunks=(min(n, 256),))
     f.attrs.update(header.attrs())
     f.swmr_mode = True

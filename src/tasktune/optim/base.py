@@ -12,7 +12,7 @@ told, which is how a run resumes: its log is replayed through a fresh optimizer 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, field
 from typing import Any, Sequence
 
 import numpy as np
@@ -32,6 +32,8 @@ class Trial:
     success: bool
     failure: str | None = None
     wall_time_s: float = 0.0
+    # the execution's force phases (phase -> (history, duration)), for the optimizers that read forces
+    forces: dict | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:  # plain Python types, whatever produced them (JSON, numpy)
         for name in ("grasped", "collided", "centered", "inserted", "success"):
@@ -40,11 +42,18 @@ class Trial:
         object.__setattr__(self, "wall_time_s", float(self.wall_time_s))
 
     def as_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        data = {k: getattr(self, k) for k in self.__dataclass_fields__ if k != "forces"}
+        if self.forces is not None:
+            data["forces"] = {p: [np.round(np.asarray(h, dtype=float), 4).tolist(), round(float(d), 6)]
+                              for p, (h, d) in self.forces.items()}
+        return data
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "Trial":
-        return cls(**{k: data[k] for k in cls.__dataclass_fields__ if k in data})
+        fields_ = {k: data[k] for k in cls.__dataclass_fields__ if k in data}
+        if fields_.get("forces") is not None:
+            fields_["forces"] = {p: (np.asarray(h, dtype=float), float(d)) for p, (h, d) in fields_["forces"].items()}
+        return cls(**fields_)
 
     @classmethod
     def from_result(cls, result, action: int | None = None) -> "Trial":

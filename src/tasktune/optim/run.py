@@ -13,7 +13,7 @@ fresh optimizer with the same seed (verifying it proposes the same candidates) a
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any, Callable, Literal
 
 from ..errors import TaskTuneError
@@ -229,7 +229,7 @@ class Optimization:
             candidates = optimizer.ask(min(batch, left))
             clipped = optimizer.last_clipped
             jobs = [({**params, **space.to_dict(c)}, self.scenario.vision_error) for c in candidates]
-            outcomes = self._evaluate(jobs, action, action_name)
+            outcomes = self._evaluate(jobs, action, action_name, getattr(optimizer, "uses_forces", False))
             trials = [judged for judged, _ in outcomes]
             optimizer.tell(candidates, trials)
             new = [Record(len(self.records) + i + 1, action_name, job[0], judged, task, optimizer.name, names)
@@ -248,7 +248,8 @@ class Optimization:
         params.update(space.to_dict(optimizer.best[0]))
         return False
 
-    def _evaluate(self, jobs, action: int | None, action_name: str | None) -> list[tuple[Trial, Trial]]:
+    def _evaluate(self, jobs, action: int | None, action_name: str | None,
+                  forces: bool = False) -> list[tuple[Trial, Trial]]:
         """(judged, whole-task) trials; logged executions come from the log, verified to be the same."""
         done = len(self.records)
         logged = self._replay[done: done + len(jobs)]
@@ -259,5 +260,9 @@ class Optimization:
                     f"with seed {self.spec.seed} proposes (was the log edited?)")
         outcomes = [(r.trial, r.task) for r in logged]
         if len(logged) < len(jobs):
-            outcomes += [(e.judged(action), e.task) for e in self.evaluator.evaluate(jobs[len(logged):])]
+            for e in self.evaluator.evaluate(jobs[len(logged):]):
+                judged = e.judged(action)
+                if forces:  # the optimizer reads the wrench histories: they go into its trials (and the log)
+                    judged = replace(judged, forces=e.phases)
+                outcomes.append((judged, e.task))
         return outcomes

@@ -146,6 +146,11 @@ class PositionEnv(CellPicture, gym.Env):
         """Where the gripper closes: the detected object frame plus the grasp offset."""
         return self.layout.object_frame + np.array([*self.vision_error, 0.0]) + self.params[:3]
 
+    def observation_for(self, values: dict[str, float], forces=None) -> np.ndarray:
+        """What the model would observe at these parameters (an optimizer's view; forces unused)."""
+        self.params = self.space.to_vector({**self.space.defaults, **{k: values[k] for k in self.space.names}})
+        return self.observe()
+
     def observe(self) -> np.ndarray:
         """Normalized parameters, then the TCP positions they produce (as the robot believes)."""
         centre = (self.space.low + self.space.high) / 2

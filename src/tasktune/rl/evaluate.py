@@ -76,10 +76,11 @@ def evaluate_agent(agent, env_id: str, env_kwargs: dict[str, Any], max_steps: in
         raise TaskTuneError(f"{where}: the model observes {agent.observation_space.shape}, "
                             f"{env_id} gives {env.observation_space.shape}")
     steps, successes = [], []
+    first = getattr(env.unwrapped, "executions_at_reset", 0)  # a force model's first look costs one execution
     episodes_iter = range(episodes)
     for episode in track(episodes_iter, description="episodes") if progress else episodes_iter:
         obs, _ = env.reset(seed=seed + episode)
-        step, done, info = 0, False, {}
+        step, done, info = first, False, {}
         while not done:
             action, _ = agent.predict(obs, deterministic=True)
             obs, _, terminated, truncated, info = env.step(action)

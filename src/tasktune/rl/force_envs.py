@@ -53,6 +53,9 @@ class ForceEnv(CellPicture, gym.Env):
 
     KIND = ""  # the recording of the task file's forces section this model learns from
     TASK = "peg-in-hole"
+    # The first observation holds the history of executing the programmed parameters: one execution
+    # before the first step, counted in the required steps (as the rl optimizer counts it).
+    executions_at_reset = 1
 
     def __init__(self, recording: str | Path | None = None, vision_error: bool = True,
                  reward_offset: float = REWARD_OFFSET, render_mode: str | None = None,
@@ -67,6 +70,9 @@ class ForceEnv(CellPicture, gym.Env):
             raise TaskTuneError(f"{self.recording}: a '{self.field.header.kind}' recording, this environment needs "
                                 f"a '{self.KIND}' one")
         self.definition = self.field.header.load_task()
+        if self.definition.content_hash != self.field.header.task_hash:
+            raise TaskTuneError(f"{self.recording}: recorded on another version of the task "
+                                f"{self.field.header.task} (its content hash differs): record it again")
         grid = self.field.grid
         self.space = self.definition.space.subspace(grid.parameters)
         self.nominal = self.space.to_vector(self.space.defaults)
@@ -164,7 +170,7 @@ class ForceEnv(CellPicture, gym.Env):
         offset = self.offset()
         lookup = self.field(offset)
         histories = lookup.histories
-        if self.force_noise is not None:
+        if self.force_noise is not None and lookup.in_known_range:  # outside, the paper's zeros
             noise = np.array([*[self.force_noise[0]] * 3, *[self.force_noise[1]] * 3])
             histories = {p: h + self.np_random.normal(0.0, 1.0, h.shape) * noise for p, h in histories.items()}
         return histories, lookup.durations, self.recorded_success(offset)
@@ -184,6 +190,18 @@ class ForceEnv(CellPicture, gym.Env):
             parts.append((resampled / self.field.scales[phase]).reshape(-1))
             parts.append([durations[phase] / self.field.typical_durations[phase]])
         return np.clip(np.concatenate(parts), -FEATURE_LIMIT, FEATURE_LIMIT).astype(np.float32)
+
+    uses_forces = True
+
+    def observation_for(self, values: dict[str, float], forces: dict | None) -> np.ndarray:
+        """What the model observes after an execution at `values` that measured `forces` (phase ->
+        (history, duration)); none yet (the first proposal) reads as zeros, as outside the known range."""
+        self.params = self.space.to_vector({**self.space.defaults, **{k: values[k] for k in self.space.names}})
+        if forces is None:
+            forces = {p: (np.zeros((self.field.length, 6)), 0.0) for p in self.field.phases}
+        self.last_features = self.features({p: forces[p][0] for p in self.field.phases},
+                                           {p: forces[p][1] for p in self.field.phases})
+        return self.observe()
 
     def observe(self) -> np.ndarray:
         normalized = 2 * (self.params - self.space.low) / (self.space.high - self.space.low) - 1

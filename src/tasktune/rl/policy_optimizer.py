@@ -1,48 +1,64 @@
-"""A trained position model as an optimizer: it proposes the next parameters from its action on
-the current observation, so RL models and training-free optimizers meet in one benchmark."""
+"""A trained model as an optimizer: it proposes the next parameters from its action on the observation
+of the last execution, so RL models and training-free optimizers meet in one benchmark.
+
+The observation is built by the model's own environment class, so the model sees what it saw in
+training: a position model the parameters and the positions they produce; a force model also the
+wrist force/torque history that the last execution measured in PyBullet. The reward it never sees.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
 from ..errors import TaskTuneError
 from ..optim.base import Optimizer
-from .envs import PARAMETER_NAMES, PositionEnv
 
 
 class PolicyOptimizer(Optimizer):
-    """Sequential: execute, then move by the policy's action (scaled by delta_max) from there.
-
-    The observation is the environment's own (the parameters and the positions they produce), so
-    the model sees what it saw in training; the reward it cannot see, as in training.
-    """
+    """Sequential: execute, then move the model's parameters by its action (scaled by δmax)."""
 
     name = "rl"
     required_options = ("model",)
-    default_mode = "joint"  # it proposes all six parameters at once, as trained
+    default_mode = "joint"  # it proposes all of its parameters at once, as trained
 
     def __init__(self, space, start, seed=0, model: str | None = None):
         if model is None:
             raise TaskTuneError("the rl optimizer needs a trained model: --model RUN_DIR")
         super().__init__(space, start, seed, model=str(model))
-        if tuple(space.names) != PARAMETER_NAMES:
-            raise TaskTuneError(f"the rl optimizer tunes {', '.join(PARAMETER_NAMES)} together (use --mode joint)")
         from .evaluate import load_run
 
         self.agent, config = load_run(Path(model))
-        self.env = PositionEnv(vision_error=config.env_kwargs.get("vision_error", False))
+        self.env = gym.make(config.env_id, **config.env_kwargs).unwrapped
+        self.controlled = list(self.env.space.names)
+        missing = [n for n in self.controlled if n not in space.names]
+        if missing:
+            raise TaskTuneError(f"the model {model} tunes {', '.join(self.controlled)} together; "
+                                f"{', '.join(missing)} are not being tuned here (use --mode joint)")
+        if tuple(self.agent.observation_space.shape) != tuple(self.env.observation_space.shape):
+            raise TaskTuneError(f"{model}: the model observes {self.agent.observation_space.shape}, "
+                                f"{config.env_id} gives {self.env.observation_space.shape}")
+        self.uses_forces = bool(getattr(self.env, "uses_forces", False))
+        self.index = [space.names.index(n) for n in self.controlled]
         self.current = self.start.copy()
+        self.last_forces = None
 
     def _ask(self, n):
-        self.env.params = self.current.copy()
-        action, _ = self.agent.predict(self.env.observe(), deterministic=True)
-        proposal = self.current + np.clip(action, -1, 1) * self.space.delta_max
+        values = self.space.to_dict(self.current)
+        observation = self.env.observation_for(values, self.last_forces)
+        action, _ = self.agent.predict(observation, deterministic=True)
+        proposal = self.current.copy()
+        proposal[self.index] += np.clip(action, -1, 1) * self.env.space.delta_max
         return [np.clip(proposal, self.space.low, self.space.high)]
 
     def _tell_start(self, x, trial):
-        self.current = x.copy()
+        self._tell([x], [trial])
 
     def _tell(self, candidates, trials):
         self.current = np.asarray(candidates[-1], dtype=float).copy()
+        self.last_forces = trials[-1].forces
+
+    def close(self) -> None:
+        self.env.close()

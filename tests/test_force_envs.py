@@ -1,0 +1,101 @@
+"""The force environments (eq. 7): the shipped recordings by default, another by `recording=`, the
+fictitious env equal to its PyBullet twin where it was recorded, and eq. (7)'s two regions."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import tasktune
+from tasktune.errors import TaskTuneError
+from tasktune.rl.force_envs import REWARD_OFFSET, shipped_recording
+
+FORCE_IDS = ["tasktune/GraspForces-v0", "tasktune/InsertionForces-v0", "tasktune/PegInHoleForces-v0"]
+AT_NOMINAL = {"insert.x": 0.0, "insert.y": 0.0}
+
+
+def test_the_force_ids_and_their_twins_are_registered_and_use_the_shipped_recordings():
+    for env_id in FORCE_IDS:
+        assert env_id in tasktune.ENV_IDS
+        twin = env_id.replace("Forces-v0", "ForcesSim-v0")
+        assert twin in tasktune.ENV_IDS
+        env = gym.make(env_id)
+        assert env.unwrapped.recording == shipped_recording("peg-in-hole", env.unwrapped.KIND)
+        assert gym.make(twin).observation_space == env.observation_space
+        env.close()
+
+
+def test_another_recording_is_selected_and_a_wrong_one_refused(tmp_path):
+    grasp = shipped_recording("peg-in-hole", "grasp")
+    env = gym.make("tasktune/InsertionForces-v0", recording=shipped_recording("peg-in-hole", "insertion"))
+    assert env.unwrapped.field.header.kind == "insertion"
+    with pytest.raises(TaskTuneError, match="a 'grasp' recording, this environment needs a 'insertion' one"):
+        gym.make("tasktune/InsertionForces-v0", recording=grasp)
+    with pytest.raises(TaskTuneError, match="no such recording"):
+        gym.make("tasktune/InsertionForces-v0", recording=tmp_path / "missing.h5")
+    broken = tmp_path / "broken.h5"
+    broken.write_bytes(b"\x89HDF\r\n garbage")
+    with pytest.raises(TaskTuneError, match="not a readable HDF5 recording"):
+        gym.make("tasktune/InsertionForces-v0", recording=broken)
+
+
+@pytest.mark.parametrize("error", [(0.0005, 0.0005), (0.0055, -0.0045), (-0.0125, 0.0075)])
+def test_the_fictitious_env_is_its_twin_at_recorded_offsets(error):
+    """Without noise and at a grid point, the interpolated history is the one PyBullet measures."""
+    fictitious = gym.make("tasktune/InsertionForces-v0", force_noise=None)
+    twin = gym.make("tasktune/InsertionForcesSim-v0")
+    options = {"params": AT_NOMINAL, "errors": {"hole": error}}
+    for env in (fictitious, twin):
+        env.reset(seed=0, options=options)
+    a, b = fictitious.step(np.zeros(2)), twin.step(np.zeros(2))
+    assert np.allclose(a[0], b[0], atol=0.02)  # float16 storage
+    assert a[2] == b[2] and a[1] == pytest.approx(b[1])
+    assert a[4]["offset"] == pytest.approx(list(error))
+    twin.close()
+
+
+def test_eq7_inside_and_outside_the_known_range():
+    env = gym.make("tasktune/InsertionForces-v0")
+    env.reset(seed=0, options={"params": AT_NOMINAL, "errors": {"hole": (0.0005, 0.0005)}})
+    _, reward, terminated, _, info = env.step(np.zeros(2))
+    assert info["in_known_range"] and terminated and info["is_success"]
+    assert info["eq7"] == pytest.approx(1 - np.hypot(0.0005, 0.0005)) and reward == pytest.approx(info["eq7"] + REWARD_OFFSET)
+    env.reset(seed=0, options={"params": {"insert.x": 0.03, "insert.y": 0.0}, "errors": {"hole": (0.0, 0.0)}})
+    _, reward, terminated, _, info = env.step(np.zeros(2))
+    assert not info["in_known_range"] and not terminated
+    assert info["eq7"] == pytest.approx(-0.03)  # distance to the theoretical position (the nominal one)
+    observation = env.unwrapped.observe()
+    assert not np.any(observation[5:])  # no history outside the recorded area
+
+
+def test_episodes_start_inside_the_recorded_area_and_depend_on_the_seed():
+    env = gym.make("tasktune/PegInHoleForces-v0")
+    offsets = []
+    for seed in range(30):
+        _, info = env.reset(seed=seed)
+        offsets.append(info["offset"])
+        assert env.unwrapped.field.in_known_range(info["offset"])
+    assert len({tuple(np.round(o, 6)) for o in offsets}) == 30
+    assert np.max(np.abs(offsets)) > 0.01  # programming plus vision errors, not a point
+
+
+def test_a_force_model_s_required_steps_count_the_first_execution():
+    """An oracle that moves straight to the correct position succeeds at its first step: that is two
+    executions (the programmed parameters, then the correction), as an optimizer would count them."""
+    from tasktune.rl.evaluate import evaluate_agent
+
+    reference = gym.make("tasktune/InsertionForces-v0").unwrapped
+
+    class Oracle:
+        observation_space = reference.observation_space
+
+        def __init__(self):
+            self.episode = -1
+
+        def predict(self, observation, deterministic=True):
+            self.episode += 1
+            reference.reset(seed=100 + self.episode)
+            return -reference.offset() / reference.space.delta_max, None
+
+    report = evaluate_agent(Oracle(), "tasktune/InsertionForces-v0", {}, 20, episodes=5, seed=100)
+    assert report["success_rate"] == 1.0
+    assert report["required_steps_median"] == 2 and report["required_steps_max"] == 2
