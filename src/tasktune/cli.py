@@ -417,3 +417,20 @@ def record(
         console().print(f"{summary['recording']}: {summary['done']} of {summary['points']} points ({outcomes}); "
                         f"{summary['simulation_time_s']:.0f} s of executions, {summary['session_wall_time_s']:.0f} s "
                         f"this session on {summary['workers']} worker(s)")
+
+
+@bench_app.command("record")
+def bench_record(
+    task: str = typer.Option("peg-in-hole", "--task", help=TASK_HELP),
+    kinds: str = typer.Option("grasp,insertion,peg-in-hole", "--kinds", help="Comma-separated recordings."),
+    workers: int = typer.Option(2, "--workers", min=1),
+    out: Path = typer.Option(Path("benchmarks/results/recordings.json"), "--out"),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """Wall time of each force recording (into a temporary directory)."""
+    from .bench.recordings import run_recording_benchmark
+
+    chosen = tuple(k.strip() for k in kinds.split(",") if k.strip())
+    if not chosen:
+        raise TaskTuneError("--kinds: give at least one recording")
+    publish_report(run_recording_benchmark(chosen, task, workers, progress=not json_out), out, json_out)

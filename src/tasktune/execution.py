@@ -67,6 +67,7 @@ class Executor:
         ctx = ExecutionContext(cell, values, errors, recorder)
         if camera is not None:
             camera.attach(cell)
+            ctx.observers.append(camera)
         try:
             bind(self.root, ctx)
             max_steps = int(physics.max_sim_time / physics.time_step)

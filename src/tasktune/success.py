@@ -29,6 +29,17 @@ class Criteria:
     clearance: float
     seat_tolerance: float = 0.005
     max_tilt_deg: float = 5.0
+    profile: str = "round"  # the cavity's: a polygon's clearance is per flat, not a circle
+    yaw: float = 0.0  # the cavity's orientation about the vertical
+
+    def offset_within(self, offset: np.ndarray) -> bool:
+        """Whether the object's axis, `offset` from the seat's, is within the clearance."""
+        if self.profile == "round":
+            return bool(np.linalg.norm(offset) <= self.clearance)
+        sides = {"square": 4, "hexagon": 6}[self.profile]
+        start = np.pi / sides if self.profile == "hexagon" else 0.0
+        normals = self.yaw + start + 2 * np.pi * np.arange(sides) / sides
+        return bool(np.max(np.cos(normals) * offset[0] + np.sin(normals) * offset[1]) <= self.clearance)
 
 
 @dataclass(frozen=True)
@@ -85,7 +96,7 @@ def judge(name: str, state: EndState, criteria: Criteria | None, reward: str = "
     """Flags, distances and reward of one action; `criteria` is None for an action without a target."""
     centered = inserted = False
     if state.seat is not None and criteria is not None:
-        centered = bool(np.linalg.norm(state.object_base[:2] - state.seat[:2]) <= criteria.clearance)
+        centered = criteria.offset_within(state.object_base[:2] - state.seat[:2])
         inserted = bool(state.grasped and centered and state.object_base[2] - state.seat[2] <= criteria.seat_tolerance
                         and state.tilt_deg <= criteria.max_tilt_deg)
     d = distances(state)

@@ -89,6 +89,7 @@ class Layout:
     hole_frame: np.ndarray  # centre of the hole's opening
     hole_depth: float
     clearance: float  # how far the object's axis may be off the hole's axis inside it
+    profile: str = "round"  # the hole's (a polygon's clearance is per flat)
 
     @property
     def seat(self) -> np.ndarray:
@@ -149,4 +150,4 @@ def predict(grasp: np.ndarray, insert: np.ndarray, vision: np.ndarray, obj: Obje
 
 def outcome_of(state: EndState, layout: Layout, name: str = "object_peg_in_hole") -> ActionOutcome:
     """Judge an end state given in the true object's frame, with this layout's hole."""
-    return judge(name, state, Criteria(layout.clearance))
+    return judge(name, state, Criteria(layout.clearance, profile=layout.profile))

@@ -95,7 +95,7 @@ class PositionEnv(CellPicture, gym.Env):
         peg, hole = spec.objects["peg"], spec.objects["hole"]
         self.geometry = ObjectGeometry("cylinder", peg.radius, peg.height)
         self.layout = Layout(np.array([*peg.position, 0.0]), np.array([*hole.position, hole.depth]), hole.depth,
-                             radial_clearance(hole, peg))
+                             radial_clearance(hole, peg), hole.profile)
         self.action_space = spaces.Box(-1.0, 1.0, (self.space.dim,), dtype=np.float32)
         self.observation_space = spaces.Box(-2.0, 2.0, (self.observation_size(),), dtype=np.float32)
         self.params = self.space.to_vector(self.space.defaults)
@@ -270,7 +270,7 @@ class GenericPositionEnv(PositionEnv):
         self.geometry = self.sample_object()
         depth = hole_depth_for(self.geometry)
         self.layout = Layout(self.layout.object_frame, np.array([*self.layout.hole_frame[:2], depth]), depth,
-                             generic_clearance(self.geometry))
+                             generic_clearance(self.geometry), generic_hole(self.geometry).profile)
         super().sample_episode()
 
     def _picture_task(self) -> TaskDefinition:

@@ -16,8 +16,8 @@ scenario's limits), kept within the recorded area. The fictitious environments t
 from the interpolated recording (no physics; 0.1 N / 0.005 N m of noise, so that a policy reads
 the contact, not the last digits); their simulator-backed twins execute every step in PyBullet and
 observe the measured history. Success is physical: in the twin, the execution's own; in the
-fictitious environment, the recorded outcome at the nearest grid point (1 mm grids), or for the 5 mm
-peg-in-hole grid, every offset within `success_radius`.
+fictitious environment, the recorded outcome at the nearest grid point of a 1 mm grid (for the 5 mm
+peg-in-hole grid: the grasp's and the in-hand-corrected insertion's, from the 1 mm recordings).
 
 The errors are realised in the twin the way the recordings realise offsets: the true object stands
 moved, the robot believes it where its spec puts it.
@@ -267,7 +267,22 @@ class InsertionForcesEnv(ForceEnv):
     KIND = "insertion"
 
 
-class PegInHoleForcesEnv(ForceEnv):
+class InHandSuccess:
+    """Success of the whole peg-in-hole, from the two 1 mm recordings' physical outcomes: the grasp
+    holds the peg (grasp recording), and the insertion succeeds once the peg's offset in the hand,
+    the grasp's offset along the pads, is accounted for (insertion recording). A 5 mm grid has too
+    few points near success to judge it by itself."""
+
+    def recorded_success(self, offset: np.ndarray) -> bool:
+        if not hasattr(self, "_judges"):
+            self._judges = (ForceField(shipped_recording(self.TASK, "grasp")),
+                            ForceField(shipped_recording(self.TASK, "insertion")))
+        grasp, insertion = self._judges
+        g, i = offset[:2], offset[2:]
+        return grasp.outcome(g, "grasped") and insertion.outcome(np.array([i[0] - g[0], i[1]]), "success")
+
+
+class PegInHoleForcesEnv(InHandSuccess, ForceEnv):
     KIND = "peg-in-hole"
 
 
@@ -279,5 +294,5 @@ class InsertionForcesSimEnv(ForceSimEnv):
     KIND = "insertion"
 
 
-class PegInHoleForcesSimEnv(ForceSimEnv):
+class PegInHoleForcesSimEnv(ForceSimEnv):  # judged by the execution itself
     KIND = "peg-in-hole"

@@ -40,7 +40,7 @@ grasp-forces:
 insertion-forces:
   env_id: tasktune/InsertionForces-v0
   env_kwargs: {vision_error: true}
-  total_timesteps: 30000
+  total_timesteps: 40000
   net_arch: [256, 256]
 
 peg-in-hole-forces:

@@ -24,6 +24,47 @@ def snapshot(cell, spec: CameraSpec, matrices=None) -> np.ndarray:
     return np.asarray(rgba, dtype=np.uint8).reshape(h, w, 4)[:, :, :3].copy()
 
 
+class StillCamera:
+    """Pictures of an execution: the initial state and the scene as each of `after` (skill names) ends."""
+
+    def __init__(self, spec: CameraSpec, after: list[str]):
+        self.spec, self.after = spec, list(after)
+        self.stills: list[tuple[str, np.ndarray]] = []
+        self._cell = None
+
+    def attach(self, cell) -> None:
+        self._cell = cell
+        self.stills.append(("initial state", snapshot(cell, self.spec)))
+
+    def skill_ended(self, skill: str) -> None:
+        if skill in self.after:
+            self.stills.append((f"after {skill}", snapshot(self._cell, self.spec)))
+
+    def detach(self, cell) -> None:
+        self._cell = None
+
+    def save(self, path: str | Path, title: str = "", labels: list[str] | None = None) -> Path:
+        """The stills side by side in one PNG (matplotlib)."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fig, axes = plt.subplots(1, len(self.stills), figsize=(3.2 * len(self.stills), 2.9), squeeze=False)
+        for k, (ax, (label, image)) in enumerate(zip(axes[0], self.stills)):
+            ax.imshow(image)
+            ax.set_title(labels[k] if labels and k < len(labels) else label, fontsize=9)
+            ax.axis("off")
+        if title:
+            fig.suptitle(title, fontsize=10)
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        return path
+
+
 class GifCamera:
     def __init__(self, spec: CameraSpec):
         self.spec = spec

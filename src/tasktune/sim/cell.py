@@ -151,6 +151,14 @@ class Cell:
             return "simulation diverged: the robot's pose is not finite"
         return None
 
+    def current_frame(self, name: str) -> tuple[np.ndarray, float]:
+        """An object's frame as it stands now (base centre, or a hole's opening) and its yaw."""
+        obj = self.objects[name]
+        if obj.fixed:
+            return obj.frame.copy(), obj.spec.yaw
+        base, orn = self.base_pose(name)
+        return base, float(pb.getEulerFromQuaternion(orn)[2])
+
     def tilt_deg(self, name: str) -> float:
         _, orn = self.bullet.getBasePositionAndOrientation(self.objects[name].body)
         up = np.array(pb.getMatrixFromQuaternion(orn))[8]

@@ -15,7 +15,8 @@ from pydantic import ValidationError
 
 from ..errors import TaskFileError
 from ..params import Parameter, ParameterSpace, outside_bounds
-from .schema import GripperSpec, Hole, MoveToSpec, StageSpec, TaskSpec, object_half_width
+from .schema import (GripperSpec, Hole, MoveToSpec, StageSpec, TaskSpec, fit_clearance, has_cavity,
+                     object_half_width)
 
 
 def builtin_tasks() -> list[str]:
@@ -162,7 +163,7 @@ def _is_union_tag(loc: tuple, i: int) -> bool:
     return i >= 2 and loc[i - 2] in ("objects", "skills") and loc[i] in _UNION_TAGS
 
 
-_UNION_TAGS = {"cylinder", "box", "cone", "sphere", "hole", "move_to", "gripper", "tactile"}
+_UNION_TAGS = {"cylinder", "box", "cone", "sphere", "prism", "container", "hole", "move_to", "gripper", "tactile"}
 
 
 def _cross_check(spec: TaskSpec, source: str) -> None:
@@ -173,20 +174,28 @@ def _cross_check(spec: TaskSpec, source: str) -> None:
             name = getattr(action, role)
             if name is not None and name not in objects:
                 raise TaskFileError(source, f"actions.{a}.{role}", f"unknown object '{name}'")
+        if action.object is not None and isinstance(objects[action.object], Hole):
+            raise TaskFileError(source, f"actions.{a}.object", f"'{action.object}' is a fixed hole, it cannot be picked")
         if action.target is not None:
-            hole = objects[action.target]
-            if not isinstance(hole, Hole):
-                raise TaskFileError(source, f"actions.{a}.target", f"'{action.target}' is not a hole")
-            if action.object is not None:
+            target = objects[action.target]
+            cavity_owner = target if action.fit == "into" else objects.get(action.object)
+            if action.target == action.object:
+                raise TaskFileError(source, f"actions.{a}.target", "an object cannot go into itself")
+            if not has_cavity(target) and action.fit == "into":
+                raise TaskFileError(source, f"actions.{a}.target", f"'{action.target}' has no cavity")
+            if action.object is not None and cavity_owner is not None and not has_cavity(cavity_owner):
+                raise TaskFileError(source, f"actions.{a}.object", f"'{action.object}' has no cavity to fit over "
+                                    f"'{action.target}'")
+            if action.object is not None and cavity_owner is not None:
                 obj = objects[action.object]
-                if isinstance(obj, Hole):
-                    raise TaskFileError(source, f"actions.{a}.object", f"'{action.object}' is a hole")
-                if object_half_width(obj) >= hole.radius:
+                if fit_clearance(obj, target, action.fit) <= 0:
+                    inner, outer = (action.object, action.target) if action.fit == "into" else (action.target,
+                                                                                               action.object)
+                    hole = isinstance(objects[outer], Hole)
+                    size = objects[outer].radius if hole else objects[outer].cavity_width
                     raise TaskFileError(
-                        source,
-                        f"objects.{action.target}.radius",
-                        f"{hole.radius:g} leaves no clearance for '{action.object}' "
-                        f"(half-width {object_half_width(obj):g})",
+                        source, f"objects.{outer}.{'radius' if hole else 'cavity_width'}",
+                        f"{size:g} leaves no clearance for '{inner}' (half-width {object_half_width(objects[inner]):g})",
                     )
         for name in action.parameters or []:
             if name not in params:
@@ -207,6 +216,9 @@ def _cross_check(spec: TaskSpec, source: str) -> None:
                     if isinstance(v, str) and v not in params:
                         raise TaskFileError(source, f"{where}.{field}", f"unknown parameter '{v}'")
     _check_forces(spec, source)
+    for name in spec.scenario.vision_objects or []:
+        if name not in objects:
+            raise TaskFileError(source, "scenario.vision_objects", f"unknown object '{name}'")
     vision = spec.scenario.vision_object
     if vision is not None and vision not in objects:
         raise TaskFileError(source, "scenario.vision_object", f"unknown object '{vision}'")

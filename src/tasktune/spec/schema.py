@@ -84,16 +84,72 @@ class Sphere(_Object):
     radius: PositiveFloat
 
 
+Profile = Literal["square", "hexagon"]  # polygonal cross-sections, given by their width across flats
+SIDES = {"square": 4, "hexagon": 6}
+
+
+class Prism(_Object):
+    """A prism standing on its base, square or hexagonal, `width` across flats. A hexagon has a
+    vertex on its frame's x axis, so that its flats face y, where the fingers close."""
+
+    shape: Literal["prism"]
+    profile: Profile
+    width: PositiveFloat
+    height: PositiveFloat
+
+
+class Container(_Object):
+    """A movable part with a cavity: a container bottom (opening up) or a lid (opening down, its
+    frame at its rim). A square outside and a square or hexagonal cavity, each `width` across flats;
+    `floor` is the closed end's thickness. Built of convex pieces (a floor and one wall per side of
+    the cavity), as PyBullet needs for a moving body."""
+
+    shape: Literal["container"]
+    profile: Literal["square"] = "square"  # the outside (the ring of walls is built of boxes)
+    width: PositiveFloat
+    height: PositiveFloat
+    cavity_profile: Profile = "square"
+    cavity_width: PositiveFloat
+    floor: PositiveFloat = 0.005
+    opening: Literal["up", "down"] = "up"
+
+    @model_validator(mode="after")
+    def _walls(self) -> "Container":
+        corners = polygon_corners(self.cavity_profile, self.cavity_width / 2)
+        if np.abs(corners).max() >= self.width / 2 - 0.001:  # at least 1 mm of wall everywhere
+            raise ValueError(f"the cavity ({self.cavity_profile}, {self.cavity_width:g} across flats) does not fit "
+                             f"inside the outside ({self.profile}, {self.width:g})")
+        if self.floor >= self.height:
+            raise ValueError(f"floor {self.floor:g} must be thinner than the height {self.height:g}")
+        return self
+
+
 ROUND_HOLE_WALLS = 16  # a round hole is built as a polygon of this many walls (PyBullet: 16 pieces at most)
+
+
+def polygon_corners(profile: str, inscribed: float) -> np.ndarray:
+    """Corners of a square or hexagon `inscribed` from its centre to its flats. A hexagon has a corner
+    on +x (flats facing +-y), a square its flats on the axes."""
+    sides = SIDES[profile]
+    start = 0.0 if profile == "hexagon" else np.pi / 4
+    angles = start + 2 * np.pi * np.arange(sides) / sides
+    circum = inscribed / np.cos(np.pi / sides)
+    return np.stack([circum * np.cos(angles), circum * np.sin(angles)], axis=1)
+
+
+def cavity_reach_of(profile: str, inscribed: float) -> float:
+    """From the axis to a corner of a cavity whose walls are `inscribed` from the axis."""
+    sides = ROUND_HOLE_WALLS if profile == "round" else SIDES[profile]
+    return inscribed / np.cos(np.pi / sides)
 
 
 class Hole(_Object):
     """A fixed block with a vertical hole whose floor is the table; its frame is the hole's top centre."""
 
     shape: Literal["hole"]
-    radius: PositiveFloat  # inscribed radius of the hole (half-width for a square hole)
+    radius: PositiveFloat  # inscribed radius of the hole (half the width across flats for a polygon)
     depth: PositiveFloat
-    profile: Literal["round", "square"] = "round"
+    profile: Literal["round", "square", "hexagon"] = "round"
     wall: PositiveFloat = 0.03
     color: tuple[float, float, float, float] = (0.35, 0.4, 0.5, 1.0)
 
@@ -101,14 +157,14 @@ class Hole(_Object):
     def reach(self) -> float:
         """Largest horizontal distance from the axis to the wall: a round hole's polygon of walls has
         the radius inscribed, so its corners reach a little further."""
-        return self.radius / np.cos(np.pi / ROUND_HOLE_WALLS) if self.profile == "round" else self.radius
+        return cavity_reach_of("round", self.radius) if self.profile == "round" else self.radius
 
 
-ObjectSpec = Annotated[Union[Cylinder, Box, Cone, Sphere, Hole], Field(discriminator="shape")]
+ObjectSpec = Annotated[Union[Cylinder, Box, Cone, Sphere, Prism, Container, Hole], Field(discriminator="shape")]
 
 
 def object_height(obj: ObjectSpec) -> float:
-    if isinstance(obj, (Cylinder, Cone)):
+    if isinstance(obj, (Cylinder, Cone, Prism, Container)):
         return obj.height
     if isinstance(obj, Box):
         return obj.size[2]
@@ -118,15 +174,37 @@ def object_height(obj: ObjectSpec) -> float:
 
 
 def object_half_width(obj: ObjectSpec) -> float:
-    """Largest horizontal distance from the axis to the surface (what must pass a hole)."""
+    """From the axis to the outside across flats (a round object's radius): what must pass a cavity."""
     if isinstance(obj, (Cylinder, Cone, Sphere, Hole)):
         return obj.radius
+    if isinstance(obj, (Prism, Container)):
+        return obj.width / 2
     return max(obj.size[0], obj.size[1]) / 2
 
 
-def radial_clearance(hole: Hole, obj: ObjectSpec) -> float:
-    """How far the object's axis may be off the hole's axis inside it, as built."""
-    return hole.reach - object_half_width(obj)
+def has_cavity(obj: ObjectSpec) -> bool:
+    return isinstance(obj, (Hole, Container))
+
+
+def cavity_half_width(obj: ObjectSpec) -> float:
+    return obj.radius if isinstance(obj, Hole) else obj.cavity_width / 2
+
+
+def cavity_profile(obj: ObjectSpec) -> str:
+    return obj.profile if isinstance(obj, Hole) else obj.cavity_profile
+
+
+def radial_clearance(hole: ObjectSpec, obj: ObjectSpec) -> float:
+    """How far the object's axis may be off the cavity's axis inside it, as built: to a round hole's
+    corners, or between a polygonal cavity's flats and the object's (aligned)."""
+    if isinstance(hole, Hole) and hole.profile == "round":
+        return hole.reach - object_half_width(obj)
+    return cavity_half_width(hole) - object_half_width(obj)
+
+
+def fit_clearance(obj: ObjectSpec, target: ObjectSpec, fit: str) -> float:
+    """`into`: the object into the target's cavity; `over`: the object's cavity over the target."""
+    return radial_clearance(target, obj) if fit == "into" else radial_clearance(obj, target)
 
 
 # ----------------------------------------------------------------------------- parameters
@@ -210,9 +288,12 @@ SkillSpec = Annotated[Union[MoveToSpec, GripperSpec, TactileSpec], Field(discrim
 
 
 class SuccessSpec(Strict):
-    seat_tolerance: PositiveFloat = 0.005  # object base within this of the hole floor
+    seat_tolerance: PositiveFloat = 0.005  # object base within this of its seat
     max_tilt_deg: PositiveFloat = 5.0
     center_tolerance: PositiveFloat | None = None  # default: the radial clearance
+    # Height of the object's base above the target's frame when seated (default: the cavity's floor:
+    # the table for a hole, the floor's top for a container; for a fit over the target, its rim).
+    seat_height: float | None = None
 
 
 Goal = Literal["grasped", "centered", "success"]
@@ -228,7 +309,8 @@ class StageSpec(Strict):
 class ActionSpec(Strict):
     name: str
     object: str | None = None  # the object this action picks
-    target: str | None = None  # the hole it inserts the object into
+    target: str | None = None  # what it goes into (a hole or a container, taken where it stands now)
+    fit: Literal["into", "over"] = "into"  # into the target's cavity, or its own cavity over the target
     parameters: list[str] | None = None  # default: those its skills reference
     skills: list[SkillSpec] = Field(min_length=1)
     success: SuccessSpec = SuccessSpec()
@@ -241,6 +323,7 @@ class ScenarioSpec(Strict):
     """How scenarios (a vision-system error plus a programming error) are sampled."""
 
     vision_object: str | None = None  # the object whose detected pose is wrong (default: first action's)
+    vision_objects: list[str] | None = None  # every object with its own localization error (default: that one)
     vision_error: float = Field(0.005, ge=0.0)  # max |error| per horizontal axis (m)
     programming_error: dict[str, float] = {}  # max |offset| per parameter (default: its delta_max)
 

@@ -92,6 +92,12 @@ class ExecutionContext:
     action_object: str | None = None
     holding: str | None = None
     failure: str | None = None
+    moved: set[str] = field(default_factory=set)  # objects earlier actions handled: seen where they are now
+    observers: list = field(default_factory=list)  # told when a skill ends (a camera taking stills)
+
+    def skill_ended(self, skill: str) -> None:
+        for observer in self.observers:
+            getattr(observer, "skill_ended", lambda name: None)(skill)
 
     def value(self, v: float | str) -> float:
         return float(self.params[v]) if isinstance(v, str) else float(v)
@@ -103,12 +109,17 @@ class ExecutionContext:
         if name == "tcp":  # relative to where the previous move left the gripper
             return self.cell.robot.tcp_target[0].copy(), 0.0
         obj = self.cell.objects[name]
-        frame = obj.frame.copy()
+        if name in self.moved:  # an earlier action placed it: the target is where it stands now
+            frame, yaw = self.cell.current_frame(name)
+        else:
+            frame, yaw = obj.frame.copy(), obj.spec.yaw
         if name in self.vision_errors:
             frame[:2] += self.vision_errors[name]
-        return frame, obj.spec.yaw
+        return frame, yaw
 
     def begin_action(self, name: str, obj: str | None) -> None:
+        if self.action_object is not None:
+            self.moved.add(self.action_object)
         self.action = self.actions.setdefault(name, ActionRecord(name))
         self.action_object = obj
 

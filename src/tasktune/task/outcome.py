@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..sim.cell import Cell
-from ..spec.schema import ActionSpec, object_height, radial_clearance
+from ..spec.schema import ActionSpec, cavity_profile, fit_clearance, has_cavity, object_height
 from ..success import ActionOutcome, Criteria, EndState, judge
 from .context import ActionRecord
 
@@ -15,8 +15,7 @@ def end_state(cell: Cell, spec: ActionSpec, record: ActionRecord) -> EndState:
     base, _ = cell.base_pose(spec.object)
     seat = None
     if spec.target is not None:
-        x, y = cell.objects[spec.target].position
-        seat = np.array([x, y, 0.0])  # a hole's floor is the table
+        seat = seat_of(cell, spec)
     return EndState(
         grasped=record.grasped, collided=record.collided, grasp_target=record.grasp_target,
         object_centre=obj.frame + [0.0, 0.0, object_height(obj.spec) / 2], object_base=base,
@@ -24,13 +23,35 @@ def end_state(cell: Cell, spec: ActionSpec, record: ActionRecord) -> EndState:
     )
 
 
+def seat_of(cell: Cell, spec: ActionSpec) -> np.ndarray:
+    """Where the object's base belongs now: above the target's frame (where the target stands at
+    the end) by the action's seat height, by default the cavity's floor (a hole's is the table, a
+    container's its floor) or, for a fit over the target, the target's top."""
+    target = cell.objects[spec.target]
+    if target.fixed:
+        x, y = target.position
+        frame = np.array([x, y, 0.0])  # a hole's floor is the table
+    else:
+        frame, _ = cell.base_pose(spec.target)
+    height = spec.success.seat_height
+    if height is None:
+        t = target.spec
+        height = 0.0 if target.fixed else (object_height(t) if spec.fit == "over" else getattr(t, "floor", 0.0))
+    return frame + [0.0, 0.0, height]
+
+
 def criteria(cell: Cell, spec: ActionSpec) -> Criteria | None:
     if spec.target is None or spec.object is None:
         return None
     s = spec.success
-    clearance = radial_clearance(cell.objects[spec.target].spec, cell.objects[spec.object].spec)
-    return Criteria(s.center_tolerance or clearance,
-                    s.seat_tolerance, s.max_tilt_deg)
+    obj, target = cell.objects[spec.object].spec, cell.objects[spec.target].spec
+    clearance = fit_clearance(obj, target, spec.fit)
+    owner = target if spec.fit == "into" else obj
+    profile = cavity_profile(owner) if has_cavity(owner) else "round"
+    if s.center_tolerance is not None:  # a tolerance the task file gives is a radius
+        profile, clearance = "round", s.center_tolerance
+    _, yaw = cell.current_frame(spec.target)
+    return Criteria(clearance, s.seat_tolerance, s.max_tilt_deg, profile, yaw)
 
 
 def judge_action(cell: Cell, spec: ActionSpec, record: ActionRecord | None, reward: str) -> ActionOutcome:

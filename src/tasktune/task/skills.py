@@ -51,6 +51,7 @@ class Skill(py_trees.behaviour.Behaviour):
         if self.ctx is not None and new_status in (Status.SUCCESS, Status.FAILURE):
             self.ctx.recorder.end()
             self.ctx.update_grasp()
+            self.ctx.skill_ended(self.name)
 
     def failed(self, reason: str) -> Status:
         self.ctx.fail(self.name, reason)
