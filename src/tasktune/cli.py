@@ -57,8 +57,33 @@ def parse_pair(text: str, option: str) -> tuple[float, float]:
     return values  # type: ignore[return-value]
 
 
-def parse_vision(text: str):
-    return text if text in ("sample", "none") else parse_pair(text, "--vision-error")
+VISION_HELP = ("Detected minus true position, X,Y in metres (the task's vision object) or NAME=X,Y (repeat it for "
+               "several objects); 'sample' or 'none'.")
+
+
+def parse_vision(items: list[str], objects) -> str | dict:
+    """--vision-error values: 'sample', 'none', or errors given as X,Y and NAME=X,Y."""
+    if len(items) == 1 and items[0] in ("sample", "none"):
+        return items[0]
+    errors: dict = {}
+    for item in items:
+        if item in ("sample", "none"):
+            raise TaskTuneError(f"--vision-error: '{item}' cannot be combined with given errors")
+        name, sep, pair = item.rpartition("=")
+        if sep and name not in objects:
+            raise TaskTuneError(f"--vision-error: unknown object '{name}' (known: {', '.join(objects)})")
+        key = name if sep else None
+        if key in errors:
+            raise TaskTuneError(f"--vision-error: {name or 'the vision object'} is given twice")
+        errors[key] = parse_pair(pair, "--vision-error")
+    return errors
+
+
+def vision_choice(items: list[str], definition):
+    parsed = parse_vision(items, definition.spec.objects)
+    if isinstance(parsed, dict):  # a bare X,Y is the task's vision object's
+        return {(definition.vision_object if k is None else k): v for k, v in parsed.items()}
+    return parsed
 
 
 def parse_programming_error(text: str, space):
@@ -90,8 +115,7 @@ def choice(value: str, allowed: tuple[str, ...], option: str) -> str:
 def run(
     task: str = typer.Argument(..., help=TASK_HELP),
     set_: list[str] = typer.Option([], "--set", help=SET_HELP),
-    vision_error: Optional[str] = typer.Option(
-        None, "--vision-error", help="Detected minus true object position X,Y (m), or 'sample' to draw it."),
+    vision_error: list[str] = typer.Option([], "--vision-error", help=VISION_HELP),
     seed: int = typer.Option(0, "--seed", min=0, help="Seed of a sampled vision error."),
     json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
     forces: bool = typer.Option(False, "--forces", help="With --json, include the force/torque histories."),
@@ -106,7 +130,8 @@ def run(
     from .spec.loader import load_task
 
     definition = load_task(task, set_)
-    vision = resolve_scenario(definition, parse_vision(vision_error or "none"), "none", seed).vision_error
+    vision = resolve_scenario(definition, vision_choice(vision_error or ["none"], definition), "none",
+                              seed).localization(definition)
     if video is not None and video.suffix.lower() != ".gif":
         raise TaskTuneError(f"--video: expected a .gif file, got '{video}'")
     camera = GifCamera(definition.spec.camera) if video else None
@@ -129,7 +154,7 @@ def optimize(
     seed: int = typer.Option(0, "--seed", min=0, help="Seeds the optimizer and a sampled scenario."),
     budget: Optional[int] = typer.Option(None, "--budget", min=1,
                                          help="Maximum number of executions (default 500; with --resume, a raise)."),
-    vision_error: str = typer.Option("sample", "--vision-error", help="X,Y in metres, 'sample' or 'none'."),
+    vision_error: list[str] = typer.Option(["sample"], "--vision-error", help=VISION_HELP),
     programming_error: str = typer.Option(
         "sample", "--programming-error", help="NAME=VALUE,... added to the defaults, 'sample' or 'none'."),
     until: str = typer.Option("success", "--until", help="'success': stop at the first full success; 'budget'."),
@@ -171,7 +196,7 @@ def optimize(
         if warm_start is not None:
             phases.insert(0, Phase("rl", "joint", {"model": str(warm_start)}, WARM_EXECUTIONS))
         definition = load_task(task, set_)
-        scenario = resolve_scenario(definition, parse_vision(vision_error),
+        scenario = resolve_scenario(definition, vision_choice(vision_error, definition),
                                     parse_programming_error(programming_error, definition.space), seed)
         spec = RunSpec(task=task, phases=phases, seed=seed, budget=budget or 500, until=until, batch=batch,
                        overrides=list(set_), scenario=scenario.as_dict())

@@ -16,8 +16,14 @@ from .spec.schema import ScenarioSpec
 
 @dataclass(frozen=True)
 class Scenario:
-    vision_error: tuple[float, float] = (0.0, 0.0)
+    vision_error: tuple[float, float] = (0.0, 0.0)  # the task's vision object's
     programming_error: dict[str, float] = field(default_factory=dict)
+    other_errors: dict[str, tuple[float, float]] = field(default_factory=dict)  # further objects' own
+
+    def localization(self, task: TaskDefinition) -> dict[str, tuple[float, float]]:
+        """Every object's localization error (detected minus true position)."""
+        main = {} if task.vision_object is None else {task.vision_object: tuple(self.vision_error)}
+        return {**main, **{k: tuple(v) for k, v in self.other_errors.items()}}
 
     def programmed_vector(self, space: ParameterSpace, nominal: Sequence[float] | None = None) -> np.ndarray:
         """What the operator programmed: the nominal values (default: the space's defaults) plus the
@@ -31,27 +37,34 @@ class Scenario:
         return space.to_dict(self.programmed_vector(space))
 
     def as_dict(self) -> dict:
-        return {"vision_error": list(self.vision_error), "programming_error": dict(self.programming_error)}
+        data = {"vision_error": list(self.vision_error), "programming_error": dict(self.programming_error)}
+        if self.other_errors:
+            data["other_errors"] = {k: list(v) for k, v in self.other_errors.items()}
+        return data
 
     @classmethod
     def from_dict(cls, data: dict) -> "Scenario":
-        return cls(tuple(data.get("vision_error", (0.0, 0.0))), dict(data.get("programming_error", {})))
+        return cls(tuple(data.get("vision_error", (0.0, 0.0))), dict(data.get("programming_error", {})),
+                   {k: tuple(v) for k, v in data.get("other_errors", {}).items()})
 
 
 def sample_scenario(space: ParameterSpace, spec: ScenarioSpec, rng: np.random.Generator,
-                    vision: bool = True) -> Scenario:
-    """Draw a vision error within +-spec.vision_error per axis (zero without `vision`), then a
-    programming error within +-spec.programming_error[name] (default: its delta_max) per parameter."""
+                    vision: bool = True, vision_object: str | None = None) -> Scenario:
+    """Draw a vision error within +-spec.vision_error per axis (zero without `vision`) for the vision
+    object, then for each further object of spec.vision_objects, then a programming error within
+    +-spec.programming_error[name] (default: its delta_max) per parameter."""
     limit = spec.vision_error if vision else 0.0
     vision_error = tuple(float(v) for v in rng.uniform(-limit, limit, size=2))
+    others = {name: tuple(float(v) for v in rng.uniform(-limit, limit, size=2))
+              for name in (spec.vision_objects or []) if name != (spec.vision_object or vision_object)}
     programming = {p.name: float(rng.uniform(-1, 1) * spec.programming_error.get(p.name, p.delta_max)) for p in space}
-    return Scenario(vision_error, programming)
+    return Scenario(vision_error, programming, others)
 
 
 def scenarios(task: TaskDefinition, count: int, seed: int, vision: bool = True) -> list[Scenario]:
     """A fixed, seeded list of scenarios (the same for every method compared on them)."""
     rng = np.random.default_rng(seed)
-    return [sample_scenario(task.space, task.spec.scenario, rng, vision) for _ in range(count)]
+    return [sample_scenario(task.space, task.spec.scenario, rng, vision, task.vision_object) for _ in range(count)]
 
 
 Choice = str  # "sample" (drawn from the task file's scenario section with the seed) or "none"
@@ -60,13 +73,15 @@ Choice = str  # "sample" (drawn from the task file's scenario section with the s
 def resolve_scenario(task: TaskDefinition, vision: Choice | tuple[float, float],
                      programming: Choice | dict[str, float], seed: int) -> Scenario:
     """The scenario a user asked for: each error drawn ('sample'), absent ('none') or given."""
-    sampled = sample_scenario(task.space, task.spec.scenario, np.random.default_rng(seed))
-    if vision == "sample":
-        vision = sampled.vision_error
-    elif vision == "none":
-        vision = (0.0, 0.0)
+    sampled = sample_scenario(task.space, task.spec.scenario, np.random.default_rng(seed), True, task.vision_object)
     if programming == "sample":
         programming = sampled.programming_error
     elif programming == "none":
         programming = {}
-    return Scenario(tuple(vision), dict(programming))
+    if vision == "sample":
+        return Scenario(sampled.vision_error, dict(programming), sampled.other_errors)
+    if vision == "none":
+        return Scenario((0.0, 0.0), dict(programming))
+    errors = dict(vision) if isinstance(vision, dict) else {task.vision_object: tuple(vision)}  # given
+    main = tuple(errors.pop(task.vision_object, (0.0, 0.0)))
+    return Scenario(main, dict(programming), {k: tuple(v) for k, v in errors.items()})

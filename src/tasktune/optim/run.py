@@ -228,7 +228,8 @@ class Optimization:
             left = min(self.spec.budget, limit or self.spec.budget) - len(self.records)
             candidates = optimizer.ask(min(batch, left))
             clipped = optimizer.last_clipped
-            jobs = [({**params, **space.to_dict(c)}, self.scenario.vision_error) for c in candidates]
+            errors = self.scenario.localization(self.task)
+            jobs = [({**params, **space.to_dict(c)}, errors) for c in candidates]
             outcomes = self._evaluate(jobs, action, action_name, getattr(optimizer, "uses_forces", False))
             trials = [judged for judged, _ in outcomes]
             optimizer.tell(candidates, trials)
