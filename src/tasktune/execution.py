@@ -54,10 +54,11 @@ class Executor:
 
     def execute(
         self, params: Mapping[str, float] | None = None, vision_error: VisionError = (0.0, 0.0),
-        camera=None, displacement: Mapping[str, tuple[float, float]] | None = None,
+        camera=None, displacement: Mapping[str, tuple[float, float]] | None = None, until_action: int | None = None,
     ) -> ExecutionResult:
         """One execution from the initial state. `vision_error`: detected minus true position, (x, y) for the
-        task's vision object or per object; `displacement`: objects moved from their spec position."""
+        task's vision object or per object; `displacement`: objects moved from their spec position;
+        `until_action`: stop once that action (an index) has ended, the later ones not executed."""
         values = self.parameters(params)
         errors = self.localization_errors(vision_error)
         start = time.perf_counter()
@@ -79,6 +80,10 @@ class Executor:
                     self.root.stop(Status.FAILURE)
                     break
                 if self.root.status != Status.RUNNING:
+                    break
+                if until_action is not None and until_action + 1 < len(self.root.children) and \
+                        self.root.children[until_action].status in (Status.SUCCESS, Status.FAILURE):
+                    self.root.stop(Status.INVALID)  # the later actions are not part of this execution
                     break
                 problem = cell.divergence() or (cell.world.steps > max_steps and
                                                 f"timeout after {physics.max_sim_time:g} s of simulated time")

@@ -20,7 +20,8 @@ from ..spec.loader import TaskDefinition
 from .base import Trial
 
 # parameters, vision error (x, y or per object) and, optionally, true objects moved from their spec
-Job = tuple  # (params, vision_error) or (params, vision_error, displacement)
+# and the last action to execute
+Job = tuple  # (params, vision_error[, displacement[, until_action]])
 
 
 @dataclass(frozen=True)
@@ -38,7 +39,8 @@ class Evaluation:
 
 def evaluate_with(executor: Executor, job: Job) -> Evaluation:
     params, vision, *rest = job
-    result = executor.execute(params, vision, displacement=rest[0] if rest else None)
+    displacement, until = (list(rest) + [None, None])[:2]
+    result = executor.execute(params, vision, displacement=displacement, until_action=until)
     return Evaluation(
         result.params, Trial.from_result(result),
         tuple(Trial.from_result(result, i) for i in range(len(result.actions))),

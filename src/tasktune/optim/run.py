@@ -229,7 +229,8 @@ class Optimization:
             candidates = optimizer.ask(min(batch, left))
             clipped = optimizer.last_clipped
             errors = self.scenario.localization(self.task)
-            jobs = [({**params, **space.to_dict(c)}, errors) for c in candidates]
+            # tuning action k executes actions 1 to k only: the later ones cannot change its outcome
+            jobs = [({**params, **space.to_dict(c)}, errors, None, action) for c in candidates]
             outcomes = self._evaluate(jobs, action, action_name, getattr(optimizer, "uses_forces", False))
             trials = [judged for judged, _ in outcomes]
             optimizer.tell(candidates, trials)
