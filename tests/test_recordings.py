@@ -58,7 +58,7 @@ def test_an_offset_is_the_true_object_moved_with_the_commanded_path_unchanged():
     the insertion 5 mm off: the same outcome and nearly the same final wrench."""
     task = load_task("peg-in-hole")
     grid = Grid.of(task.spec.forces.recordings["insertion"])
-    params, vision, moved = execution_of(task, grid, np.array([0.005, 0.0]))
+    params, vision, moved, _ = execution_of(task, grid, np.array([0.005, 0.0]))
     assert params == task.space.defaults and moved == {"hole": (-0.005, 0.0)} and vision == {"hole": (0.005, -0.0)}
     with Executor(task) as ex:
         recorded = ex.execute(params, vision, displacement=moved)

@@ -19,7 +19,7 @@ from ..spec.schema import RecordingSpec
 @dataclass(frozen=True)
 class Grid:
     parameters: tuple[str, ...]  # one per axis
-    objects: tuple[str, ...]  # the object moved for each axis
+    objects: tuple[str | None, ...]  # the object moved for each axis (None: the parameter is offset)
     directions: tuple[str, ...]  # "x" or "y" of each axis, in the object's frame
     points: int
     span: float
@@ -58,14 +58,23 @@ class Grid:
                 "directions": list(self.directions), "points": self.points, "span": self.span}
 
 
-def execution_of(task: TaskDefinition, grid: Grid, offset: np.ndarray) -> tuple[dict, dict, dict]:
-    """(parameters, vision errors, displacement) that execute `offset`: nominal parameters, the true
-    objects moved by -offset (rotated by their yaw), and a belief that has not moved."""
+def along(task: TaskDefinition, obj: str, direction: str) -> np.ndarray:
+    """The world direction of an object frame's x or y axis."""
+    yaw = task.spec.objects[obj].yaw
+    return np.array([np.cos(yaw), np.sin(yaw)]) if direction == "x" else np.array([-np.sin(yaw), np.cos(yaw)])
+
+
+def execution_of(task: TaskDefinition, grid: Grid, offset: np.ndarray, action: int | None = None) -> tuple:
+    """The job that executes `offset`: nominal parameters and the true objects moved by -offset
+    (rotated by their yaw) with a belief that has not moved, or, for an axis without an object, the
+    parameter offset; executed until `action`."""
+    params = task.space.defaults
     shifts: dict[str, np.ndarray] = {}
-    for obj, direction, value in zip(grid.objects, grid.directions, offset):
-        yaw = task.spec.objects[obj].yaw
-        along = np.array([np.cos(yaw), np.sin(yaw)]) if direction == "x" else np.array([-np.sin(yaw), np.cos(yaw)])
-        shifts[obj] = shifts.get(obj, np.zeros(2)) - float(value) * along
+    for name, obj, direction, value in zip(grid.parameters, grid.objects, grid.directions, offset):
+        if obj is None:
+            params[name] += float(value)
+        else:
+            shifts[obj] = shifts.get(obj, np.zeros(2)) - float(value) * along(task, obj, direction)
     displacement = {k: (float(v[0]), float(v[1])) for k, v in shifts.items()}
     vision = {k: (-v[0], -v[1]) for k, v in displacement.items()}
-    return task.space.defaults, vision, displacement
+    return params, vision, displacement, action

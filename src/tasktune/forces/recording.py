@@ -58,6 +58,7 @@ class Header:
     overrides: tuple[str, ...]  # its --set overrides
     task_hash: str
     grid: Grid
+    action: int  # the action whose phases are recorded (and outcome kept); executed up to it
     phases: dict[str, list[str]]
     length: int
     sample_rate: float
@@ -76,7 +77,9 @@ class Header:
             if not p.low <= p.default - grid.limit and p.default + grid.limit <= p.high:
                 raise TaskTuneError(f"{task_name}: forces.recordings.{kind}: its grid (+-{1000 * grid.limit:g} mm) "
                                     f"does not fit {name}'s bounds [{p.low:g}, {p.high:g}] around {p.default:g}")
-        return cls(kind, task_name, tuple(overrides), task.content_hash, grid,
+        names = [a.name for a in task.spec.actions]
+        action = names.index(spec.action) if spec.action is not None else 0
+        return cls(kind, task_name, tuple(overrides), task.content_hash, grid, action,
                    {p: forces.phases[p] for p in spec.phases}, forces.length, task.spec.physics.force_sample_rate)
 
     def load_task(self) -> TaskDefinition:
@@ -85,7 +88,8 @@ class Header:
     def attrs(self) -> dict[str, Any]:
         return {"kind": self.kind, "task": self.task, "overrides": json.dumps(list(self.overrides)),
                 "task_hash": self.task_hash,
-                "grid": json.dumps(self.grid.as_dict()), "phases": json.dumps(self.phases), "length": self.length,
+                "grid": json.dumps(self.grid.as_dict()), "action": self.action, "phases": json.dumps(self.phases),
+                "length": self.length,
                 "sample_rate": self.sample_rate, "tasktune_version": tasktune_version()}
 
     @classmethod
@@ -95,7 +99,7 @@ class Header:
             return cls(str(attrs["kind"]), str(attrs["task"]), tuple(json.loads(attrs["overrides"])),
                        str(attrs["task_hash"]),
                        Grid(tuple(grid["parameters"]), tuple(grid["objects"]), tuple(grid["directions"]),
-                            int(grid["points"]), float(grid["span"])),
+                            int(grid["points"]), float(grid["span"])), int(attrs.get("action", 0)),
                        json.loads(attrs["phases"]), int(attrs["length"]), float(attrs["sample_rate"]))
         except (KeyError, ValueError, TypeError) as exc:
             raise TaskTuneError(f"{where}: not a tasktune recording (attribute {exc} is missing or malformed)") from None
@@ -162,11 +166,12 @@ class Writer:
     def write(self, indices: list[int], evaluations: list) -> None:
         f = self.file
         for i, ev in zip(indices, evaluations):
+            judged = ev.judged(self.header.action)  # the recorded action's outcome
             for flag in FLAGS:
-                f[f"outcome/{flag}"][i] = getattr(ev.task, flag)
-            f["outcome/reward"][i] = ev.task.reward
-            f["outcome/failure"][i] = ev.task.failure or ""
-            f["wall_time"][i] = ev.task.wall_time_s
+                f[f"outcome/{flag}"][i] = getattr(judged, flag)
+            f["outcome/reward"][i] = judged.reward
+            f["outcome/failure"][i] = judged.failure or ""
+            f["wall_time"][i] = judged.wall_time_s
             for phase in self.header.phases:
                 history, duration = ev.phases[phase]
                 f[f"forces/{phase}"][i] = history
@@ -222,7 +227,8 @@ def record(kind: str | None, task_name: str, out: Path, *, resume: bool = False,
         if expected.task_hash != header.task_hash:
             raise TaskTuneError(f"--resume {out}: the task {header.task} changed since the recording started "
                                 "(its content hash differs)")
-        if (expected.grid, expected.phases, expected.length) != (header.grid, header.phases, header.length):
+        if (expected.grid, expected.action, expected.phases, expected.length) != \
+                (header.grid, header.action, header.phases, header.length):
             raise TaskTuneError(f"--resume {out}: the task's '{header.kind}' grid or phases changed since the "
                                 "recording started")
     else:
@@ -252,7 +258,7 @@ def record(kind: str | None, task_name: str, out: Path, *, resume: bool = False,
             job = bar.add_task("points", total=header.grid.size, completed=header.grid.size - len(todo))
             for start in range(0, len(todo), batch):
                 indices = todo[start: start + batch]
-                jobs = [execution_of(task, header.grid, offsets[i]) for i in indices]
+                jobs = [execution_of(task, header.grid, offsets[i], header.action) for i in indices]
                 writer.write(indices, evaluator.evaluate(jobs))
                 bar.advance(job, len(indices))
     finally:

@@ -34,6 +34,7 @@ from gymnasium import spaces
 
 from ..errors import TaskTuneError
 from ..forces.field import ForceField
+from ..forces.grid import along
 from ..rewards import eq7_reward
 from ..spec.schema import MoveToSpec
 from .envs import REWARD_OFFSET, RENDER_MODES, CellPicture
@@ -77,7 +78,8 @@ class ForceEnv(CellPicture, gym.Env):
         self.space = self.definition.space.subspace(grid.parameters)
         self.nominal = self.space.to_vector(self.space.defaults)
         spec = self.definition.spec.forces.recordings[self.field.header.kind]
-        self.error_objects = tuple(spec.errors or dict.fromkeys(grid.objects))
+        frames = [self.frame_of(name) for name in grid.parameters]
+        self.error_objects = tuple(spec.errors or dict.fromkeys(f for f in frames if f is not None))
         self.vision = bool(vision_error)
         self.reward_offset = float(reward_offset)
         self.force_noise = force_noise
@@ -113,15 +115,23 @@ class ForceEnv(CellPicture, gym.Env):
             out.append([obj.position[0] + c * dx - s * dy, obj.position[1] + s * dx + c * dy, height + dz])
         return np.asarray(out, dtype=float).reshape(-1)
 
+    def frame_of(self, parameter: str) -> str | None:
+        """The object whose frame a parameter is relative to (the move_to skill that uses it)."""
+        for action in self.definition.spec.actions:
+            for skill in action.skills:
+                if isinstance(skill, MoveToSpec) and parameter in skill.offset and skill.frame in self.definition.spec.objects:
+                    return skill.frame
+        return None
+
     def offset(self) -> np.ndarray:
-        """The current parameters' offset from the correct position (the true objects'), per axis."""
+        """The current parameters' offset from the correct position (the true objects'), per axis: a
+        localization error of the frame a parameter is relative to shifts where it lands."""
         grid = self.field.grid
         out = self.params - self.nominal
-        for j, (obj, direction) in enumerate(zip(grid.objects, grid.directions)):
-            if obj in self.errors:
-                yaw = self.definition.spec.objects[obj].yaw
-                along = np.array([np.cos(yaw), np.sin(yaw)]) if direction == "x" else np.array([-np.sin(yaw), np.cos(yaw)])
-                out[j] += float(self.errors[obj] @ along)
+        for j, (name, direction) in enumerate(zip(grid.parameters, grid.directions)):
+            frame = self.frame_of(name)
+            if frame in self.errors:
+                out[j] += float(self.errors[frame] @ along(self.definition, frame, direction))
         return out
 
     # ------------------------------------------------------------------ episode
@@ -236,12 +246,31 @@ class ForceSimEnv(ForceEnv):
         if self._executor is None:
             self._executor = Executor(self.definition)
         vision = {o: tuple(e) for o, e in self.errors.items()}
-        moved = {o: (-float(e[0]), -float(e[1])) for o, e in self.errors.items()}  # the belief stays put
-        result = self._executor.execute(self._values(), vision, displacement=moved)
+        # An object the recording moved is moved here too (the belief stays put); any other error
+        # is a shifted belief, as the recording's offset parameters are.
+        recorded = set(self.field.grid.objects)
+        moved = {o: (-float(e[0]), -float(e[1])) for o, e in self.errors.items() if o in recorded}
+        action = self.field.header.action
+        result = self._executor.execute(self._earlier_actions_corrected(self._values()), vision, displacement=moved,
+                                        until_action=action)
         self.last_result = result
         histories = {p: result.phases[p][0] for p in self.field.phases}
         durations = {p: result.phases[p][1] for p in self.field.phases}
-        return histories, durations, result.success
+        return histories, durations, result.actions[action].success
+
+    def _earlier_actions_corrected(self, values: dict[str, float]) -> dict[str, float]:
+        """The model's action comes after others: those are executed as if perfectly tuned, their
+        parameters corrected for the localization errors of the frames they are relative to."""
+        values = dict(values)
+        for action in self.definition.spec.actions[: self.field.header.action]:
+            for skill in action.skills:
+                if not isinstance(skill, MoveToSpec) or skill.frame not in self.errors:
+                    continue
+                error = self.errors[skill.frame]
+                for name, direction in zip(skill.offset[:2], ("x", "y")):
+                    if isinstance(name, str):
+                        values[name] -= float(error @ along(self.definition, skill.frame, direction))
+        return values
 
     def picture_cell(self):
         if self.render_mode == "rgb_array" and self._executor is not None:
@@ -296,3 +325,26 @@ class InsertionForcesSimEnv(ForceSimEnv):
 
 class PegInHoleForcesSimEnv(ForceSimEnv):  # judged by the execution itself
     KIND = "peg-in-hole"
+
+
+class AssemblyForcesEnv(ForceEnv):
+    """An assembly part's insertion (paper, Figures 10-12): the insertion of the container into the
+    holder, of the hexagon into the container, or of the lid over it, the earlier actions perfect."""
+
+    TASK = "assembly"
+
+
+class AssemblyForcesSimEnv(ForceSimEnv):
+    TASK = "assembly"
+
+
+def _part(kind: str, base: type) -> type:
+    return type(f"{base.__name__}[{kind}]", (base,), {"KIND": kind, "__module__": __name__})
+
+
+ContainerInsertionForcesEnv = _part("container-insertion", AssemblyForcesEnv)
+HexagonInsertionForcesEnv = _part("hexagon-insertion", AssemblyForcesEnv)
+LidInsertionForcesEnv = _part("lid-insertion", AssemblyForcesEnv)
+ContainerInsertionForcesSimEnv = _part("container-insertion", AssemblyForcesSimEnv)
+HexagonInsertionForcesSimEnv = _part("hexagon-insertion", AssemblyForcesSimEnv)
+LidInsertionForcesSimEnv = _part("lid-insertion", AssemblyForcesSimEnv)

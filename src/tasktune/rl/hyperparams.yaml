@@ -42,6 +42,7 @@ insertion-forces:
   env_kwargs: {vision_error: true}
   total_timesteps: 40000
   net_arch: [256, 256]
+  action_noise_std: 0.1          # 0.2 left it oscillating between 93 and 100 % (measured)
 
 peg-in-hole-forces:
   env_id: tasktune/PegInHoleForces-v0
@@ -49,3 +50,28 @@ peg-in-hole-forces:
   total_timesteps: 190000
   net_arch: [256, 256]
   eval_freq: 10000
+
+# The assembly's insertion models (paper: 4,000-5,000 steps for the container parts, 20,000 for the hexagon).
+assembly-container-insertion:
+  env_id: tasktune/ContainerInsertionForces-v0
+  env_kwargs: {vision_error: true}
+  total_timesteps: 20000
+  net_arch: [256, 256]
+  action_noise_std: 0.1
+  eval_freq: 1000
+
+assembly-hexagon-insertion:
+  env_id: tasktune/HexagonInsertionForces-v0
+  env_kwargs: {vision_error: true}
+  total_timesteps: 30000
+  net_arch: [256, 256]
+  action_noise_std: 0.1
+  eval_freq: 1000
+
+assembly-lid-insertion:
+  env_id: tasktune/LidInsertionForces-v0
+  env_kwargs: {vision_error: true}
+  total_timesteps: 20000
+  net_arch: [256, 256]
+  action_noise_std: 0.1
+  eval_freq: 1000

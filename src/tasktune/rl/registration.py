@@ -20,6 +20,12 @@ ENTRY_POINTS = {
     "tasktune/InsertionForcesSim-v0": "tasktune.rl.force_envs:InsertionForcesSimEnv",
     "tasktune/PegInHoleForces-v0": "tasktune.rl.force_envs:PegInHoleForcesEnv",
     "tasktune/PegInHoleForcesSim-v0": "tasktune.rl.force_envs:PegInHoleForcesSimEnv",
+    "tasktune/ContainerInsertionForces-v0": "tasktune.rl.force_envs:ContainerInsertionForcesEnv",
+    "tasktune/ContainerInsertionForcesSim-v0": "tasktune.rl.force_envs:ContainerInsertionForcesSimEnv",
+    "tasktune/HexagonInsertionForces-v0": "tasktune.rl.force_envs:HexagonInsertionForcesEnv",
+    "tasktune/HexagonInsertionForcesSim-v0": "tasktune.rl.force_envs:HexagonInsertionForcesSimEnv",
+    "tasktune/LidInsertionForces-v0": "tasktune.rl.force_envs:LidInsertionForcesEnv",
+    "tasktune/LidInsertionForcesSim-v0": "tasktune.rl.force_envs:LidInsertionForcesSimEnv",
 }
 ENV_IDS: tuple[str, ...] = tuple(ENTRY_POINTS)
 # The simulator-backed twin of each fictitious environment (same spaces, PyBullet every step).
@@ -29,6 +35,9 @@ SIM_TWINS = {
     "tasktune/GraspForces-v0": "tasktune/GraspForcesSim-v0",
     "tasktune/InsertionForces-v0": "tasktune/InsertionForcesSim-v0",
     "tasktune/PegInHoleForces-v0": "tasktune/PegInHoleForcesSim-v0",
+    "tasktune/ContainerInsertionForces-v0": "tasktune/ContainerInsertionForcesSim-v0",
+    "tasktune/HexagonInsertionForces-v0": "tasktune/HexagonInsertionForcesSim-v0",
+    "tasktune/LidInsertionForces-v0": "tasktune/LidInsertionForcesSim-v0",
 }
 
 

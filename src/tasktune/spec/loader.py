@@ -248,7 +248,7 @@ def _check_forces(spec: TaskSpec, source: str) -> None:
         for i, axis in enumerate(recording.axes):
             if axis.parameter not in spec.parameters:
                 raise TaskFileError(source, f"{where}.axes.{i}.parameter", f"unknown parameter '{axis.parameter}'")
-            if axis.object not in spec.objects:
+            if axis.object is not None and axis.object not in spec.objects:
                 raise TaskFileError(source, f"{where}.axes.{i}.object", f"unknown object '{axis.object}'")
         if len({a.parameter for a in recording.axes}) < len(recording.axes):
             raise TaskFileError(source, f"{where}.axes", "a parameter is varied twice")

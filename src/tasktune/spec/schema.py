@@ -347,11 +347,13 @@ class RecordingAxis(Strict):
     The robot executes the parameter's nominal value while the true object stands shifted the other
     way, so the commanded path is the same at every grid point and the wrench history depends on the
     contact only (varying the commanded parameter would let the arm's own dynamics tell the offset).
+    Without an object (a target that an earlier action placed cannot be moved beforehand), the
+    parameter itself is offset.
     """
 
     parameter: str
-    object: str
-    axis: Literal["x", "y"]
+    object: str | None = None
+    axis: Literal["x", "y"] = "x"
 
 
 class RecordingSpec(Strict):

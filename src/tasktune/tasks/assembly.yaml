@@ -134,6 +134,44 @@ scenario:
     lid.insert.y: 0.01
     lid.insert.z: 0.02
 
+# The insertion of each part with a perfect grasp (and the earlier actions perfect), over 3 cm of
+# offsets 1 mm apart (the 5 mm localization error plus the programming error). The holder is fixed:
+# its offsets move it; the container is placed by action 1, so its targets' offsets are commanded.
+forces:
+  phases:
+    container_insertion: [container_insert]
+    hexagon_insertion: [hexagon_insert]
+    lid_insertion: [lid_insert]
+    container_grasp: [container_approach, container_close, container_above]
+  length: 64
+  recordings:
+    container-insertion:
+      action: insert_container
+      axes: [{parameter: container.insert.x, object: holder, axis: x}, {parameter: container.insert.y, object: holder, axis: y}]
+      phases: [container_insertion]
+      points: 30
+      span: 0.03
+    hexagon-insertion:
+      action: place_hexagon
+      axes: [{parameter: hexagon.insert.x, axis: x}, {parameter: hexagon.insert.y, axis: y}]
+      phases: [hexagon_insertion]
+      points: 30
+      span: 0.03
+      errors: [container]
+    lid-insertion:
+      action: close_lid
+      axes: [{parameter: lid.insert.x, axis: x}, {parameter: lid.insert.y, axis: y}]
+      phases: [lid_insertion]
+      points: 30
+      span: 0.03
+      errors: [container]
+    container-grasp:           # the flat-face question: is the grasp position visible in its forces?
+      action: insert_container
+      axes: [{parameter: container.grasp.x, object: container, axis: x}, {parameter: container.grasp.y, object: container, axis: y}]
+      phases: [container_grasp]
+      points: 30
+      span: 0.03
+
 camera:
   target: [0.5, 0.0, 0.03]
   distance: 0.75

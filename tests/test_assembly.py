@@ -1,0 +1,117 @@
+"""The multi-action assembly in PyBullet: physical outcomes per action and for the whole task."""
+
+import json
+
+import numpy as np
+import pytest
+
+from cli_helpers import json_output, tasktune
+from tasktune.execution import Executor
+from tasktune.spec.loader import load_task
+from tasktune.task.outcome import judge_action
+
+
+@pytest.fixture(scope="module")
+def assembly():
+    with Executor(load_task("assembly")) as ex:
+        yield ex
+
+
+def seated_on(result, part, x, y, z, within=0.0015):
+    position = np.array(result.object_poses[part]["position"])
+    return bool(np.all(np.abs(position[:2] - [x, y]) <= within) and abs(position[2] - z) <= 0.003)
+
+
+def test_the_built_in_assembly_has_its_parts_and_actions_in_order():
+    task = load_task("assembly")
+    assert set(task.spec.objects) == {"holder", "container", "hexagon", "lid"}
+    assert [(a.object, a.target) for a in task.spec.actions] == [("container", "holder"), ("hexagon", "container"),
+                                                                 ("lid", "container")]
+    assert len(task.space) == 18
+
+
+def test_the_nominal_assembly_succeeds_part_by_part(assembly):
+    result = assembly.execute()
+    assert result.failure is None and result.success
+    assert [a.success for a in result.actions] == [True, True, True]
+    holder = assembly.cell.objects["holder"].position
+    assert seated_on(result, "container", *holder, 0.0)  # in the holder, on the table
+    x, y, _ = result.object_poses["container"]["position"]
+    assert seated_on(result, "hexagon", x, y, 0.005)  # on the container's floor
+    assert seated_on(result, "lid", x, y, 0.034)  # over the container, resting on the hexagon
+
+
+@pytest.mark.parametrize("action, parameter", [(0, "container.insert.x"), (1, "hexagon.insert.y"), (2, "lid.insert.x")])
+def test_a_part_3_mm_off_its_axis_fails_that_action(assembly, action, parameter):
+    result = assembly.execute({parameter: 0.003})
+    assert [a.success for a in result.actions[:action]] == [True] * action
+    assert not result.actions[action].success and not result.success
+    assert "jammed" in result.failure
+
+
+def test_a_container_knocked_over_after_its_action_fails_the_task(assembly):
+    """The task is judged on the physical end state: a container pushed over fails action 1 (and so
+    the task), though each action succeeded when it ended."""
+    result = assembly.execute()
+    assert result.success
+    cell = assembly.cell
+    container = cell.objects["container"].body
+    cell.bullet.resetBasePositionAndOrientation(container, [0.45, 0.0, 0.03],
+                                                cell.bullet.getQuaternionFromEuler([1.57, 0, 0]))
+    for _ in range(240):
+        cell.world.step()
+    actions = assembly.task.spec.actions
+    outcomes = [judge_action(cell, a, None, "eq6") for a in actions]
+    assert cell.tilt_deg("container") > 45
+    assert not outcomes[0].inserted and not outcomes[0].centered
+
+
+def test_a_hexagon_turned_30_degrees_does_not_go_in():
+    """Grasped turned by 30 degrees (across its corners), the hexagon meets the cavity corner to flat."""
+    turned = load_task("assembly", ["actions.1.skills.0.rotation=[0, 0, 0.5236]"])
+    with Executor(turned) as ex:
+        result = ex.execute()
+    assert result.actions[0].success and result.actions[1].grasped
+    assert not result.actions[1].inserted and not result.success
+    assert result.object_poses["hexagon"]["position"][2] > 0.03  # held above the container's rim
+
+
+def test_run_reports_every_action_and_the_per_part_errors():
+    out = json_output(tasktune("run", "assembly", "--vision-error", "hexagon=0.004,0", "--json"))
+    assert [a["name"] for a in out["actions"]] == ["insert_container", "place_hexagon", "close_lid"]
+    assert out["vision_errors"]["hexagon"] == [0.004, 0.0]
+    assert all(v == [0.0, 0.0] for k, v in out["vision_errors"].items() if k != "hexagon")
+    assert out["actions"][0]["inserted"] and not out["actions"][1]["inserted"] and not out["success"]
+
+
+def test_the_actions_mode_tunes_an_action_only_after_the_earlier_one_succeeds(tmp_path):
+    run = tmp_path / "run"
+    out = json_output(tasktune("optimize", "assembly", "--mode", "actions", "--optimizer", "bobyqa", "--seed", "2",
+                               "--budget", "60", "--until", "budget", "--vision-error", "none",
+                               "--programming-error", "container.insert.x=0.004,hexagon.insert.y=-0.003",
+                               "--out", str(run), "--json"))
+    records = [json.loads(line) for line in (run / "runlog.jsonl").read_text().splitlines()[1:]]
+    assert out["executions"] == len(records)
+    order = [r["action"] for r in records]
+    assert order[0] == "insert_container"
+    first_success = next(r["i"] for r in records if r["action"] == "insert_container" and r["trial"]["success"])
+    assert all(r["i"] > first_success for r in records if r["action"] == "place_hexagon")
+    assert order == sorted(order, key=["insert_container", "place_hexagon", "close_lid"].index)
+    tuned = [r for r in records if r["action"] == "place_hexagon"]
+    assert tuned and len({r["params"]["container.insert.x"] for r in tuned}) == 1  # action 1 kept at its best
+
+
+def test_a_variant_with_other_sizes_is_only_a_task_file(tmp_path):
+    from importlib import resources
+
+    text = resources.files("tasktune.tasks").joinpath("assembly.yaml").read_text()
+    smaller = (text.replace("width: 0.05\n", "width: 0.044\n").replace("radius: 0.026 ", "radius: 0.023 ")
+               .replace("cavity_width: 0.032", "cavity_width: 0.028").replace("width: 0.03\n", "width: 0.026\n")
+               .replace("width: 0.062", "width: 0.056").replace("cavity_width: 0.052", "cavity_width: 0.046"))
+    path = tmp_path / "small-assembly.yaml"
+    path.write_text(smaller.replace("name: assembly", "name: small-assembly"))
+    task = load_task(path)
+    assert task.spec.objects["container"].width == 0.044 and task.spec.objects["hexagon"].width == 0.026
+    with Executor(task) as ex:
+        result = ex.execute()
+    assert result.success, result.failure
