@@ -99,3 +99,22 @@ def test_a_force_model_s_required_steps_count_the_first_execution():
     report = evaluate_agent(Oracle(), "tasktune/InsertionForces-v0", {}, 20, episodes=5, seed=100)
     assert report["success_rate"] == 1.0
     assert report["required_steps_median"] == 2 and report["required_steps_max"] == 2
+
+
+def test_a_force_model_optimizes_the_insertion_from_the_forces_it_measures(tmp_path):
+    """The shipped insertion model, as the place stage's warm start: it reads each execution's wrist
+    forces (logged with it) and brings a 4 mm insertion error and a 3 mm vision error to success."""
+    import json
+    from pathlib import Path
+
+    from cli_helpers import json_output, tasktune
+
+    model = Path(__file__).resolve().parents[1] / "models" / "insertion-forces"
+    out = json_output(tasktune("optimize", "--action-model", f"object_peg_in_hole={model}", "--seed", "5",
+                               "--vision-error", "0.003,0", "--programming-error", "insert.y=0.004",
+                               "--budget", "20", "--out", str(tmp_path / "run"), "--json"))
+    assert out["success"] and out["executions"] <= 8
+    records = [json.loads(line) for line in (tmp_path / "run" / "runlog.jsonl").read_text().splitlines()[1:]]
+    by_model = [r for r in records if r["optimizer"] == "rl"]
+    assert by_model and all(len(r["trial"]["forces"]["insertion"][0]) == 64 for r in by_model)
+    assert all("forces" not in r["trial"] for r in records if r["optimizer"] != "rl")

@@ -15,7 +15,9 @@ import pytest
 
 from cli_helpers import assert_one_line_error, json_output, tasktune
 
-MODEL = str(Path(__file__).resolve().parents[1] / "models" / "position")
+MODELS = Path(__file__).resolve().parents[1] / "models"
+MODEL = str(MODELS / "position")
+INSERTION = f"object_peg_in_hole={MODELS / 'insertion-forces'}"  # reads the wrist forces of every execution
 ENTRY = [sys.executable, "-c", "import sys; from tasktune.console import main; sys.exit(main())"]
 
 
@@ -47,7 +49,8 @@ def trajectory(run: Path) -> list[tuple]:
     return out
 
 
-@pytest.mark.parametrize("extra", [[], ["--warm-start", MODEL]], ids=["bobyqa-stages", "warm-start"])
+@pytest.mark.parametrize("extra", [[], ["--warm-start", MODEL], ["--action-model", INSERTION]],
+                         ids=["bobyqa-stages", "warm-start", "force-model-warm-start"])
 def test_a_killed_optimization_resumes_to_the_uninterrupted_trajectory(extra, tmp_path):
     args = ["optimize", "--seed", "4", "--budget", "30", "--until", "budget", *extra]
     straight = json_output(tasktune(*args, "--out", str(tmp_path / "straight"), "--json"))

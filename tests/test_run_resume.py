@@ -25,7 +25,7 @@ class AnalyticEvaluator:
 
     def evaluate(self, jobs):
         out = []
-        for params, _ in jobs:
+        for params, *_ in jobs:
             self.calls += 1
             g = np.linalg.norm([params[k] - TARGET[k] for k in ("grasp.x", "grasp.y", "grasp.z")])
             i = np.linalg.norm([params[k] - TARGET[k] for k in ("insert.x", "insert.y")])

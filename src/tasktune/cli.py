@@ -86,6 +86,23 @@ def vision_choice(items: list[str], definition):
     return parsed
 
 
+def action_models(items: list[str], definition, option: str) -> dict:
+    """ACTION=DIR pairs -> per-action warm-start phases."""
+    from .bench.optimizers import action_warm_starts
+
+    models = {}
+    for item in items:
+        for part in filter(None, (p.strip() for p in item.split(","))):
+            action, sep, directory = part.partition("=")
+            if not sep or not directory:
+                raise TaskTuneError(f"{option}: expected ACTION=DIR, got '{part}'")
+            if action not in [a.name for a in definition.spec.actions]:
+                known = ", ".join(a.name for a in definition.spec.actions)
+                raise TaskTuneError(f"{option}: unknown action '{action}' in {definition.name} (actions: {known})")
+            models[action] = directory
+    return action_warm_starts(models)
+
+
 def parse_programming_error(text: str, space):
     if text in ("sample", "none"):
         return text
@@ -172,6 +189,9 @@ def optimize(
     warm_start: Optional[Path] = typer.Option(
         None, "--warm-start", help=f"A trained model proposes the first {WARM_EXECUTIONS} executions, "
         "then the optimizer goes on from the best of them."),
+    action_model: list[str] = typer.Option(
+        [], "--action-model", help="ACTION=DIR: that action's own model (an insertion model) proposes the first "
+        "executions of its place stage (repeatable; with --mode actions or stages)."),
     json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Find parameters that make the task succeed, from a programming error and a vision error."""
@@ -199,7 +219,8 @@ def optimize(
         scenario = resolve_scenario(definition, vision_choice(vision_error, definition),
                                     parse_programming_error(programming_error, definition.space), seed)
         spec = RunSpec(task=task, phases=phases, seed=seed, budget=budget or 500, until=until, batch=batch,
-                       overrides=list(set_), scenario=scenario.as_dict())
+                       overrides=list(set_), scenario=scenario.as_dict(),
+                       action_warm_starts=action_models(action_model, definition, "--action-model"))
         log, definition = new_run(spec, out)
     report = run_optimization(spec, log, definition, resume=resume is not None, workers=workers, ray=ray,
                               ray_address=ray_address, progress=not json_out)
@@ -341,6 +362,8 @@ def bench_optimizers(
     workers: int = typer.Option(2, "--workers", min=1, help="Optimization processes run in parallel."),
     out: Path = typer.Option(Path("benchmarks/results/optimizers"), "--out", help="Where the CSV, table and plot go."),
     model: Optional[Path] = typer.Option(None, "--model", help="The trained model the entries that need one use."),
+    action_models_: list[str] = typer.Option([], "--action-models", help="ACTION=DIR,...: per-action models for "
+                                             "'parts+' entries (each part's insertion model)."),
 ) -> None:
     """Table 3 of the paper, extended: executions to centering and to success on the same scenarios."""
     from .bench.optimizers import run_benchmark
@@ -351,8 +374,12 @@ def bench_optimizers(
         raise TaskTuneError("--optimizers: give at least one entry")
     options = {name: {"model": str(model)} for name in registry.names()
                if model is not None and "model" in registry.required_options(name)}
+    from .spec.loader import load_task
+
+    warm = action_models(action_models_, load_task(task), "--action-models")
     report = run_benchmark(entries, runs=runs, budget=budget, seed=seed, workers=workers, out=out,
-                           task_name=task, options=options)
+                           task_name=task, options=options,
+                           action_models={k: p.options["model"] for k, p in warm.items()})
     console().print(report["table"])
     console().print(f"CSV: {report['csv']}  plot: {report['plot']}")
 

@@ -34,14 +34,21 @@ COLUMNS = ["optimizer", "mode", "run", "seed", "scenario_seed", "budget", "task"
            "best_reward", "wall_time_s"]
 KEY = ("optimizer", "run", "scenario_seed", "budget", "task_hash")
 WARM_EXECUTIONS = 3  # executions of every phase but the last
+ACTION_WARM_EXECUTIONS = 4  # executions of a part's own model before the optimizer, per action
 
 _evaluators: dict = {}  # per worker process: task -> SerialEvaluator
 
 
+def action_warm_starts(models: dict[str, str]) -> dict[str, Phase]:
+    """Per action name, its trained model's phase (`parts+` entries, `optimize --action-model`)."""
+    return {action: Phase("rl", "joint", {"model": str(model)}, ACTION_WARM_EXECUTIONS) for action, model in models.items()}
+
+
 def parse_entry(entry: str, options: dict[str, dict] | None = None) -> list[Phase]:
-    """'hill-climb', 'hill-climb:stages' or 'rl+bobyqa:stages' -> its phases (validated)."""
+    """'hill-climb', 'hill-climb:stages' or 'rl+bobyqa:stages' -> its phases (validated); a leading
+    'parts+' (per-action models) is read by `uses_action_models`."""
     phases = []
-    parts = entry.split("+")
+    parts = entry.removeprefix("parts+").split("+")
     for i, part in enumerate(parts):
         name, _, mode = part.strip().partition(":")
         name, _, model = name.partition("@")  # rl@models/peg-in-hole-forces: this phase's own model
@@ -62,14 +69,20 @@ def parse_entry(entry: str, options: dict[str, dict] | None = None) -> list[Phas
     return phases
 
 
-def run_one(task_name: str, entry: str, run: int, scenario: dict, budget: int, phases: list[Phase]) -> dict:
+def uses_action_models(entry: str) -> bool:
+    return entry.startswith("parts+")
+
+
+def run_one(task_name: str, entry: str, run: int, scenario: dict, budget: int, phases: list[Phase],
+            warm_actions: dict[str, Phase] | None = None) -> dict:
     from ..optim.evaluators import SerialEvaluator
     from ..optim.run import Optimization, RunSpec
 
     task = load_task(task_name)
     if task_name not in _evaluators:
         _evaluators[task_name] = SerialEvaluator(task)
-    spec = RunSpec(task=task_name, phases=phases, seed=run, budget=budget, scenario=scenario)
+    spec = RunSpec(task=task_name, phases=phases, seed=run, budget=budget, scenario=scenario,
+                   action_warm_starts=warm_actions or {})
     summary = Optimization(spec, _evaluators[task_name], task=task).run()
     return {
         "optimizer": entry, "mode": phases[-1].mode, "run": run, "seed": run,
@@ -103,8 +116,16 @@ def _key(row: dict) -> tuple[str, ...]:
 
 def run_benchmark(entries: list[str], runs: int = 20, budget: int = 500, seed: int = 2024,
                   workers: int = 2, out: Path = Path("benchmarks/results/optimizers"),
-                  task_name: str = "peg-in-hole", progress: bool = True, options: dict | None = None) -> dict:
+                  task_name: str = "peg-in-hole", progress: bool = True, options: dict | None = None,
+                  action_models: dict[str, str] | None = None) -> dict:
     phases = {entry: parse_entry(entry, options) for entry in entries}
+    needing = [e for e in entries if uses_action_models(e)]
+    if needing and not action_models:
+        raise TaskTuneError(f"--optimizers {needing[0]}: 'parts+' needs --action-models ACTION=DIR,...")
+    warm = action_warm_starts(action_models or {})
+    unknown = [a for a in warm if a not in [x.name for x in load_task(task_name).spec.actions]]
+    if unknown:
+        raise TaskTuneError(f"--action-models: unknown action '{unknown[0]}' in {task_name}")
     out.mkdir(parents=True, exist_ok=True)
     csv_path = out / "runs.csv"
     task = load_task(task_name)
@@ -123,7 +144,8 @@ def run_benchmark(entries: list[str], runs: int = 20, budget: int = 500, seed: i
         job = bar.add_task("optimization processes", total=len(todo))
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(workers, mp_context=context) as pool:
-            futures = [pool.submit(run_one, task_name, e, i, cases[i], budget, phases[e]) for e, i in todo]
+            futures = [pool.submit(run_one, task_name, e, i, cases[i], budget, phases[e],
+                                   warm if uses_action_models(e) else None) for e, i in todo]
             for future in as_completed(futures):
                 try:
                     row = future.result()

@@ -57,11 +57,14 @@ class RunSpec:
     overrides: list[str] = field(default_factory=list)
     scenario: dict[str, Any] = field(default_factory=dict)
     task_hash: str | None = None  # content hash of the validated task: a resume on another task is refused
+    # Per action (by name): a phase that starts the tuning of its last stage (its place parameters),
+    # such as that part's insertion model proposing the first executions; then the run's optimizer.
+    action_warm_starts: dict[str, Phase] = field(default_factory=dict)
 
     @property
     def label(self) -> str:
-        """'bobyqa', or 'rl+bobyqa' for a warm start."""
-        return "+".join(p.optimizer for p in self.phases)
+        """'bobyqa', 'rl+bobyqa' for a warm start, 'parts+bobyqa' with per-action warm starts."""
+        return "+".join((["parts"] if self.action_warm_starts else []) + [p.optimizer for p in self.phases])
 
     def load(self) -> TaskDefinition:
         return load_task(self.task, self.overrides)
@@ -73,6 +76,7 @@ class RunSpec:
     def from_dict(cls, data: dict[str, Any]) -> "RunSpec":
         fields_ = {k: data[k] for k in cls.__dataclass_fields__ if k in data}
         fields_["phases"] = [Phase.from_dict(p) for p in data.get("phases", [])]
+        fields_["action_warm_starts"] = {k: Phase.from_dict(p) for k, p in data.get("action_warm_starts", {}).items()}
         return cls(**fields_)
 
 
@@ -188,8 +192,14 @@ class Optimization:
                 stages = [StageSpec(parameters=names, goal="success")] if names else []
             else:
                 stages = action_stages(self.task.spec, index)
-            if not all(self._tune(s.parameters, params, index, s.goal, phase, limit) for s in stages):
-                return  # a stage that never reached its goal: the later ones cannot
+            warm = self.spec.action_warm_starts.get(self.task.spec.actions[index].name)
+            for k, stage in enumerate(stages):
+                if warm is not None and k == len(stages) - 1:  # the action's own model proposes first
+                    warm_limit = len(self.records) + (warm.executions or 0)
+                    if self._tune(stage.parameters, params, index, stage.goal, warm, min(warm_limit, limit or warm_limit)):
+                        continue
+                if not self._tune(stage.parameters, params, index, stage.goal, phase, limit):
+                    return  # a stage that never reached its goal: the later ones cannot
 
     def _keeps_going(self, goal: str, action: int | None) -> bool:
         """With --until budget, the task's own success does not end the search (an earlier action's
@@ -255,7 +265,7 @@ class Optimization:
         """(judged, whole-task) trials; logged executions come from the log, verified to be the same."""
         done = len(self.records)
         logged = self._replay[done: done + len(jobs)]
-        for record, (params, _) in zip(logged, jobs):
+        for record, (params, *_) in zip(logged, jobs):
             if record.action != action_name or any(abs(record.params[k] - v) > 1e-12 for k, v in params.items()):
                 raise TaskTuneError(
                     f"cannot resume: execution {record.index} in the log is not what {self.spec.label} "

@@ -33,7 +33,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ..errors import TaskTuneError
-from ..forces.field import ForceField
+from ..forces.field import ForceField, Lookup
 from ..forces.grid import along
 from ..rewards import eq7_reward
 from ..spec.schema import MoveToSpec
@@ -178,12 +178,15 @@ class ForceEnv(CellPicture, gym.Env):
     def measure(self) -> tuple[dict, dict, bool]:
         """The histories at the current parameters and whether the task succeeds (the recording's)."""
         offset = self.offset()
-        lookup = self.field(offset)
+        lookup = self.lookup(offset)
         histories = lookup.histories
         if self.force_noise is not None and lookup.in_known_range:  # outside, the paper's zeros
             noise = np.array([*[self.force_noise[0]] * 3, *[self.force_noise[1]] * 3])
             histories = {p: h + self.np_random.normal(0.0, 1.0, h.shape) * noise for p, h in histories.items()}
         return histories, lookup.durations, self.recorded_success(offset)
+
+    def lookup(self, offset: np.ndarray):
+        return self.field(offset)
 
     def recorded_success(self, offset: np.ndarray) -> bool:
         if self.field.grid.span / self.field.grid.points <= 0.0011:  # a 1 mm grid: what happened there
@@ -296,23 +299,49 @@ class InsertionForcesEnv(ForceEnv):
     KIND = "insertion"
 
 
-class InHandSuccess:
-    """Success of the whole peg-in-hole, from the two 1 mm recordings' physical outcomes: the grasp
-    holds the peg (grasp recording), and the insertion succeeds once the peg's offset in the hand,
-    the grasp's offset along the pads, is accounted for (insertion recording). A 5 mm grid has too
-    few points near success to judge it by itself."""
+class InHandComposition:
+    """The whole peg-in-hole from the two 1 mm recordings: the grasp as the grasp recording has it,
+    and the insertion as the insertion recording has it once the peg's offset in the hand (the grasp's
+    offset along the pads) is accounted for. Success is judged so (a 5 mm grid has too few points
+    near success to judge it); with `source="composed"`, the histories come so too, at 1 mm."""
+
+    def _judges(self) -> tuple[ForceField, ForceField]:
+        if not hasattr(self, "_fine"):
+            self._fine = (ForceField(shipped_recording(self.TASK, "grasp")),
+                          ForceField(shipped_recording(self.TASK, "insertion")))
+        return self._fine
+
+    @staticmethod
+    def _in_hand(offset: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        g, i = offset[:2], offset[2:]
+        return g, np.array([i[0] - g[0], i[1]])
 
     def recorded_success(self, offset: np.ndarray) -> bool:
-        if not hasattr(self, "_judges"):
-            self._judges = (ForceField(shipped_recording(self.TASK, "grasp")),
-                            ForceField(shipped_recording(self.TASK, "insertion")))
-        grasp, insertion = self._judges
-        g, i = offset[:2], offset[2:]
-        return grasp.outcome(g, "grasped") and insertion.outcome(np.array([i[0] - g[0], i[1]]), "success")
+        grasp, insertion = self._judges()
+        g, relative = self._in_hand(offset)
+        return grasp.outcome(g, "grasped") and insertion.outcome(relative, "success")
+
+    def lookup(self, offset: np.ndarray):
+        if self.source == "joint":
+            return super().lookup(offset)
+        grasp, insertion = self._judges()
+        g, relative = self._in_hand(offset)
+        a, b = grasp(g), insertion(relative)
+        return Lookup({**a.histories, **b.histories}, {**a.durations, **b.durations},
+                      a.in_known_range and b.in_known_range and self.field.in_known_range(offset))
 
 
-class PegInHoleForcesEnv(InHandSuccess, ForceEnv):
+class PegInHoleForcesEnv(InHandComposition, ForceEnv):
+    """`source="joint"` (the paper's): histories from the 4,096-point recording of the whole task;
+    "composed": from the 1 mm grasp and insertion recordings, composed through the in-hand offset."""
+
     KIND = "peg-in-hole"
+
+    def __init__(self, *args, source: str = "joint", **kwargs):
+        if source not in ("joint", "composed"):
+            raise ValueError(f"source must be 'joint' or 'composed', got {source!r}")
+        self.source = source
+        super().__init__(*args, **kwargs)
 
 
 class GraspForcesSimEnv(ForceSimEnv):

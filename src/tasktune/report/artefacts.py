@@ -1,0 +1,409 @@
+"""Reading the artefacts the other commands produce, into the rows of the report's tables.
+
+Nothing here recomputes anything expensive: benchmark CSVs, JSON reports, model directories and
+recording headers are read as they are. Where an artefact is missing, its row stays and carries a
+`Missing` hint: what is missing and the exact command that produces it.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import Counter
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from ..bench.optimizers import _counts, read_rows, summary_table
+from . import paper
+
+RL_JSON = Path("benchmarks/results/rl.json")
+OPTIMIZERS_DIR = Path("benchmarks/results/optimizers")
+MODELS_DIR = Path("models")
+RECORDING_DIRS = (Path("src/tasktune/recordings"), Path("recordings"))
+REFERENCE = "hill-climb"  # the TOF hill climber, Algorithm 1, all parameters at once (joint)
+PAPER_RECORDINGS = {"grasp": "250 min", "insertion": "300 min", "peg-in-hole": "1400 min"}  # section IV-A
+
+
+@dataclass(frozen=True)
+class Missing:
+    """An artefact the report could not read, and the command that produces it."""
+
+    what: str
+    command: str
+    note: str = ""
+
+    def as_dict(self) -> dict:
+        return {"what": self.what, "command": self.command, "note": self.note}
+
+
+def bench_rl_command(names: list[str]) -> str:
+    return "tasktune bench rl " + " ".join(f"models/{n}" for n in names) + " --sim-episodes 200"
+
+
+RL_JSON_COMMAND = (bench_rl_command(["position", "generic-position"])
+                   + " --episodes 500 --json > benchmarks/results/rl.json")
+
+
+def markdown_table(text: str) -> dict:
+    """A Markdown table (the benchmarks' own `markdown`) as header, rows and the lines around it."""
+    header, rows, notes = [], [], []
+    for line in text.splitlines():
+        stripped = line.strip()
+        if stripped.startswith("|"):
+            cells = [c.strip() for c in stripped.strip("|").split("|")]
+            if all(set(c) <= set("-: ") for c in cells):
+                continue
+            if header:
+                rows.append(cells)
+            else:
+                header = cells
+        elif stripped:
+            notes.append(stripped)
+    return {"header": header, "rows": rows, "notes": notes}
+
+
+def read_json(path: Path) -> dict | list | None:
+    if not path.is_file():
+        return None
+    try:
+        return json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        return None
+
+
+# ----------------------------------------------------------------------------- Table 1
+
+
+def our_environments() -> dict[str, dict]:
+    """Per model, the environment and options tasktune trains it with (hyperparams.yaml)."""
+    text = resources.files("tasktune.rl").joinpath("hyperparams.yaml").read_text()
+    blocks = yaml.safe_load(text) or {}
+    return {name: block for name, block in blocks.items() if name != "default" and isinstance(block, dict)}
+
+
+OURS_TABLE1 = {
+    "position": "fictitious cell: the Panda's finger and object geometry with seven constants fitted to PyBullet "
+                "(tasktune calibrate); reward eq. (6) − 1 per step",
+    "generic-position": "fictitious cell, box / cylinder / cone / sphere of random size; reward eq. (6) − 1",
+    "grasp-forces": "fictitious, the shipped grasp recording interpolated (40 × 40 points, 1 mm); reward eq. (7) − 1",
+    "insertion-forces": "fictitious, the shipped insertion recording interpolated (40 × 40 points, 1 mm); "
+                        "reward eq. (7) − 1",
+    "peg-in-hole-forces": "fictitious, the shipped whole-task recording (8⁴ = 4096 points, 5 mm); reward eq. (7) − 1",
+}
+
+
+def table1() -> list[dict]:
+    envs = our_environments()
+    rows = []
+    for entry in paper.TABLE1:
+        block = envs.get(entry["model"], {})
+        vision = (block.get("env_kwargs") or {}).get("vision_error")
+        ours = block.get("env_id", "not configured")
+        if vision is not None:
+            ours += ", with vision errors" if vision else ", without vision errors"
+        rows.append({**entry, "ours_env": ours, "ours": OURS_TABLE1.get(entry["model"], "")})
+    return rows
+
+
+# ----------------------------------------------------------------------------- Table 2
+
+
+def _minutes(seconds) -> str:
+    return "-" if seconds in (None, "") else f"{float(seconds) / 60:.1f} min"
+
+
+def _percent(value) -> str:
+    return f"{100 * float(value):.0f} %"
+
+
+def _goal(met, rate) -> str:
+    return f"{'yes' if met else 'no'} ({_percent(rate)})"
+
+
+def rl_rows(root: Path) -> tuple[dict[str, dict], Missing | None]:
+    data = read_json(root / RL_JSON)
+    if data is None:
+        return {}, Missing(str(RL_JSON), RL_JSON_COMMAND, "Table 2's measured indices (one row per model)")
+    rows = data.get("models", []) if isinstance(data, dict) else data
+    return {r["model"]: r for r in rows if isinstance(r, dict) and "model" in r}, None
+
+
+def model_names(root: Path) -> list[str]:
+    """Trained models present under models/ (a directory with a training summary or logs)."""
+    base = root / MODELS_DIR
+    if not base.is_dir():
+        return []
+    return sorted(d.name for d in base.iterdir()
+                  if d.is_dir() and ((d / "training_summary.json").is_file() or (d / "logs").is_dir()))
+
+
+def train_command(name: str) -> str:
+    return f"tasktune train {name} --out models/{name}"
+
+
+def table2(root: Path) -> tuple[list[dict], list[Missing]]:
+    measured, missing_file = rl_rows(root)
+    missing = [missing_file] if missing_file else []
+    present = set(model_names(root))
+    known = [p["model"] for p in paper.TABLE2]
+    extra = [{"model": n, "label": n, "figure": None} for n in sorted((set(measured) | present) - set(known))]
+    rows = []
+    for entry in paper.TABLE2 + extra:
+        name = entry["model"]
+        row = {"model": name, "label": entry["label"], "figure": entry.get("figure"), "in_paper": name in known,
+               "paper": {k: entry.get(k, "not in the paper") for k in
+                         ("simulation_time", "learning_steps", "learning_time", "programming_error_goal",
+                          "vision_error_goal", "required_steps")},
+               "paper_sim": "not reported" if name in known else "not in the paper"}
+        r = measured.get(name)
+        if r is None:
+            hint = Missing(f"Table 2 row '{name}'", bench_rl_command([name]),
+                           f"add its --json row to {RL_JSON}" + ("" if name in present else
+                                                                 f"; first train it: {train_command(name)}"))
+            missing.append(hint)
+            row.update(ours=None, missing=hint.as_dict())
+        else:
+            steps = r.get("learning_steps")
+            required = ("-" if r.get("required_steps_median") is None else
+                        f"median {r['required_steps_median']:g}, mean {r['required_steps_mean']:.2f}, "
+                        f"max {r['required_steps_max']}")
+            row["ours"] = {
+                "simulation_time": _minutes(r.get("simulation_time_s")),
+                "learning_steps": f"{int(steps):,}" if steps else "not reached",
+                "learning_time": _minutes(r.get("learning_time_s")) if r.get("learning_time_s") else "-",
+                "programming_error_goal": _goal(r["programming_error_goal"], r["success_rate"]),
+                "vision_error_goal": _goal(r["vision_error_goal"], r["success_rate_with_vision_error"]),
+                "required_steps": required,
+            }
+            if "sim_success_rate" in r:
+                row["sim"] = (f"{_percent(r['sim_success_rate'])} success ({_percent(r['sim_success_within_5'])} "
+                              f"within 5 steps), median {r['sim_required_steps_median']:g}, "
+                              f"max {r['sim_required_steps_max']} steps")
+                row["sim_missing"] = None
+            else:
+                row["sim"] = None
+                row["sim_missing"] = Missing(f"PyBullet evaluation of '{name}'", bench_rl_command([name])).as_dict()
+            row["missing"] = None
+            row["stale"] = _stale(root, name, r)
+            data = read_json(root / MODELS_DIR / name / "data.json")
+            row["source"] = data.get("source") if isinstance(data, dict) else None
+        rows.append(row)
+    return rows, missing
+
+
+def _stale(root: Path, name: str, row: dict) -> str | None:
+    """Whether the model was retrained since its rl.json row was measured."""
+    summary = read_json(root / MODELS_DIR / name / "training_summary.json")
+    if isinstance(summary, dict) and summary.get("learning_steps") != row.get("learning_steps"):
+        return (f"models/{name} now reports {summary.get('learning_steps')} learning steps, the row "
+                f"{row.get('learning_steps')}: measure it again with `{bench_rl_command([name])}`")
+    return None
+
+
+# ----------------------------------------------------------------------------- Table 3
+
+
+def benchmark_dirs(root: Path, given: list[Path] | None = None) -> list[Path]:
+    """The optimizer benchmarks to show: the given ones, or benchmarks/results/optimizers (always,
+    missing or not) and every benchmarks/results/optimizers-* beside it (the assembly's, ...)."""
+    if given:
+        return [d if d.is_absolute() else root / d for d in given]
+    base = root / OPTIMIZERS_DIR
+    others = sorted(d for d in base.parent.glob(base.name + "-*") if d.is_dir()) if base.parent.is_dir() else []
+    return [base] + others
+
+
+def _entry_order(directory: Path, rows: list[dict]) -> list[str]:
+    """The benchmark's own order (its table.md), then entries it does not list in CSV order."""
+    order: list[str] = []
+    table = directory / "table.md"
+    if table.is_file():
+        order = [cells[0] for cells in markdown_table(table.read_text())["rows"] if cells]
+    seen = {r["optimizer"] for r in rows}
+    order = [e for e in order if e in seen]
+    for r in rows:
+        if r["optimizer"] not in order:
+            order.append(r["optimizer"])
+    return order
+
+
+def is_rl_entry(entry: str) -> bool:
+    """A trained model takes part: `rl`, `rl+bobyqa:stages`, `rl@DIR+...`, or `parts+...` (per-action models)."""
+    return entry.startswith(("rl", "parts+")) or "rl+" in entry
+
+
+ASSEMBLY_ACTION_MODELS = ("insert_container=models/assembly-container-insertion,"
+                          "place_hexagon=models/assembly-hexagon-insertion,close_lid=models/assembly-lid-insertion")
+
+
+def optimizer_benchmark(directory: Path, root: Path) -> dict:
+    """Table 3 of one benchmark directory: its rows (of one setting), entries, budget and table."""
+    try:
+        label = str(directory.relative_to(root))
+    except ValueError:
+        label = str(directory)
+    slug = "".join(c if c.isalnum() else "-" for c in directory.name).strip("-") or "optimizers"
+    csv_path = directory / "runs.csv"
+    result = {"directory": label, "slug": slug, "rows": [], "entries": [], "missing": None}
+    try:
+        rows = read_rows(csv_path)
+    except Exception as exc:  # a CSV of another version: say so, keep the section
+        rows = []
+        result["error"] = str(exc)
+    if not rows:  # the command that makes it: the default Table 3, or the assembly's
+        task = "assembly" if "assembly" in directory.name else "peg-in-hole"
+        command = f"tasktune bench optimizers --model models/position --out {label}"
+        if task != "peg-in-hole":
+            command = f"tasktune bench optimizers --task {task} --out {label}"
+        result["missing"] = Missing(f"{label}/runs.csv", command, "Table 3 (the optimizer benchmark)").as_dict()
+        result["command"] = command
+        return result
+    settings = Counter((r["task"], r["task_hash"], r["budget"], r["scenario_seed"]) for r in rows)
+    (task, task_hash, budget, scenario_seed), count = settings.most_common(1)[0]
+    kept = [r for r in rows if (r["task"], r["task_hash"], r["budget"], r["scenario_seed"]) ==
+            (task, task_hash, budget, scenario_seed)]
+    entries = _entry_order(directory, kept)
+    budget = int(budget)
+    markdown = summary_table(kept, entries, budget)
+    table = markdown_table(markdown)
+    runs = len({r["run"] for r in kept})
+    command = (f"tasktune bench optimizers --task {task} --runs {runs} --budget {budget} --seed {scenario_seed} "
+               f"--optimizers {','.join(entries)} --out {label}")
+    if any(is_rl_entry(e) and "@" not in e and not e.startswith("parts+") for e in entries):
+        command += " --model models/position"
+    if any(e.startswith("parts+") for e in entries):
+        command += " --action-models " + (ASSEMBLY_ACTION_MODELS if task == "assembly" else "ACTION=DIR,...")
+    result.update(rows=kept, entries=entries, budget=budget, task=task, scenario_seed=scenario_seed, runs=runs,
+                  markdown=markdown, header=table["header"], table=table["rows"], notes=table["notes"],
+                  dropped=len(rows) - len(kept), command=command)
+    return result
+
+
+# ----------------------------------------------------------------------------- section IV-C
+
+
+def _scenario(row: dict) -> tuple:
+    return row["scenario_seed"], row["task_hash"], row["vision_error"], row["programming_error"]
+
+
+def efficiency(bench: dict, table2_rows: list[dict] | None = None, measured: dict | None = None) -> dict:
+    """Section IV-C on one benchmark: each RL or hybrid entry against the TOF hill climber
+    (`hill-climb`, joint: Algorithm 1) on the same scenarios (same run index, same programming and
+    vision errors). Counted: executions to full success of each optimization process; a process that
+    never succeeded counts as the budget (as in Table 3)."""
+    rows, budget = bench["rows"], bench.get("budget")
+    out = {"reference": REFERENCE, "paper": paper.EFFICIENCY, "paper_text": paper.EFFICIENCY_TEXT,
+           "budget": budget, "comparisons": [], "best": None, "missing": None}
+    reference = {r["run"]: r for r in rows if r["optimizer"] == REFERENCE}
+    candidates = [e for e in bench["entries"] if is_rl_entry(e)]
+    if not rows:
+        return out
+    if not reference or not candidates:
+        lacking = [] if reference else [REFERENCE]
+        lacking += [] if candidates else ["rl+bobyqa:stages"]
+        command = (f"tasktune bench optimizers --task {bench['task']} --runs {bench['runs']} --budget {budget} "
+                   f"--seed {bench['scenario_seed']} --optimizers {','.join(lacking)} --model models/position "
+                   f"--out {bench['directory']}")
+        out["missing"] = Missing(f"{' and '.join(lacking)} in {bench['directory']}/runs.csv", command,
+                                 "the comparison needs the TOF hill climber and an RL or hybrid entry").as_dict()
+        return out
+    for entry in candidates:
+        mine = {r["run"]: r for r in rows if r["optimizer"] == entry}
+        runs = sorted((k for k in mine if k in reference and _scenario(mine[k]) == _scenario(reference[k])), key=int)
+        if not runs:
+            continue
+        ours = _counts([mine[k] for k in runs], "executions_to_success", budget)
+        tof = _counts([reference[k] for k in runs], "executions_to_success", budget)
+        per = 1.0 - ours / tof
+        out["comparisons"].append({
+            "entry": entry, "scenarios": len(runs),
+            "success_rate": float(np.mean([mine[k]["success"] == "True" for k in runs])),
+            "reference_success_rate": float(np.mean([reference[k]["success"] == "True" for k in runs])),
+            "median": float(np.median(ours)), "reference_median": float(np.median(tof)),
+            "mean": float(ours.mean()), "reference_mean": float(tof.mean()),
+            "efficiency_median": float(1.0 - np.median(ours) / np.median(tof)),
+            "efficiency_mean": float(1.0 - ours.mean() / tof.mean()),
+            "paired_median": float(np.median(per)), "paired_mean": float(per.mean()),
+            "fewer": int((ours < tof).sum()), "equal": int((ours == tof).sum()), "more": int((ours > tof).sum()),
+        })
+    if out["comparisons"]:
+        out["best"] = min(out["comparisons"], key=lambda c: (c["median"], c["mean"]))
+    # The paper's own way: a trained model's steps per process (Table 2) against the hill climber's
+    # executions. Not on the same scenarios: each model's evaluation episodes are its own.
+    tof_all = _counts(list(reference.values()), "executions_to_success", budget)
+    models = []
+    for name, r in (measured or {}).items():
+        for where, key in (("fictitious", "required_steps_median"), ("PyBullet", "sim_required_steps_median")):
+            if r.get(key) is not None:
+                success = r.get("success_rate") if where == "fictitious" else r.get("sim_success_rate")
+                vision = False if where == "fictitious" else bool(r.get("sim_vision_error"))
+                models.append({"model": name, "where": where, "steps": float(r[key]), "success_rate": success,
+                               "vision_errors": vision, "efficiency": float(1.0 - float(r[key]) / np.median(tof_all))})
+    out["models"] = models
+    out["reference_median_all"] = float(np.median(tof_all))
+    return out
+
+
+# ----------------------------------------------------------------------------- other artefacts
+
+
+OTHER_REPORTS = [
+    ("One execution: speed and physics agreement", Path("benchmarks/results/sim.json"), "tasktune bench sim"),
+    ("Simulator faults: the soak test", Path("benchmarks/results/soak.json"), "tasktune bench soak --executions 10000"),
+    ("A standard client: RL Zoo", Path("benchmarks/results/rl_zoo/report.json"), "tasktune bench zoo"),
+    ("Force recordings: wall time", Path("benchmarks/results/recordings.json"), "tasktune bench record"),
+]
+
+
+def other_reports(root: Path) -> tuple[list[dict], list[Missing]]:
+    sections, missing = [], []
+    for title, path, command in OTHER_REPORTS:
+        data = read_json(root / path)
+        section = {"title": title, "path": str(path), "command": command, "missing": None, "header": [], "rows": [],
+                   "notes": []}
+        if isinstance(data, dict) and isinstance(data.get("markdown"), str):
+            section.update(markdown_table(data["markdown"]))
+        else:
+            hint = Missing(str(path), command)
+            missing.append(hint)
+            section["missing"] = hint.as_dict()
+        sections.append(section)
+    return sections, missing
+
+
+def recordings(root: Path) -> tuple[list[dict], list[Missing]]:
+    """The force recordings (HDF5): points done and simulation time, from their headers."""
+    from ..forces.recording import open_recording, read_header
+
+    found: dict[str, Path] = {}
+    for base in RECORDING_DIRS:
+        for path in sorted((root / base).glob("*.h5")):
+            found.setdefault(path.name, path)
+    rows, missing = [], []
+    blank = {"path": None, "kind": "?", "task": None, "points": None, "done": None, "axes": "", "simulation_time": "-",
+             "dimensions": None, "paper": "-", "missing": None, "error": None}
+    for kind in PAPER_RECORDINGS:
+        if f"peg-in-hole-{kind}.h5" not in found:
+            hint = Missing(f"recordings/peg-in-hole-{kind}.h5", f"tasktune record {kind} --workers 2",
+                           f"the {kind} force recording")
+            missing.append(hint)
+            rows.append({**blank, "name": f"peg-in-hole-{kind}.h5", "kind": kind, "missing": hint.as_dict(),
+                         "paper": PAPER_RECORDINGS[kind]})
+    for name, path in sorted(found.items()):
+        row = {**blank, "name": name, "path": path}
+        try:
+            with open_recording(path) as f:
+                header = read_header(f, str(path))
+                done = f["done"][:]
+                wall = f["wall_time"][:]
+            row.update(kind=header.kind, task=header.task, points=int(header.grid.size), done=int(done.sum()),
+                       axes=", ".join(header.grid.parameters), simulation_time=_minutes(float(wall[done].sum())),
+                       dimensions=len(header.grid.parameters),
+                       paper=PAPER_RECORDINGS.get(header.kind, "-") if header.task == "peg-in-hole" else "-")
+        except Exception as exc:  # an unreadable file: its row says so
+            row.update(kind="?", error=f"{exc.__class__.__name__}: {exc}", paper="-")
+        rows.append(row)
+    return rows, missing

@@ -1,0 +1,169 @@
+"""The report's pictures, with matplotlib: each reuses the function that draws it elsewhere.
+
+Cheap by design: learning curves are drawn from the training logs' CSVs, the box plot from the
+benchmark's runs.csv, Figure 3 is one peg-in-hole execution (about 0.1 s) filmed by a StillCamera,
+and the demo GIF is the demo's optimization run once (a few seconds) with a few of its executions
+filmed again, one frame each above the hole and at the end.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from . import paper
+
+GIF_SIZE = (160, 120)  # pixels of a GIF frame's picture (a caption band goes under it)
+GIF_FRAMES = 4  # executions shown: the first, the best and evenly spaced ones in between
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def learning_curve(run_dir: Path, out: Path) -> Path:
+    """Figures 5-12 for one model: plot_training from its logs; its learning.png where it has no logs."""
+    from ..errors import TaskTuneError
+    from ..rl.plot import plot_training
+
+    try:
+        return plot_training(run_dir, out)
+    except (TaskTuneError, OSError, KeyError, ValueError):
+        if (run_dir / "learning.png").is_file():
+            shutil.copyfile(run_dir / "learning.png", out)
+            return out
+        raise
+
+
+def benchmark_plot(bench: dict, out: Path) -> Path:
+    from ..bench.optimizers import box_plot
+
+    box_plot(bench["rows"], bench["entries"], bench["budget"], out, bench["task"])
+    return out
+
+
+def figure3(out: Path) -> dict:
+    """Three stills of a peg-in-hole execution from the task's camera: initial state, grasp, insertion."""
+    from ..execution import Executor
+    from ..sim.camera import StillCamera
+    from ..spec.loader import load_task
+
+    task = load_task("peg-in-hole")
+    camera = StillCamera(task.spec.camera, after=["close", "insert"])
+    with Executor(task) as executor:
+        result = executor.execute(camera=camera)
+    camera.save(out, "peg-in-hole, programmed defaults, no vision error: "
+                + ("inserted" if result.success else f"failed ({result.failure})"), paper.FIGURE3_LABELS)
+    return {"path": out, "success": bool(result.success), "failure": result.failure,
+            "reward": float(result.reward)}
+
+
+class _FrameCamera:
+    """The scene at the end of `after` skills and at the end of the execution (small, for GIF frames)."""
+
+    def __init__(self, spec, after: list[str]):
+        self.spec, self.after, self.stills, self._cell = spec, list(after), [], None
+
+    def attach(self, cell) -> None:
+        self._cell = cell
+
+    def skill_ended(self, skill: str) -> None:
+        from ..sim.camera import snapshot
+
+        if skill in self.after:
+            self.stills.append((skill, snapshot(self._cell, self.spec)))
+
+    def detach(self, cell) -> None:
+        from ..sim.camera import snapshot
+
+        self.stills.append(("end", snapshot(cell, self.spec)))
+        self._cell = None
+
+
+def _outcome(trial) -> str:
+    if trial.success:
+        return "success"
+    if trial.failure:
+        parts = [p.strip() for p in trial.failure.split(":")]
+        return parts[1] if len(parts) > 1 else parts[0]
+    return "inserted, not judged a success" if trial.inserted else "not inserted"
+
+
+def _captioned(image: np.ndarray, lines: list[str]):
+    """One GIF frame: the picture with its caption under it, drawn with matplotlib."""
+    from PIL import Image
+
+    plt = _pyplot()
+    w, h = image.shape[1], image.shape[0]
+    band = 28
+    fig = plt.figure(figsize=(w / 100, (h + band) / 100), dpi=100)
+    ax = fig.add_axes((0, band / (h + band), 1, h / (h + band)))
+    ax.imshow(image)
+    ax.axis("off")
+    for k, line in enumerate(lines):
+        fig.text(0.03, (band - 4 - 12 * k) / (h + band), line, fontsize=6.5, va="top", family="DejaVu Sans")
+    fig.canvas.draw()
+    frame = np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
+    plt.close(fig)
+    return Image.fromarray(frame)
+
+
+def demo_gif(out: Path) -> dict:
+    """One optimization of the default demo (tasktune demo: BOBYQA by stages on DEMO_SCENARIO), from
+    its first execution to its best: a few executions filmed again, two captioned frames each
+    (the peg held above the hole, and the end state)."""
+    from ..demo import DEMO_SCENARIO
+    from ..execution import Executor
+    from ..optim.evaluators import SerialEvaluator
+    from ..optim.run import Optimization, Phase, RunSpec
+    from ..spec.loader import load_task
+
+    task = load_task("peg-in-hole")
+    spec = RunSpec(task="peg-in-hole", phases=[Phase("bobyqa", "stages")], seed=0, budget=200,
+                   scenario=DEMO_SCENARIO.as_dict())
+    evaluator = SerialEvaluator(task)
+    try:
+        summary = Optimization(spec, evaluator, task=task).run()
+    finally:
+        evaluator.close()
+    records = summary.records
+    best = max(records, key=lambda r: (r.task.success, r.task.reward))
+    chosen = sorted({int(round(i)) for i in np.linspace(1, best.index, min(GIF_FRAMES, best.index))})
+    camera_spec = task.spec.camera.model_copy(update={"width": GIF_SIZE[0], "height": GIF_SIZE[1]})
+    frames, shown = [], []
+    with Executor(task) as executor:
+        for index in chosen:
+            record = records[index - 1]
+            camera = _FrameCamera(camera_spec, after=["move_above_hole"])
+            executor.execute(record.params, DEMO_SCENARIO.localization(task), camera=camera)
+            outcome = _outcome(record.task)
+            for moment, image in camera.stills:
+                when = "above the hole" if moment == "move_above_hole" else "at the end"
+                frames.append(_captioned(image, [f"execution {index}/{summary.executions}, {when}",
+                                                 f"reward {record.task.reward:.3f}: {outcome}"]))
+            shown.append({"execution": index, "reward": record.task.reward, "outcome": outcome})
+    durations = [900] * len(frames)
+    durations[-1] = 2500
+    out.parent.mkdir(parents=True, exist_ok=True)
+    frames[0].save(out, save_all=True, append_images=frames[1:], duration=durations, loop=0, optimize=True)
+    return {"path": out, "executions": summary.executions, "executions_to_success": summary.executions_to_success,
+            "best_reward": best.task.reward, "shown": shown, "size_kb": out.stat().st_size / 1024}
+
+
+def heat_map(path: Path, out: Path) -> tuple[Path, dict]:
+    """A recording's heat maps (peak forces and outcome over its grid): its PNG where one lies beside
+    it and is newer, else drawn by tasktune.forces.pictures.heat_maps."""
+    beside = path.with_suffix(".png")
+    if beside.is_file() and beside.stat().st_mtime >= path.stat().st_mtime:
+        shutil.copyfile(beside, out)
+        return out, {}
+    from ..forces.pictures import heat_maps
+
+    return heat_maps(path, out)

@@ -1,0 +1,177 @@
+"""`tasktune report`: the page built from the repository's own artefacts, opened in headless Chromium
+(Debian's `chromium`, driven by Playwright for Python), and a report built where artefacts are missing."""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import statistics
+from html.parser import HTMLParser
+from pathlib import Path
+
+import pytest
+
+from tasktune.report import build_report, paper
+
+ROOT = Path(__file__).resolve().parents[1]
+OPTIMIZERS = ROOT / "benchmarks" / "results" / "optimizers"
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+WIDTH = 1280
+
+
+def chromium() -> str:
+    """The system Chromium (Playwright's own browser download is not available here), or a skip."""
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        pytest.skip("playwright is not installed (pip install playwright): the report's browser test needs it")
+    for candidate in ("/usr/bin/chromium", shutil.which("chromium"), shutil.which("chromium-browser")):
+        if candidate and Path(candidate).is_file():
+            return candidate
+    pytest.skip("Chromium is not installed (apt-get install chromium): the report's browser test needs it")
+
+
+class Tables(HTMLParser):
+    """Per table (its data-table attribute, in page order): the attributes of its body rows and cells."""
+
+    def __init__(self):
+        super().__init__()
+        self.tables: list[tuple[str, list[dict]]] = []
+        self._body = False
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        if tag == "table":
+            self.tables.append((attrs.get("data-table", ""), []))
+        elif tag == "tbody":
+            self._body = True
+        elif tag == "tr" and self._body and self.tables:
+            self.tables[-1][1].append(attrs)
+        elif tag == "td" and self._body and self.tables and self.tables[-1][1] and "data-missing" in attrs:
+            self.tables[-1][1][-1]["missing"] = attrs["data-missing"]
+
+    def handle_endtag(self, tag):
+        if tag == "tbody":
+            self._body = False
+
+    def rows(self, kind: str) -> list[dict]:
+        return next(rows for name, rows in self.tables if name == kind)
+
+
+def parsed(html: str) -> Tables:
+    tables = Tables()
+    tables.feed(html)
+    return tables
+
+
+def csv_entries(directory: Path) -> set[str]:
+    with open(directory / "runs.csv") as f:
+        return {r["optimizer"] for r in csv.DictReader(f)}
+
+
+def rl_models() -> list[str]:
+    path = ROOT / "benchmarks" / "results" / "rl.json"
+    if not path.is_file():
+        return []
+    data = json.loads(path.read_text())
+    return [r["model"] for r in (data["models"] if isinstance(data, dict) else data)]
+
+
+def test_report_in_a_browser(tmp_path):
+    executable = chromium()
+    from playwright.sync_api import sync_playwright
+
+    out = tmp_path / "report"
+    summary = build_report(out, ROOT)
+    assert summary["index"] == out / "index.html" and (out / "report.md").is_file()
+    assert all(Path(p).is_file() for p in summary["images"])
+    assert any(p.endswith("demo.gif") for p in summary["images"]) and (out / "img" / "demo.gif").stat().st_size < 1e6
+
+    problems: list[str] = []
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=executable, args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": WIDTH, "height": 900})
+            page.on("console", lambda m: problems.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
+            page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
+            page.on("requestfailed", lambda r: problems.append(f"request failed: {r.url}"))
+            page.goto((out / "index.html").as_uri(), wait_until="load")
+
+            def rows(selector: str, attribute: str) -> list[str]:
+                return page.eval_on_selector_all(f"{selector} tbody tr", f"rs => rs.map(r => r.getAttribute('{attribute}'))")
+
+            # Table 1: the paper's five models
+            assert rows("table[data-table=table1]", "data-model") == [m["model"] for m in paper.TABLE1]
+            # Table 2: every model of the paper's list (measured or not), and every measured one
+            table2 = rows("table[data-table=table2]", "data-model")
+            assert table2[:len(paper.TABLE2)] == [m["model"] for m in paper.TABLE2]
+            assert set(rl_models()) <= set(table2)
+            missing = page.eval_on_selector_all("table[data-table=table2] td[data-missing]", "cs => cs.length")
+            assert missing == len(set(table2) - set(rl_models()))
+            # Table 3: every entry of runs.csv, and the efficiency comparison of each RL or hybrid entry
+            assert set(rows("#table3-optimizers-table", "data-entry")) == csv_entries(OPTIMIZERS)
+            rl_entries = {e for e in csv_entries(OPTIMIZERS) if e.startswith(("rl", "parts+")) or "rl+" in e}
+            assert set(rows("#efficiency-optimizers-table", "data-entry")) == rl_entries
+            assert "95 %" in page.inner_text("#efficiency-optimizers ~ .headline")
+            # every image loaded
+            images = page.eval_on_selector_all("img", "is => is.map(i => [i.getAttribute('src'), i.complete, i.naturalWidth])")
+            assert len(images) >= 4  # box plot, Figure 3, the demo GIF, at least one learning curve
+            assert [src for src, complete, width in images if not complete or width == 0] == []
+            assert {"img/figure3.png", "img/demo.gif", "img/optimizers-executions.png"} <= {s for s, _, _ in images}
+            # no horizontal scrolling at 1280 px (nor at 1024)
+            assert page.evaluate("document.documentElement.scrollWidth") <= WIDTH
+            page.screenshot(path=str(out / "screenshot.png"), full_page=True)
+            page.set_viewport_size({"width": 1024, "height": 900})
+            assert page.evaluate("document.documentElement.scrollWidth") <= 1024
+        finally:
+            browser.close()
+    assert problems == []
+    assert (out / "screenshot.png").stat().st_size > 10_000
+
+
+def test_missing_artefacts_say_what_produces_them(tmp_path):
+    root = tmp_path / "root"
+    shutil.copytree(OPTIMIZERS, root / "benchmarks" / "results" / "optimizers")
+    out = tmp_path / "report"
+    summary = build_report(out, root, simulate=False)
+    html, markdown = (out / "index.html").read_text(), (out / "report.md").read_text()
+
+    commands = [f"tasktune bench rl models/{m['model']} --sim-episodes 200" for m in paper.TABLE2]
+    commands += [f"tasktune train {m['model']}" for m in paper.TABLE2]
+    commands += ["tasktune bench sim", "tasktune bench soak", "tasktune bench zoo", "tasktune bench record",
+                 "tasktune record grasp", "tasktune record insertion", "tasktune record peg-in-hole"]
+    for command in commands:
+        assert command in html, command
+        assert command in markdown, command
+        assert any(command in m["command"] or command in m["note"] for m in summary["missing"]), command
+    assert "benchmarks/results/rl.json" in {m["what"] for m in summary["missing"]}
+
+    tables = parsed(html)
+    assert [r["data-model"] for r in tables.rows("table1")] == [m["model"] for m in paper.TABLE1]
+    table2 = tables.rows("table2")  # the rows stay, each saying which command measures it
+    assert [r["data-model"] for r in table2] == [m["model"] for m in paper.TABLE2]
+    assert [r["missing"] for r in table2] == [f"tasktune bench rl models/{m['model']} --sim-episodes 200"
+                                              for m in paper.TABLE2]
+    assert {r["data-entry"] for r in tables.rows("table3")} == csv_entries(OPTIMIZERS)
+    for m in paper.TABLE2:  # Markdown: one Table 2 row per model too
+        assert f"(`{m['model']}`, Fig. {m['figure']})" in markdown
+    assert "tasktune report" in html and "not rendered" in html  # Figure 3 and the GIF without the simulator
+
+    # section IV-C, computed from the CSV: executions to success, a process that never succeeded = the budget
+    with open(OPTIMIZERS / "runs.csv") as f:
+        rows = list(csv.DictReader(f))
+
+    def executions(entry: str) -> list[float]:
+        return [float(r["executions_to_success"]) if r["executions_to_success"] not in ("", "None")
+                else float(r["budget"]) for r in rows if r["optimizer"] == entry]
+
+    best = summary["efficiency"][0]
+    assert best["entry"].startswith(("rl", "parts+")) or "rl+" in best["entry"]
+    tof, ours = executions("hill-climb"), executions(best["entry"])
+    assert best["efficiency_median"] == pytest.approx(1 - statistics.median(ours) / statistics.median(tof))
+    assert best["efficiency_mean"] == pytest.approx(1 - statistics.fmean(ours) / statistics.fmean(tof))
+    others = {r["optimizer"] for r in rows if r["optimizer"].startswith(("rl", "parts+")) or "rl+" in r["optimizer"]}
+    assert all(statistics.median(executions(e)) >= statistics.median(ours) for e in others)
+    assert f"{100 * best['efficiency_median']:.0f} %" in html and "95 %" in html
