@@ -134,14 +134,21 @@ def test_report_in_a_browser(tmp_path):
 def test_missing_artefacts_say_what_produces_them(tmp_path):
     root = tmp_path / "root"
     shutil.copytree(OPTIMIZERS, root / "benchmarks" / "results" / "optimizers")
+    (root / "benchmarks" / "results" / "optimizers-assembly").mkdir()  # an assembly benchmark not run yet
+    runs = root / "benchmarks" / "results" / "optimizers" / "runs.csv"
+    with open(runs, "a") as f:  # a running benchmark's row half written: read around, never cut
+        f.write("hill-climb,joint,99,99,2024,500,peg-in-hole,abc")
+    before = runs.read_bytes()
     out = tmp_path / "report"
     summary = build_report(out, root, simulate=False)
+    assert runs.read_bytes() == before
     html, markdown = (out / "index.html").read_text(), (out / "report.md").read_text()
 
     commands = [f"tasktune bench rl models/{m['model']} --sim-episodes 200" for m in paper.TABLE2]
     commands += [f"tasktune train {m['model']}" for m in paper.TABLE2]
     commands += ["tasktune bench sim", "tasktune bench soak", "tasktune bench zoo", "tasktune bench record",
-                 "tasktune record grasp", "tasktune record insertion", "tasktune record peg-in-hole"]
+                 "tasktune record grasp", "tasktune record insertion", "tasktune record peg-in-hole",
+                 "tasktune bench optimizers --task assembly --out benchmarks/results/optimizers-assembly"]
     for command in commands:
         assert command in html, command
         assert command in markdown, command
@@ -155,6 +162,8 @@ def test_missing_artefacts_say_what_produces_them(tmp_path):
     assert [r["missing"] for r in table2] == [f"tasktune bench rl models/{m['model']} --sim-episodes 200"
                                               for m in paper.TABLE2]
     assert {r["data-entry"] for r in tables.rows("table3")} == csv_entries(OPTIMIZERS)
+    assert all(f"| {entry} | " in markdown for entry in csv_entries(OPTIMIZERS))
+    assert "Table 3: the optimizer benchmark (benchmarks/results/optimizers-assembly)" in html
     for m in paper.TABLE2:  # Markdown: one Table 2 row per model too
         assert f"(`{m['model']}`, Fig. {m['figure']})" in markdown
     assert "tasktune report" in html and "not rendered" in html  # Figure 3 and the GIF without the simulator

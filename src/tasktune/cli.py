@@ -179,7 +179,8 @@ def optimize(
         None, "--mode", help="'joint': all parameters at once; 'actions': action by action; 'stages': "
         "each action stage by stage (pick until grasped, then place). Default: the optimizer's (stages)."),
     batch: Optional[int] = typer.Option(None, "--batch", min=1, help="Candidates per ask (default: the optimizer's)."),
-    workers: int = typer.Option(1, "--workers", min=1, help="Parallel executions (a local process pool)."),
+    workers: int = typer.Option(1, "--workers", min=1, help="Executions in flight, on a local process pool (or on "
+                                "Ray): a batch method proposes that many at once."),
     ray: bool = typer.Option(False, "--ray", help="Evaluate on Ray (local, or RAY_ADDRESS)."),
     ray_address: Optional[str] = typer.Option(None, "--ray-address", help="Join this Ray cluster."),
     set_: list[str] = typer.Option([], "--set", help=SET_HELP),
@@ -218,8 +219,11 @@ def optimize(
         definition = load_task(task, set_)
         scenario = resolve_scenario(definition, vision_choice(vision_error, definition),
                                     parse_programming_error(programming_error, definition.space), seed)
+        if workers > 1 and registry.parallel_kind(optimizer) == "sequential":
+            typer.echo(f"note: {optimizer} is sequential (each proposal needs the last result): it runs one "
+                       f"execution at a time whatever --workers says", err=True)
         spec = RunSpec(task=task, phases=phases, seed=seed, budget=budget or 500, until=until, batch=batch,
-                       overrides=list(set_), scenario=scenario.as_dict(),
+                       overrides=list(set_), scenario=scenario.as_dict(), parallel=workers,
                        action_warm_starts=action_models(action_model, definition, "--action-model"))
         log, definition = new_run(spec, out)
     report = run_optimization(spec, log, definition, resume=resume is not None, workers=workers, ray=ray,
@@ -486,3 +490,27 @@ def bench_record(
     if not chosen:
         raise TaskTuneError("--kinds: give at least one recording")
     publish_report(run_recording_benchmark(chosen, task, workers, progress=not json_out), out, json_out)
+
+
+@app.command()
+def report(
+    out: Path = typer.Option(Path("report"), "--out", help="Directory of the page: index.html, report.md, img/."),
+    root: Path = typer.Option(Path("."), "--root", help="Where the artefacts are read from (benchmarks/, models/, ...)."),
+    benchmark: list[Path] = typer.Option(
+        [], "--benchmark", help="An optimizer benchmark directory (repeatable; default: "
+        "benchmarks/results/optimizers and every benchmarks/results/optimizers-* beside it)."),
+    no_sim: bool = typer.Option(False, "--no-sim", help="Leave out Figure 3 and the demo GIF (the only parts "
+                                "that execute the simulator, a few seconds)."),
+) -> None:
+    """The paper's tables and figures beside ours on one self-contained page (DIR/index.html, and
+    DIR/report.md with the same tables); recomputes nothing expensive."""
+    from .report import build_report
+
+    summary = build_report(out, root, benchmarks=benchmark or None, simulate=not no_sim)
+    typer.echo(f"report: {summary['index']} (Markdown: {summary['markdown']}, {len(summary['images'])} pictures)")
+    for best in summary["efficiency"]:
+        typer.echo(f"section IV-C, {best['directory']}: {best['entry']} against hill-climb, "
+                   f"{100 * best['efficiency_median']:.0f} % by medians, {100 * best['efficiency_mean']:.0f} % by "
+                   "means (paper: 95 %)")
+    for m in summary["missing"]:
+        typer.echo(f"missing {m['what']}: {m['command']}")

@@ -68,8 +68,9 @@ def heat_maps(path: Path, out: Path | None = None) -> tuple[Path, dict]:
     header = data["header"]
     grid, values = header.grid, header.grid.values * 1000
     offsets = data["offsets"]
-    if len(grid.parameters) > 2:  # a slice through the centre of the other axes
-        centre = np.abs(offsets[:, 2:]).sum(axis=1) == np.abs(offsets[:, 2:]).sum(axis=1).min()
+    if len(grid.parameters) > 2:  # a slice through the grid point nearest the centre of the other axes
+        nearest = grid.values[np.argmin(np.abs(grid.values))]
+        centre = np.all(np.isclose(offsets[:, 2:], nearest), axis=1)
     else:
         centre = np.ones(len(offsets), dtype=bool)
     shape = (grid.points, grid.points)

@@ -70,6 +70,14 @@ class Optimizer(ABC):
     """Maximizes the reward over a ParameterSpace, starting from `start`."""
 
     name: str = "optimizer"
+    # "batch": it proposes several candidates at once (N executions in flight for N workers);
+    # "sequential": each proposal needs the previous result (the faithful TOF hill climber, BOBYQA).
+    parallel: str = "sequential"
+
+    @classmethod
+    def parallel_options(cls, workers: int, dim: int) -> dict[str, Any]:
+        """Options that let `workers` executions run at once (a CMA-ES population, say)."""
+        return {}
 
     def __init__(self, space: ParameterSpace, start: Sequence[float], seed: int = 0, **options: Any):
         self.space = space

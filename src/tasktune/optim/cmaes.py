@@ -12,6 +12,13 @@ class CMAES(Optimizer):
     """Asks whole generations; a batch smaller than the population is served from the current one."""
 
     name = "cma"
+    parallel = "batch"
+
+    @classmethod
+    def parallel_options(cls, workers: int, dim: int) -> dict:
+        """A population that is a multiple of the workers, at least CMA-ES's default 4 + 3 ln n."""
+        default = 4 + int(3 * np.log(dim))
+        return {"popsize": int(np.ceil(default / workers) * workers)}
 
     def __init__(self, space, start, seed=0, sigma0: float = 1.0, popsize: int | None = None):
         super().__init__(space, start, seed, sigma0=sigma0, popsize=popsize)

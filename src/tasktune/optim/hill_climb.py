@@ -99,3 +99,40 @@ class HillClimber(Optimizer):
             elif self.adaptive:
                 self.scale = max(o["min_scale"], self.scale * o["shrink"])
             self.r_previous = trial.reward
+
+
+class BatchHillClimber(HillClimber):
+    """Our extension, for N executions in flight (not in the paper): each iteration draws N
+    candidates around p_best with eqs. (1)-(4) from the same probabilities, executes them together,
+    and updates eq. (5) from each of them, an improvement meaning a reward above the previous
+    iteration's best (R_o). k counts iterations, so 1/k weighs a batch like one faithful step.
+    With N = 1 it is Algorithm 1."""
+
+    name = "hill-climb-batch"
+    parallel = "batch"
+
+    def __init__(self, space, start, seed=0, **options):
+        super().__init__(space, start, seed, **options)
+        self._batch: list[tuple[np.ndarray, Trial]] = []
+
+    def _ask(self, n: int) -> list[np.ndarray]:
+        self._expected = n
+        return super()._ask(n)
+
+    def _tell(self, candidates, trials) -> None:
+        self._batch += list(zip(candidates, trials))
+        if len(self._batch) < getattr(self, "_expected", 1):
+            return  # the rest of the iteration's candidates are still being executed
+        o = self.options
+        self.k += 1
+        weight = o["alpha"] if self.recency else 1.0 / self.k
+        best_x, best_trial = max(self._batch, key=lambda pair: pair[1].reward)
+        for x, trial in self._batch:
+            actions = self._moves.pop(0)
+            improved = trial.reward > self.r_previous
+            self.probabilities = np.maximum(
+                update_probabilities(self.probabilities, actions, improved, weight), o["min_probability"])
+        if best_trial.reward > self.r_best:
+            self.p_best, self.r_best = best_x.copy(), best_trial.reward
+        self.r_previous = best_trial.reward
+        self._batch = []

@@ -46,19 +46,31 @@ class OptunaOptimizer(Optimizer):
 
 
 class TPE(OptunaOptimizer):
-    name = "tpe"
+    """Tree-structured Parzen estimators; asked for several trials at once, the pending ones count as
+    a constant lie (Optuna's constant_liar), so they are not proposed twice."""
 
-    def __init__(self, space, start, seed=0, n_startup_trials: int = 10, multivariate: bool = True):
-        super().__init__(space, start, seed, n_startup_trials=n_startup_trials, multivariate=multivariate)
+    name = "tpe"
+    parallel = "batch"
+
+    def __init__(self, space, start, seed=0, n_startup_trials: int = 10, multivariate: bool = True,
+                 constant_liar: bool = False):
+        super().__init__(space, start, seed, n_startup_trials=n_startup_trials, multivariate=multivariate,
+                         constant_liar=constant_liar)
+
+    @classmethod
+    def parallel_options(cls, workers: int, dim: int) -> dict:
+        return {"constant_liar": True}
 
     def make_sampler(self):
         return optuna.samplers.TPESampler(seed=self.seed, **self.options)
 
 
 class GaussianProcess(OptunaOptimizer):
-    """Bayesian optimization with a Gaussian process (Optuna's GPSampler, log EI)."""
+    """Bayesian optimization with a Gaussian process (Optuna's GPSampler, log EI); asked for several
+    trials at once, it conditions each on the running ones (batch Bayesian optimization)."""
 
     name = "gp"
+    parallel = "batch"
 
     def __init__(self, space, start, seed=0, n_startup_trials: int = 6):
         super().__init__(space, start, seed, n_startup_trials=n_startup_trials)

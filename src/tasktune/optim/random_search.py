@@ -9,6 +9,7 @@ from .base import Optimizer
 
 class RandomSearch(Optimizer):
     name = "random"
+    parallel = "batch"
 
     def __init__(self, space, start, seed=0, radius: float = 2.0):
         super().__init__(space, start, seed, radius=radius)

@@ -14,7 +14,7 @@ from typing import Any, Callable
 from ..errors import TaskTuneError
 from .bobyqa import BOBYQA
 from .cmaes import CMAES
-from .hill_climb import HillClimber
+from .hill_climb import BatchHillClimber, HillClimber
 from .optuna_samplers import TPE, GaussianProcess
 from .random_search import RandomSearch
 
@@ -26,6 +26,7 @@ _BUILTIN: dict[str, Callable[..., Any]] = {
     "hill-climb-adaptive": partial(HillClimber, adaptive=True),
     "hill-climb-recency": partial(HillClimber, recency=True),
     "hill-climb-adaptive-recency": partial(HillClimber, adaptive=True, recency=True),
+    "hill-climb-batch": BatchHillClimber,
     "random": RandomSearch,
     "cma": CMAES,
     "tpe": TPE,
@@ -83,13 +84,25 @@ def check(name: str, options: dict[str, Any], option_flags: dict[str, str] | Non
             raise TaskTuneError(f"optimizer '{name}' needs {flag}")
 
 
-def make_optimizer(name: str, space, start, seed: int, **options):
-    optimizer = factory(name)(space, start, seed, **options)
+def parallel_kind(name: str) -> str:
+    """'batch' (several candidates at once) or 'sequential'."""
+    return _attribute(name, "parallel", "sequential")
+
+
+def make_optimizer(name: str, space, start, seed: int, parallel: int = 1, **options):
+    """The optimizer, set up for `parallel` executions in flight when it can propose that many."""
+    made = factory(name)
+    if parallel > 1 and parallel_kind(name) == "batch":
+        cls = made.func if isinstance(made, partial) else made
+        options = {**cls.parallel_options(parallel, space.dim), **options}
+    optimizer = made(space, start, seed, **options)
     optimizer.name = name
+    optimizer.in_flight = parallel if optimizer.parallel == "batch" else 1
     return optimizer
 
 
 def default_batch(optimizer) -> int:
-    """Candidates per ask: a CMA-ES generation, else one (the hill climber is sequential, as in the paper)."""
+    """Candidates per ask: a CMA-ES generation; the executions in flight for a batch method; else
+    one (the faithful hill climber and BOBYQA are sequential)."""
     size = getattr(optimizer, "ask_size", None)
-    return size() if callable(size) else 1
+    return size() if callable(size) else getattr(optimizer, "in_flight", 1)

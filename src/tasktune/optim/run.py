@@ -57,6 +57,7 @@ class RunSpec:
     overrides: list[str] = field(default_factory=list)
     scenario: dict[str, Any] = field(default_factory=dict)
     task_hash: str | None = None  # content hash of the validated task: a resume on another task is refused
+    parallel: int = 1  # executions in flight the run proposes for (--workers): part of its trajectory
     # Per action (by name): a phase that starts the tuning of its last stage (its place parameters),
     # such as that part's insertion model proposing the first executions; then the run's optimizer.
     action_warm_starts: dict[str, Phase] = field(default_factory=dict)
@@ -222,7 +223,7 @@ class Optimization:
         space = self.task.space.subspace(names)
         start = space.to_vector(params)
         seed = self.spec.seed + (action or 0) + 100 * len(self.records)
-        optimizer = make_optimizer(phase.optimizer, space, start, seed, **phase.options)
+        optimizer = make_optimizer(phase.optimizer, space, start, seed, self.spec.parallel, **phase.options)
         batch = self.spec.batch or default_batch(optimizer)
         action_name = None if action is None else self.task.spec.actions[action].name
         last = self.records[-1] if self.records else None

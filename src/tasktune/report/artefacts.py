@@ -7,6 +7,7 @@ recording headers are read as they are. Where an artefact is missing, its row st
 
 from __future__ import annotations
 
+import csv
 import json
 from collections import Counter
 from dataclasses import dataclass
@@ -16,7 +17,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ..bench.optimizers import _counts, read_rows, summary_table
+from ..bench.optimizers import COLUMNS, _counts, summary_table
+from ..errors import TaskTuneError
 from . import paper
 
 RL_JSON = Path("benchmarks/results/rl.json")
@@ -43,8 +45,10 @@ def bench_rl_command(names: list[str]) -> str:
     return "tasktune bench rl " + " ".join(f"models/{n}" for n in names) + " --sim-episodes 200"
 
 
-RL_JSON_COMMAND = (bench_rl_command(["position", "generic-position"])
-                   + " --episodes 500 --json > benchmarks/results/rl.json")
+def rl_json_command(names: list[str]) -> str:
+    """The command that writes rl.json: one `bench rl` over every model directory (one row each)."""
+    return (f"tasktune bench rl {' '.join(f'models/{n}' for n in names)} --episodes 500 --sim-episodes 200 "
+            f"--json > {RL_JSON}")
 
 
 def markdown_table(text: str) -> dict:
@@ -126,7 +130,8 @@ def _goal(met, rate) -> str:
 def rl_rows(root: Path) -> tuple[dict[str, dict], Missing | None]:
     data = read_json(root / RL_JSON)
     if data is None:
-        return {}, Missing(str(RL_JSON), RL_JSON_COMMAND, "Table 2's measured indices (one row per model)")
+        names = model_names(root) or ["position", "generic-position"]
+        return {}, Missing(str(RL_JSON), rl_json_command(names), "Table 2's measured indices (one row per model)")
     rows = data.get("models", []) if isinstance(data, dict) else data
     return {r["model"]: r for r in rows if isinstance(r, dict) and "model" in r}, None
 
@@ -136,8 +141,10 @@ def model_names(root: Path) -> list[str]:
     base = root / MODELS_DIR
     if not base.is_dir():
         return []
-    return sorted(d.name for d in base.iterdir()
-                  if d.is_dir() and ((d / "training_summary.json").is_file() or (d / "logs").is_dir()))
+    names = [d.name for d in base.iterdir()
+             if d.is_dir() and ((d / "training_summary.json").is_file() or (d / "logs").is_dir())]
+    order = [p["model"] for p in paper.TABLE2]  # the paper's order, then the others by name
+    return sorted(names, key=lambda n: (order.index(n) if n in order else len(order), n))
 
 
 def train_command(name: str) -> str:
@@ -206,6 +213,20 @@ def _stale(root: Path, name: str, row: dict) -> str | None:
 # ----------------------------------------------------------------------------- Table 3
 
 
+def read_benchmark(path: Path) -> list[dict]:
+    """The complete rows of a benchmark's runs.csv, read only: unlike bench.optimizers.read_rows, a
+    last line being written by a running benchmark is skipped, never cut from the file."""
+    if not path.is_file():
+        return []
+    text = path.read_text()
+    if text and not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]
+    rows = list(csv.DictReader(text.splitlines()))
+    if rows and set(rows[0]) != set(COLUMNS):
+        raise ValueError(f"{path}: written by another version of the benchmark (its columns differ)")
+    return rows
+
+
 def benchmark_dirs(root: Path, given: list[Path] | None = None) -> list[Path]:
     """The optimizer benchmarks to show: the given ones, or benchmarks/results/optimizers (always,
     missing or not) and every benchmarks/results/optimizers-* beside it (the assembly's, ...)."""
@@ -247,10 +268,11 @@ def optimizer_benchmark(directory: Path, root: Path) -> dict:
         label = str(directory)
     slug = "".join(c if c.isalnum() else "-" for c in directory.name).strip("-") or "optimizers"
     csv_path = directory / "runs.csv"
-    result = {"directory": label, "slug": slug, "rows": [], "entries": [], "missing": None}
+    result = {"directory": label, "slug": slug, "rows": [], "entries": [], "missing": None, "error": None,
+              "plot": None, "plot_error": None, "dropped": 0}
     try:
-        rows = read_rows(csv_path)
-    except Exception as exc:  # a CSV of another version: say so, keep the section
+        rows = read_benchmark(csv_path)
+    except (ValueError, OSError, csv.Error) as exc:  # a CSV of another version: say so, keep the section
         rows = []
         result["error"] = str(exc)
     if not rows:  # the command that makes it: the default Table 3, or the assembly's
@@ -262,7 +284,7 @@ def optimizer_benchmark(directory: Path, root: Path) -> dict:
         result["command"] = command
         return result
     settings = Counter((r["task"], r["task_hash"], r["budget"], r["scenario_seed"]) for r in rows)
-    (task, task_hash, budget, scenario_seed), count = settings.most_common(1)[0]
+    (task, task_hash, budget, scenario_seed), _ = settings.most_common(1)[0]
     kept = [r for r in rows if (r["task"], r["task_hash"], r["budget"], r["scenario_seed"]) ==
             (task, task_hash, budget, scenario_seed)]
     entries = _entry_order(directory, kept)
@@ -385,13 +407,13 @@ def recordings(root: Path) -> tuple[list[dict], list[Missing]]:
     rows, missing = [], []
     blank = {"path": None, "kind": "?", "task": None, "points": None, "done": None, "axes": "", "simulation_time": "-",
              "dimensions": None, "paper": "-", "missing": None, "error": None}
-    for kind in PAPER_RECORDINGS:
+    for kind, paper_time in PAPER_RECORDINGS.items():
         if f"peg-in-hole-{kind}.h5" not in found:
             hint = Missing(f"recordings/peg-in-hole-{kind}.h5", f"tasktune record {kind} --workers 2",
                            f"the {kind} force recording")
             missing.append(hint)
             rows.append({**blank, "name": f"peg-in-hole-{kind}.h5", "kind": kind, "missing": hint.as_dict(),
-                         "paper": PAPER_RECORDINGS[kind]})
+                         "paper": paper_time})
     for name, path in sorted(found.items()):
         row = {**blank, "name": name, "path": path}
         try:
@@ -403,7 +425,7 @@ def recordings(root: Path) -> tuple[list[dict], list[Missing]]:
                        axes=", ".join(header.grid.parameters), simulation_time=_minutes(float(wall[done].sum())),
                        dimensions=len(header.grid.parameters),
                        paper=PAPER_RECORDINGS.get(header.kind, "-") if header.task == "peg-in-hole" else "-")
-        except Exception as exc:  # an unreadable file: its row says so
+        except (TaskTuneError, OSError, KeyError, ValueError) as exc:  # an unreadable file: its row says so
             row.update(kind="?", error=f"{exc.__class__.__name__}: {exc}", paper="-")
         rows.append(row)
     return rows, missing

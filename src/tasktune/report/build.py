@@ -14,6 +14,7 @@ from pathlib import Path
 
 from jinja2 import Environment, FileSystemLoader, StrictUndefined
 
+from ..errors import TaskTuneError
 from . import artefacts, figures, paper
 
 TEMPLATES = Path(__file__).parent / "templates"
@@ -36,33 +37,40 @@ def _failure(exc: BaseException) -> str:
     return f"{exc.__class__.__name__}: {exc}{where}"
 
 
-def regenerate_list(benches: list[dict]) -> list[dict]:
+def regenerate_list(benches: list[dict], models: list[str]) -> list[dict]:
+    """The exact command behind every table and figure (`commands`), with what it writes."""
+    names = models or ["position", "generic-position"]
     items = [
-        {"what": "Table 1 (the models)", "command": "the paper's section III-D (src/tasktune/report/paper.py); "
-         "ours: src/tasktune/rl/hyperparams.yaml", "output": "-"},
-        {"what": "Table 2 (model indices)", "command": artefacts.RL_JSON_COMMAND + "  (list every model directory: "
-         "the file holds one row per model)", "output": str(artefacts.RL_JSON)},
-        {"what": "a model of Table 2", "command": artefacts.train_command("NAME"), "output": "models/NAME/"},
+        {"what": "Table 1 (the models)", "commands": [],
+         "note": "the paper's section III-D, in src/tasktune/report/paper.py; ours: src/tasktune/rl/hyperparams.yaml",
+         "output": "-"},
+        {"what": "a model of Table 2 and Figures 5-12", "commands": [artefacts.train_command("NAME")],
+         "note": "NAME: " + ", ".join(p["model"] for p in paper.TABLE2), "output": "models/NAME/"},
+        {"what": "Table 2 (model indices)", "commands": [artefacts.rl_json_command(names)],
+         "note": "every model directory in one call: the file holds one row per model", "output": str(artefacts.RL_JSON)},
     ]
     for b in benches:
-        items.append({"what": f"Table 3 and its box plot ({b['directory']})", "command": b.get("command", ""),
-                      "output": f"{b['directory']}/runs.csv, table.md, executions.png"})
+        items.append({"what": f"Table 3 and its box plot ({b['directory']})", "commands": [b["command"]],
+                      "note": "", "output": f"{b['directory']}/runs.csv, table.md, executions.png"})
     items += [
-        {"what": "the efficiency comparison (section IV-C)", "command": "tasktune report (from Table 3's runs.csv)",
-         "output": "index.html, report.md"},
-        {"what": "Figure 3 (stills of an execution)", "command": "tasktune report (one peg-in-hole execution); "
-         "an animation of it: tasktune run peg-in-hole --video run.gif", "output": f"{IMG}/figure3.png"},
-        {"what": "Figures 5-12 (learning curves)", "command": "tasktune plot models/NAME", "output":
-         "models/NAME/learning.png (the report draws the same from the logs)"},
-        {"what": "the demo GIF", "command": "tasktune demo (the optimization); tasktune report films it",
+        {"what": "the efficiency comparison (section IV-C)", "commands": ["tasktune report"],
+         "note": "computed from Table 3's runs.csv", "output": "index.html, report.md"},
+        {"what": "Figure 3 (stills of an execution)", "commands": ["tasktune report"],
+         "note": "one peg-in-hole execution; as an animation: tasktune run peg-in-hole --video run.gif",
+         "output": f"{IMG}/figure3.png"},
+        {"what": "Figures 5-12 (learning curves)", "commands": ["tasktune plot models/NAME"],
+         "note": "the report draws the same from the model's logs", "output": "models/NAME/learning.png"},
+        {"what": "the demo GIF", "commands": ["tasktune report"],
+         "note": "runs the optimization of tasktune demo once and films a few of its executions",
          "output": f"{IMG}/demo.gif"},
-        {"what": "force recordings and their heat maps", "command": "tasktune record KIND; tasktune plot "
-         "recordings/peg-in-hole-KIND.h5", "output": "recordings/peg-in-hole-KIND.h5 (shipped ones: "
-         "src/tasktune/recordings/)"},
-        {"what": "the other measurements", "command": "tasktune bench sim; tasktune bench soak --executions 10000; "
-         "tasktune bench zoo; tasktune bench record", "output": "benchmarks/results/*.json"},
-        {"what": "this page", "command": "tasktune report --out report", "output": "report/index.html, "
-         "report/report.md"},
+        {"what": "force recordings and their heat maps", "commands": ["tasktune record KIND",
+                                                                      "tasktune plot recordings/peg-in-hole-KIND.h5"],
+         "note": "KIND: grasp, insertion, peg-in-hole; the shipped ones are in src/tasktune/recordings/",
+         "output": "recordings/peg-in-hole-KIND.h5, .png"},
+        {"what": "the other measurements", "commands": [c for _, _, c in artefacts.OTHER_REPORTS], "note": "",
+         "output": "benchmarks/results/*.json"},
+        {"what": "this page", "commands": ["tasktune report --out report"], "note": "",
+         "output": "report/index.html, report/report.md, report/img/"},
     ]
     return items
 
@@ -77,6 +85,10 @@ def build_report(out: Path, root: Path = Path("."), benchmarks: list[Path] | Non
     Returns the paths written and the missing artefacts, each with the command that produces it.
     """
     out, root = Path(out), Path(root)
+    if not root.is_dir():
+        raise TaskTuneError(f"{root}: no such directory (the artefacts are read from there)")
+    if out.exists() and not out.is_dir():
+        raise TaskTuneError(f"{out}: exists and is not a directory (the report is written into one)")
     img = out / IMG
     img.mkdir(parents=True, exist_ok=True)
     written: set[str] = set()
@@ -105,6 +117,7 @@ def build_report(out: Path, root: Path = Path("."), benchmarks: list[Path] | Non
                 bench["plot"] = f"{IMG}/{name}"
             except Exception as exc:  # noqa: BLE001 - the table stays without its plot
                 bench["plot_error"] = _failure(exc)
+                written.discard(name)
         bench["efficiency"] = artefacts.efficiency(bench, table2, measured)
         if bench["efficiency"]["missing"]:
             missing.append(bench["efficiency"]["missing"])
@@ -119,13 +132,15 @@ def build_report(out: Path, root: Path = Path("."), benchmarks: list[Path] | Non
         try:
             figure3 = figures.figure3(picture("figure3.png"))
             figure3["path"] = f"{IMG}/figure3.png"
-        except Exception as exc:  # noqa: BLE001
+        except Exception as exc:  # noqa: BLE001 - the page says what failed
             figure3 = {"error": _failure(exc)}
+            written.discard("figure3.png")
         try:
             demo = figures.demo_gif(picture("demo.gif"))
             demo["path"] = f"{IMG}/demo.gif"
         except Exception as exc:  # noqa: BLE001
             demo = {"error": _failure(exc)}
+            written.discard("demo.gif")
 
     # Figures 5-12
     curves = []
@@ -153,7 +168,7 @@ def build_report(out: Path, root: Path = Path("."), benchmarks: list[Path] | Non
     missing += [h.as_dict() for h in hints]
     for row in recording_rows:
         row["picture"] = row["picture_error"] = None
-        if recordings and row.get("missing") is None and row.get("dimensions") == 2:
+        if recordings and row.get("missing") is None and row.get("error") is None:
             name = f"heat-{Path(row['name']).stem}.png"
             try:
                 figures.heat_map(row["path"], picture(name))
@@ -176,11 +191,11 @@ def build_report(out: Path, root: Path = Path("."), benchmarks: list[Path] | Non
             unique.append(hint)
     missing = unique
     context = {
-        "generated": _dt.datetime.now().strftime("%Y-%m-%d %H:%M"), "root": str(root.resolve()),
+        "generated": _dt.datetime.now().strftime("%Y-%m-%d %H:%M"), "root": str(root),
         "table1": table1, "table2": table2, "benches": benches, "figure3": figure3, "demo": demo,
         "sim_hint": sim_hint, "simulate": simulate, "curves": curves, "recordings": recording_rows,
-        "others": others, "missing": missing, "regenerate": regenerate_list(benches), "paper": paper,
-        "figure3_labels": paper.FIGURE3_LABELS,
+        "others": others, "missing": missing, "regenerate": regenerate_list(benches, artefacts.model_names(root)),
+        "paper": paper, "figure3_labels": paper.FIGURE3_LABELS,
     }
     env = environment()
     index = out / "index.html"

@@ -135,8 +135,10 @@ def demo_gif(out: Path) -> dict:
         evaluator.close()
     records = summary.records
     best = max(records, key=lambda r: (r.task.success, r.task.reward))
-    chosen = sorted({int(round(i)) for i in np.linspace(1, best.index, min(GIF_FRAMES, best.index))})
-    camera_spec = task.spec.camera.model_copy(update={"width": GIF_SIZE[0], "height": GIF_SIZE[1]})
+    chosen = sorted({round(float(i)) for i in np.linspace(1, best.index, min(GIF_FRAMES, best.index))})
+    hole = task.spec.objects["hole"].position  # the frames show the peg at the hole, close up
+    camera_spec = task.spec.camera.model_copy(update={"width": GIF_SIZE[0], "height": GIF_SIZE[1], "distance": 0.42,
+                                                      "target": (hole[0], hole[1], 0.09), "pitch": -25.0})
     frames, shown = [], []
     with Executor(task) as executor:
         for index in chosen:
