@@ -68,6 +68,14 @@ class ForceField:
             at += size + 1
         return Lookup(histories, durations, self.in_known_range(offset))
 
+    def success_centre(self) -> np.ndarray:
+        """The mean offset of the grid points that succeeded (zero for a grid coarser than 1 mm, or
+        with no success): where the task truly succeeds."""
+        points = np.argwhere(self.outcomes["success"])
+        if self.grid.span / self.grid.points > 0.0011 or not len(points):
+            return np.zeros(len(self.grid.parameters))
+        return self.grid.values[points].mean(axis=0)
+
     def outcome(self, offset, flag: str = "success") -> bool:
         """The recorded outcome at the grid point nearest to `offset` (False outside the grid)."""
         offset = np.asarray(offset, dtype=float).reshape(-1)

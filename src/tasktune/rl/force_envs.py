@@ -6,10 +6,11 @@ resampled to `history_length` samples and divided by the recording's per-channel
 phase's duration. Action: [-1, 1]^n × δmax added to the parameters.
 
 Reward: eq. (7) plus `reward_offset` (default -1, for the reason eq. (6) has one: see envs.py). In
-the known range (the offset from the correct position within the recorded grid): 1 - d(current,
-correct); outside: 0 - d(current, theoretical), the theoretical position being the one that would be
-correct were the object where it was detected. Distances saturated to [0, 1] m; `info["eq7"]` keeps
-the paper's reward.
+the known range (the offset within the recorded grid): 1 - d(current, correct); outside: 0 -
+d(current, theoretical), the theoretical position being the one that would be correct were the
+object where it was detected. The correct position is the centre of the recorded successes (a part
+held a little off-centre succeeds a little off the nominal parameters; for a 5 mm grid, the nominal).
+Distances saturated to [0, 1] m; `info["eq7"]` keeps the paper's reward.
 
 Episodes start from a programming error plus a localization error of the recording's objects (the
 scenario's limits), kept within the recorded area. The fictitious environments take the histories
@@ -90,6 +91,7 @@ class ForceEnv(CellPicture, gym.Env):
         self.action_space = spaces.Box(-1.0, 1.0, (n,), dtype=np.float32)
         size = n + 3 * len(self._tcp_skills) + len(self.field.phases) * (6 * self.history_length + 1)
         self.observation_space = spaces.Box(-FEATURE_LIMIT, FEATURE_LIMIT, (size,), dtype=np.float32)
+        self.correct = self.field.success_centre()  # where, relative to nominal, the task truly succeeds
         self.params = self.nominal.copy()
         self.errors = {o: np.zeros(2) for o in self.error_objects}
         self.last_features = np.zeros(size - n - 3 * len(self._tcp_skills), dtype=np.float32)
@@ -167,8 +169,8 @@ class ForceEnv(CellPicture, gym.Env):
         histories, durations, success = self.measure()
         self.last_features = self.features(histories, durations)
         offset = self.offset()
-        eq7 = eq7_reward(self.field.in_known_range(offset), float(np.linalg.norm(offset)),
-                         float(np.linalg.norm(self.params - self.nominal)))
+        eq7 = eq7_reward(self.field.in_known_range(offset), float(np.linalg.norm(offset - self.correct)),
+                         float(np.linalg.norm(self.params - self.nominal - self.correct)))
         info = {"is_success": bool(success), "eq7": eq7, "in_known_range": self.field.in_known_range(offset),
                 "offset": offset.tolist(), "params": self.space.to_dict(self.params)}
         return self.observe(), eq7 + self.reward_offset, bool(success), False, info
