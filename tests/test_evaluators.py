@@ -10,17 +10,19 @@ from tasktune.optim.evaluators import PoolEvaluator, RayEvaluator, SerialEvaluat
 from tasktune.optim.run import Optimization, Phase, RunSpec
 from tasktune.scenario import Scenario
 
-OPTIMIZERS = [("hill-climb", "joint"), ("cma", "joint"), ("bobyqa", "stages")]
+# (optimizer, mode, executions in flight): sequential methods, and batch methods with 2 at once
+OPTIMIZERS = [("hill-climb", "joint", 1), ("cma", "joint", 1), ("bobyqa", "stages", 1),
+              ("cma", "joint", 2), ("hill-climb-batch", "joint", 2), ("tpe", "stages", 2), ("gp", "stages", 2)]
 
 
-def spec(optimizer, mode):
+def spec(optimizer, mode, parallel):
     scenario = Scenario((0.002, -0.001), {"grasp.x": 0.004, "insert.x": 0.006, "grasp.y": -0.003}).as_dict()
     return RunSpec(task="peg-in-hole", phases=[Phase(optimizer, mode)], seed=3, budget=14, until="budget",
-                   scenario=scenario)
+                   scenario=scenario, parallel=parallel)
 
 
-def trajectory(evaluator, task, optimizer, mode):
-    summary = Optimization(spec(optimizer, mode), evaluator, task=task).run()
+def trajectory(evaluator, task, optimizer, mode, parallel):
+    summary = Optimization(spec(optimizer, mode, parallel), evaluator, task=task).run()
     return [(r.params, dataclasses.replace(r.task, wall_time_s=0.0)) for r in summary.records]
 
 
@@ -49,15 +51,24 @@ def test_the_trajectories_depend_on_the_feedback(serial):
         assert len({tuple(sorted(p.items())) for p in params}) > 5, optimizer
 
 
-@pytest.mark.parametrize("optimizer", OPTIMIZERS, ids=lambda o: o[0])
-def test_a_process_pool_gives_the_serial_trajectory(optimizer, peg_task, serial):
-    evaluator = PoolEvaluator(peg_task, workers=2)
-    try:
-        assert trajectory(evaluator, peg_task, *optimizer) == serial[optimizer]
-    finally:
-        evaluator.close()
+def test_a_batch_method_plans_for_the_executions_in_flight(serial):
+    """With 2 in flight, CMA-ES's population is a multiple of 2 and the batch hill climber asks 2 at once:
+    another trajectory than one at a time, the same on every evaluator."""
+    assert serial[("cma", "joint", 2)] != serial[("cma", "joint", 1)]
 
 
-@pytest.mark.parametrize("optimizer", OPTIMIZERS, ids=lambda o: o[0])
+@pytest.fixture(scope="module")
+def pool(peg_task):
+    evaluator = PoolEvaluator(peg_task, workers=2)  # its workers build their cells once, for every test
+    yield evaluator
+    evaluator.close()
+
+
+@pytest.mark.parametrize("optimizer", OPTIMIZERS, ids=lambda o: f"{o[0]}-x{o[2]}")
+def test_a_process_pool_gives_the_serial_trajectory(optimizer, peg_task, serial, pool):
+    assert trajectory(pool, peg_task, *optimizer) == serial[optimizer]
+
+
+@pytest.mark.parametrize("optimizer", OPTIMIZERS, ids=lambda o: f"{o[0]}-x{o[2]}")
 def test_ray_gives_the_serial_trajectory(optimizer, peg_task, serial, ray_evaluator):
     assert trajectory(ray_evaluator, peg_task, *optimizer) == serial[optimizer]

@@ -80,7 +80,7 @@ def test_a_resume_on_a_changed_task_file_is_refused(tmp_path):
 
 def rows(path: Path) -> list[dict]:
     with open(path) as f:
-        return sorted(({k: v for k, v in r.items() if k != "wall_time_s"} for r in csv.DictReader(f)),
+        return sorted(({k: v for k, v in r.items() if not k.startswith("wall_time")} for r in csv.DictReader(f)),
                       key=lambda r: (r["optimizer"], int(r["run"]), r["budget"]))
 
 

@@ -368,6 +368,8 @@ def bench_optimizers(
     model: Optional[Path] = typer.Option(None, "--model", help="The trained model the entries that need one use."),
     action_models_: list[str] = typer.Option([], "--action-models", help="ACTION=DIR,...: per-action models for "
                                              "'parts+' entries (each part's insertion model)."),
+    ray: bool = typer.Option(False, "--ray", help="Run the processes as Ray tasks (local, or RAY_ADDRESS)."),
+    ray_address: Optional[str] = typer.Option(None, "--ray-address", help="Join this Ray cluster."),
 ) -> None:
     """Table 3 of the paper, extended: executions to centering and to success on the same scenarios."""
     from .bench.optimizers import run_benchmark
@@ -382,7 +384,7 @@ def bench_optimizers(
 
     warm = action_models(action_models_, load_task(task), "--action-models")
     report = run_benchmark(entries, runs=runs, budget=budget, seed=seed, workers=workers, out=out,
-                           task_name=task, options=options,
+                           task_name=task, options=options, ray=ray, ray_address=ray_address,
                            action_models={k: p.options["model"] for k, p in warm.items()})
     console().print(report["table"])
     console().print(f"CSV: {report['csv']}  plot: {report['plot']}")
@@ -514,3 +516,18 @@ def report(
                    "means (paper: 95 %)")
     for m in summary["missing"]:
         typer.echo(f"missing {m['what']}: {m['command']}")
+
+
+@bench_app.command("scaling")
+def bench_scaling(
+    backends: str = typer.Option("pool,ray", "--backends", help="Comma-separated: pool, ray."),
+    out: Path = typer.Option(Path("benchmarks/results/scaling.json"), "--out"),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """Executions per second with 1 and 2 workers on the process pool and on Ray, and the efficiency."""
+    from .bench.scaling import run_scaling
+
+    chosen = tuple(b.strip() for b in backends.split(",") if b.strip())
+    if not chosen or any(b not in ("pool", "ray") for b in chosen):
+        raise TaskTuneError(f"--backends: expected pool and/or ray, got '{backends}'")
+    publish_report(run_scaling(chosen, progress=not json_out), out, json_out)

@@ -16,8 +16,7 @@ from __future__ import annotations
 
 import csv
 import json
-import multiprocessing
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from pathlib import Path
 
 import numpy as np
@@ -25,13 +24,14 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from ..errors import TaskTuneError
 from ..optim import registry
+from ..optim.processes import processes
 from ..optim.run import Phase
 from ..scenario import scenarios
 from ..spec.loader import load_task
 
 COLUMNS = ["optimizer", "mode", "run", "seed", "scenario_seed", "budget", "task", "task_hash", "vision_error",
            "programming_error", "success", "executions", "executions_to_success", "executions_to_centering",
-           "best_reward", "wall_time_s"]
+           "wall_time_to_success_s", "best_reward", "wall_time_s"]
 KEY = ("optimizer", "run", "scenario_seed", "budget", "task_hash")
 WARM_EXECUTIONS = 3  # executions of every phase but the last
 ACTION_WARM_EXECUTIONS = 4  # executions of a part's own model before the optimizer, per action
@@ -48,7 +48,7 @@ def parse_entry(entry: str, options: dict[str, dict] | None = None) -> list[Phas
     """'hill-climb', 'hill-climb:stages' or 'rl+bobyqa:stages' -> its phases (validated); a leading
     'parts+' (per-action models) is read by `uses_action_models`."""
     phases = []
-    parts = entry.removeprefix("parts+").split("+")
+    parts = split_parallel(entry)[0].removeprefix("parts+").split("+")
     for i, part in enumerate(parts):
         name, _, mode = part.strip().partition(":")
         name, _, model = name.partition("@")  # rl@models/peg-in-hole-forces: this phase's own model
@@ -73,17 +73,37 @@ def uses_action_models(entry: str) -> bool:
     return entry.startswith("parts+")
 
 
+def split_parallel(entry: str) -> tuple[str, int]:
+    """'cma:stages*2' -> ('cma:stages', 2): the process plans for 2 executions in flight and runs them on
+    2 workers of its own (such processes run one at a time, so their wall time is theirs)."""
+    name, star, count = entry.rpartition("*")
+    if not star:
+        return entry, 1
+    if not count.isdigit() or int(count) < 1:
+        raise TaskTuneError(f"--optimizers: '{entry}': expected ENTRY*N with N a number of workers")
+    return name, int(count)
+
+
 def run_one(task_name: str, entry: str, run: int, scenario: dict, budget: int, phases: list[Phase],
             warm_actions: dict[str, Phase] | None = None) -> dict:
-    from ..optim.evaluators import SerialEvaluator
+    from ..optim.evaluators import PoolEvaluator, SerialEvaluator
     from ..optim.run import Optimization, RunSpec
 
     task = load_task(task_name)
-    if task_name not in _evaluators:
-        _evaluators[task_name] = SerialEvaluator(task)
+    parallel = split_parallel(entry)[1]
+    if parallel > 1:
+        evaluator = PoolEvaluator(task, parallel)
+    else:
+        if task_name not in _evaluators:  # one cell per worker process, built once
+            _evaluators[task_name] = SerialEvaluator(task)
+        evaluator = _evaluators[task_name]
     spec = RunSpec(task=task_name, phases=phases, seed=run, budget=budget, scenario=scenario,
-                   action_warm_starts=warm_actions or {})
-    summary = Optimization(spec, _evaluators[task_name], task=task).run()
+                   action_warm_starts=warm_actions or {}, parallel=parallel)
+    try:
+        summary = Optimization(spec, evaluator, task=task).run()
+    finally:
+        if parallel > 1:
+            evaluator.close()
     return {
         "optimizer": entry, "mode": phases[-1].mode, "run": run, "seed": run,
         "vision_error": json.dumps(scenario["vision_error"]),
@@ -91,6 +111,8 @@ def run_one(task_name: str, entry: str, run: int, scenario: dict, budget: int, p
         "success": summary.success, "executions": summary.executions,
         "executions_to_success": summary.executions_to_success,
         "executions_to_centering": summary.executions_to_centering,
+        "wall_time_to_success_s": None if summary.wall_time_to_success_s is None else round(
+            summary.wall_time_to_success_s, 2),
         "best_reward": round(summary.best_reward, 6), "wall_time_s": round(summary.wall_time_s, 2),
     }
 
@@ -117,7 +139,8 @@ def _key(row: dict) -> tuple[str, ...]:
 def run_benchmark(entries: list[str], runs: int = 20, budget: int = 500, seed: int = 2024,
                   workers: int = 2, out: Path = Path("benchmarks/results/optimizers"),
                   task_name: str = "peg-in-hole", progress: bool = True, options: dict | None = None,
-                  action_models: dict[str, str] | None = None) -> dict:
+                  action_models: dict[str, str] | None = None, ray: bool = False,
+                  ray_address: str | None = None) -> dict:
     phases = {entry: parse_entry(entry, options) for entry in entries}
     needing = [e for e in entries if uses_action_models(e)]
     if needing and not action_models:
@@ -142,19 +165,28 @@ def run_benchmark(entries: list[str], runs: int = 20, budget: int = 500, seed: i
         if new_file:
             writer.writeheader()
         job = bar.add_task("optimization processes", total=len(todo))
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(workers, mp_context=context) as pool:
-            futures = [pool.submit(run_one, task_name, e, i, cases[i], budget, phases[e],
-                                   warm if uses_action_models(e) else None) for e, i in todo]
+        def record(compute) -> None:
+            try:
+                row = compute()
+            except Exception as exc:  # one broken process must not stop the others; a rerun retries it
+                bar.console.print(f"[red]{exc.__class__.__name__}: {exc}[/red]")
+            else:
+                writer.writerow(row | same)
+                f.flush()
+            bar.advance(job)
+
+        args = {(e, i): (task_name, e, i, cases[i], budget, phases[e], warm if uses_action_models(e) else None)
+                for e, i in todo}
+        pool = processes(workers, ray, ray_address)
+        try:
+            futures = [pool.submit(run_one, *args[e, i]) for e, i in todo if split_parallel(e)[1] == 1]
             for future in as_completed(futures):
-                try:
-                    row = future.result()
-                except Exception as exc:  # one broken process must not stop the others; a rerun retries it
-                    bar.console.print(f"[red]{exc.__class__.__name__}: {exc}[/red]")
-                else:
-                    writer.writerow(row | same)
-                    f.flush()
-                bar.advance(job)
+                record(future.result)
+        finally:
+            pool.close()
+        for e, i in todo:  # processes with workers of their own: one at a time
+            if split_parallel(e)[1] > 1:
+                record(lambda: run_one(*args[e, i]))
     wanted = {_key({"optimizer": e, "run": i, **same}) for e in entries for i in range(runs)}
     rows = [r for r in read_rows(csv_path) if _key(r) in wanted]
     table = summary_table(rows, entries, budget)
@@ -168,10 +200,19 @@ def _counts(rows: list[dict], key: str, budget: int) -> np.ndarray:
     return np.array([float(r[key]) if r[key] not in ("", "None") else float(budget) for r in rows])
 
 
+def _seconds(rows: list[dict]) -> np.ndarray | None:
+    """Wall time to success; a process that never succeeded counts its whole run (None: not measured)."""
+    values = [r.get("wall_time_to_success_s") or (r["wall_time_s"] if r["success"] != "True" else "") for r in rows]
+    if any(v in ("", None) for v in values):
+        return None
+    return np.array([float(v) for v in values])
+
+
 def summary_table(rows: list[dict], optimizers: list[str], budget: int) -> str:
     lines = [
-        "| optimizer | runs | success rate | to centering: mean / median [Q1, Q3] | to success: mean / median [Q1, Q3] |",
-        "|---|---|---|---|---|",
+        "| optimizer | runs | success rate | to centering: mean / median [Q1, Q3] | to success: mean / median [Q1, Q3] "
+        "| wall time to success: median [Q1, Q3] |",
+        "|---|---|---|---|---|---|",
     ]
     for name in optimizers:
         mine = [r for r in rows if r["optimizer"] == name]
@@ -183,8 +224,11 @@ def summary_table(rows: list[dict], optimizers: list[str], budget: int) -> str:
             v = _counts(mine, key, budget)
             q1, med, q3 = np.percentile(v, [25, 50, 75])
             cells.append(f"{v.mean():.1f} / {med:.1f} [{q1:.0f}, {q3:.0f}]")
-        lines.append(f"| {name} | {len(mine)} | {100 * rate:.0f} % | {cells[0]} | {cells[1]} |")
-    lines.append(f"\nA process that never reached a goal counts as {budget} executions.")
+        seconds = _seconds(mine)
+        timing = "-" if seconds is None else "{1:.1f} s [{0:.1f}, {2:.1f}]".format(*np.percentile(seconds, [25, 50, 75]))
+        lines.append(f"| {name} | {len(mine)} | {100 * rate:.0f} % | {cells[0]} | {cells[1]} | {timing} |")
+    lines.append(f"\nA process that never reached a goal counts as {budget} executions (and its whole wall time); "
+                 "'-': wall time to success not measured by the run that made these rows.")
     return "\n".join(lines)
 
 

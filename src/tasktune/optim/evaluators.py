@@ -102,20 +102,9 @@ class RayEvaluator:
     """Ray actors, each with its own cell; joins RAY_ADDRESS / `address` or starts a local Ray."""
 
     def __init__(self, task: TaskDefinition, workers: int | None = None, address: str | None = None):
-        try:
-            import ray
-        except ImportError as exc:  # pragma: no cover - depends on the extra
-            from ..errors import TaskTuneError
+        from .processes import connect_ray
 
-            raise TaskTuneError("the Ray evaluator needs the extra: pip install 'tasktune[ray]'") from exc
-        self.ray = ray
-        address = address or os.environ.get("RAY_ADDRESS")
-        if not ray.is_initialized():
-            if address:
-                ray.init(address=address, log_to_driver=False)
-            else:  # a local Ray; RAY_TMPDIR points its session files somewhere disposable
-                ray.init(num_cpus=workers or os.cpu_count(), log_to_driver=False, include_dashboard=False,
-                         _temp_dir=os.environ.get("RAY_TMPDIR"))
+        ray = self.ray = connect_ray(workers, address)
         self.workers = workers or int(ray.available_resources().get("CPU", 1))
         actor = ray.remote(num_cpus=1)(_RayCell)
         self.actors = [actor.remote(task) for _ in range(self.workers)]

@@ -92,15 +92,17 @@ class Record:
     task: Trial  # judged on the whole task
     optimizer: str = ""  # the phase's optimizer that proposed it
     clipped: list[str] = field(default_factory=list)  # parameters its proposal had outside the bounds
+    elapsed_s: float = 0.0  # wall time since the run started when its result came back
 
     def as_entry(self) -> dict[str, Any]:
         return {"i": self.index, "action": self.action, "params": self.params, "optimizer": self.optimizer,
-                "clipped": self.clipped, "trial": self.trial.as_dict(), "task": self.task.as_dict()}
+                "clipped": self.clipped, "elapsed_s": round(self.elapsed_s, 4), "trial": self.trial.as_dict(),
+                "task": self.task.as_dict()}
 
     @classmethod
     def from_entry(cls, e: dict[str, Any]) -> "Record":
         return cls(e["i"], e["action"], e["params"], Trial.from_dict(e["trial"]), Trial.from_dict(e["task"]),
-                   e.get("optimizer", ""), list(e.get("clipped", [])))
+                   e.get("optimizer", ""), list(e.get("clipped", [])), float(e.get("elapsed_s", 0.0)))
 
 
 @dataclass
@@ -111,6 +113,7 @@ class RunSummary:
     executions: int
     executions_to_success: int | None
     executions_to_centering: int | None
+    wall_time_to_success_s: float | None
     best_reward: float
     best_params: dict[str, float]
     scenario: dict[str, Any]
@@ -129,7 +132,8 @@ def summarize(spec: RunSpec, records: list[Record], wall_time: float) -> RunSumm
     return RunSummary(
         optimizer=spec.label, seed=spec.seed, success=first("success") is not None,
         executions=len(records), executions_to_success=first("success"),
-        executions_to_centering=first("centered"), best_reward=best.task.reward if best else float("nan"),
+        executions_to_centering=first("centered"),
+        wall_time_to_success_s=next((r.elapsed_s for r in records if r.task.success), None), best_reward=best.task.reward if best else float("nan"),
         best_params=best.params if best else {}, scenario=spec.scenario, wall_time_s=wall_time,
         records=records,
     )
@@ -157,7 +161,7 @@ class Optimization:
     # ------------------------------------------------------------------ entry points
 
     def run(self) -> RunSummary:
-        start = time.perf_counter()
+        start = self._started = time.perf_counter()
         if self.log is not None and not self.log.exists():
             self.log.create(self.spec.as_dict())
         params = self.scenario.programmed_parameters(self.task.space)
@@ -208,6 +212,14 @@ class Optimization:
         last_action = action is None or action == len(self.task.spec.actions) - 1
         return self.spec.until == "budget" and goal == "success" and last_action
 
+    def _elapsed(self) -> float:
+        """Wall time of the run so far, earlier sessions of a resumed run included."""
+        before = self._replay[-1].elapsed_s if self._replay else 0.0
+        return before + time.perf_counter() - self._started
+
+    def _logged_elapsed(self, index: int) -> float:
+        return self._replay[index].elapsed_s if index < len(self._replay) else self._elapsed()
+
     def _finished(self, limit: int | None = None) -> bool:
         spec = self.spec
         if len(self.records) >= min(spec.budget, limit or spec.budget):
@@ -245,7 +257,9 @@ class Optimization:
             outcomes = self._evaluate(jobs, action, action_name, getattr(optimizer, "uses_forces", False))
             trials = [judged for judged, _ in outcomes]
             optimizer.tell(candidates, trials)
-            new = [Record(len(self.records) + i + 1, action_name, job[0], judged, task, optimizer.name, names)
+            now = self._elapsed() if len(self.records) >= len(self._replay) else None
+            new = [Record(len(self.records) + i + 1, action_name, job[0], judged, task, optimizer.name, names,
+                          now if now is not None else self._logged_elapsed(len(self.records) + i))
                    for i, (job, (judged, task), names) in enumerate(zip(jobs, outcomes, clipped))]
             for record in new:
                 self.records.append(record)

@@ -62,7 +62,7 @@ class ForceEnv(CellPicture, gym.Env):
     def __init__(self, recording: str | Path | None = None, vision_error: bool = True,
                  reward_offset: float = REWARD_OFFSET, render_mode: str | None = None,
                  force_noise: tuple[float, float] | None = FORCE_NOISE, history_length: int = HISTORY_LENGTH,
-                 success_radius: float = SUCCESS_RADIUS):
+                 success_radius: float = SUCCESS_RADIUS, memory: int = 0):
         if render_mode is not None and render_mode not in RENDER_MODES:
             raise ValueError(f"render_mode must be one of {RENDER_MODES}, got {render_mode!r}")
         self.render_mode = render_mode
@@ -89,12 +89,15 @@ class ForceEnv(CellPicture, gym.Env):
         self._tcp_skills = self._skills_moved_by(grid.parameters)
         n = self.space.dim
         self.action_space = spaces.Box(-1.0, 1.0, (n,), dtype=np.float32)
-        size = n + 3 * len(self._tcp_skills) + len(self.field.phases) * (6 * self.history_length + 1)
+        features = len(self.field.phases) * (6 * self.history_length + 1)
+        self.memory = int(memory)  # earlier executions (parameters and features) also observed
+        size = n + 3 * len(self._tcp_skills) + features + self.memory * (n + features)
         self.observation_space = spaces.Box(-FEATURE_LIMIT, FEATURE_LIMIT, (size,), dtype=np.float32)
         self.correct = self.field.success_centre()  # where, relative to nominal, the task truly succeeds
         self.params = self.nominal.copy()
         self.errors = {o: np.zeros(2) for o in self.error_objects}
-        self.last_features = np.zeros(size - n - 3 * len(self._tcp_skills), dtype=np.float32)
+        self.last_features = np.zeros(features, dtype=np.float32)
+        self.remembered = [np.zeros(n + features, dtype=np.float32)] * self.memory
 
     # ------------------------------------------------------------------ geometry
 
@@ -160,11 +163,13 @@ class ForceEnv(CellPicture, gym.Env):
             self.params = self.space.to_vector({**self.space.defaults, **options["params"]})
         if options and "errors" in options:
             self.errors = {o: np.asarray(options["errors"].get(o, (0.0, 0.0)), dtype=float) for o in self.error_objects}
+        self.remembered = [np.zeros_like(r) for r in self.remembered]
         self.last_features = self.features(*self.measure()[:2])
         return self.observe(), {"params": self.space.to_dict(self.params), "offset": self.offset().tolist()}
 
     def step(self, action):
         action = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+        self._remember()
         self.params = np.clip(self.params + action * self.space.delta_max, self.space.low, self.space.high)
         histories, durations, success = self.measure()
         self.last_features = self.features(histories, durations)
@@ -211,6 +216,7 @@ class ForceEnv(CellPicture, gym.Env):
     def observation_for(self, values: dict[str, float], forces: dict | None) -> np.ndarray:
         """What the model observes after an execution at `values` that measured `forces` (phase ->
         (history, duration)); none yet (the first proposal) reads as zeros, as outside the known range."""
+        self._remember()
         self.params = self.space.to_vector({**self.space.defaults, **{k: values[k] for k in self.space.names}})
         if forces is None:
             forces = {p: (np.zeros((self.field.length, 6)), 0.0) for p in self.field.phases}
@@ -218,9 +224,18 @@ class ForceEnv(CellPicture, gym.Env):
                                            {p: forces[p][1] for p in self.field.phases})
         return self.observe()
 
+    def _normalized(self) -> np.ndarray:
+        return 2 * (self.params - self.space.low) / (self.space.high - self.space.low) - 1
+
+    def _remember(self) -> None:
+        """The execution about to be superseded joins the remembered ones (newest first)."""
+        if self.memory:
+            current = np.concatenate([self._normalized(), self.last_features]).astype(np.float32)
+            self.remembered = [current] + self.remembered[:-1]
+
     def observe(self) -> np.ndarray:
-        normalized = 2 * (self.params - self.space.low) / (self.space.high - self.space.low) - 1
-        return np.concatenate([normalized, self.tcp_positions(), self.last_features]).astype(np.float32)
+        return np.concatenate([self._normalized(), self.tcp_positions(), self.last_features,
+                               *self.remembered]).astype(np.float32)
 
     # ------------------------------------------------------------------ pictures and costs
 
@@ -242,8 +257,9 @@ class ForceSimEnv(ForceEnv):
 
     def __init__(self, recording: str | Path | None = None, vision_error: bool = True,
                  reward_offset: float = REWARD_OFFSET, render_mode: str | None = None,
-                 history_length: int = HISTORY_LENGTH, success_radius: float = SUCCESS_RADIUS):
-        super().__init__(recording, vision_error, reward_offset, render_mode, None, history_length, success_radius)
+                 history_length: int = HISTORY_LENGTH, success_radius: float = SUCCESS_RADIUS, memory: int = 0):
+        super().__init__(recording, vision_error, reward_offset, render_mode, None, history_length, success_radius,
+                         memory)
 
     def measure(self) -> tuple[dict, dict, bool]:
         from ..execution import Executor

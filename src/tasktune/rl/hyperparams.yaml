@@ -54,7 +54,7 @@ peg-in-hole-forces:
 # The assembly's insertion models (paper: 4,000-5,000 steps for the container parts, 20,000 for the hexagon).
 assembly-container-insertion:
   env_id: tasktune/ContainerInsertionForces-v0
-  env_kwargs: {vision_error: true}
+  env_kwargs: {vision_error: true, memory: 1}   # flat faces tell the direction, not the distance
   total_timesteps: 20000
   net_arch: [256, 256]
   action_noise_std: 0.1
@@ -62,7 +62,7 @@ assembly-container-insertion:
 
 assembly-hexagon-insertion:
   env_id: tasktune/HexagonInsertionForces-v0
-  env_kwargs: {vision_error: true}
+  env_kwargs: {vision_error: true, memory: 1}   # flat faces tell the direction, not the distance
   total_timesteps: 30000
   net_arch: [256, 256]
   action_noise_std: 0.1
@@ -70,7 +70,7 @@ assembly-hexagon-insertion:
 
 assembly-lid-insertion:
   env_id: tasktune/LidInsertionForces-v0
-  env_kwargs: {vision_error: true}
+  env_kwargs: {vision_error: true, memory: 1}   # flat faces tell the direction, not the distance
   total_timesteps: 20000
   net_arch: [256, 256]
   action_noise_std: 0.1

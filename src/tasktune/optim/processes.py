@@ -1,0 +1,63 @@
+"""Whole processes in parallel (optimization processes of a benchmark, soak groups): a local process
+pool, or Ray tasks on a cluster. Both hand back concurrent.futures Futures, so one loop serves both."""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from concurrent.futures import Future, ProcessPoolExecutor
+from typing import Any, Callable
+
+from ..errors import TaskTuneError
+
+
+class LocalProcesses:
+    """`workers` spawned processes (no parent state inherited, PyBullet's or Ray's)."""
+
+    def __init__(self, workers: int):
+        self.workers = workers
+        self.pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
+
+    def submit(self, fn: Callable, *args: Any) -> Future:
+        return self.pool.submit(fn, *args)
+
+    def close(self) -> None:
+        self.pool.shutdown(cancel_futures=True)
+
+
+class RayProcesses:
+    """Ray tasks of one CPU each, on the cluster at `address` (or RAY_ADDRESS, or a local Ray)."""
+
+    def __init__(self, workers: int | None = None, address: str | None = None):
+        ray = connect_ray(workers, address)
+        self.ray = ray
+        self.workers = int(ray.available_resources().get("CPU", 1))
+        self._remote: dict[Callable, Any] = {}
+
+    def submit(self, fn: Callable, *args: Any) -> Future:
+        remote = self._remote.setdefault(fn, self.ray.remote(num_cpus=1)(fn))
+        return remote.remote(*args).future()
+
+    def close(self) -> None:
+        pass
+
+
+def connect_ray(workers: int | None = None, address: str | None = None):
+    """Join the cluster at `address` (or RAY_ADDRESS), or start a local Ray on this machine's loopback."""
+    try:
+        import ray
+    except ImportError as exc:  # pragma: no cover - depends on the extra
+        raise TaskTuneError("Ray needs the extra: pip install 'tasktune[ray]'") from exc
+    address = address or os.environ.get("RAY_ADDRESS")
+    if not ray.is_initialized():
+        if address:
+            ray.init(address=address, log_to_driver=False)
+        else:  # a local Ray; RAY_TMPDIR points its session files somewhere disposable
+            os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")  # on loopback
+            ray.init(num_cpus=workers or os.cpu_count(), log_to_driver=False, include_dashboard=False,
+                     _temp_dir=os.environ.get("RAY_TMPDIR"))
+    return ray
+
+
+def processes(workers: int, ray: bool = False, address: str | None = None):
+    return RayProcesses(workers if workers > 1 else None, address) if (ray or address) else LocalProcesses(workers)
