@@ -55,23 +55,23 @@ peg-in-hole-forces:
 assembly-container-insertion:
   env_id: tasktune/ContainerInsertionForces-v0
   env_kwargs: {vision_error: true, memory: 1}   # flat faces tell the direction, not the distance
-  total_timesteps: 20000
+  total_timesteps: 60000
   net_arch: [256, 256]
   action_noise_std: 0.1
-  eval_freq: 1000
+  eval_freq: 2500
 
 assembly-hexagon-insertion:
   env_id: tasktune/HexagonInsertionForces-v0
   env_kwargs: {vision_error: true, memory: 1}   # flat faces tell the direction, not the distance
-  total_timesteps: 30000
+  total_timesteps: 60000
   net_arch: [256, 256]
   action_noise_std: 0.1
-  eval_freq: 1000
+  eval_freq: 2500
 
 assembly-lid-insertion:
   env_id: tasktune/LidInsertionForces-v0
   env_kwargs: {vision_error: true, memory: 1}   # flat faces tell the direction, not the distance
-  total_timesteps: 20000
+  total_timesteps: 60000
   net_arch: [256, 256]
   action_noise_std: 0.1
-  eval_freq: 1000
+  eval_freq: 2500
