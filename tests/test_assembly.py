@@ -115,3 +115,17 @@ def test_a_variant_with_other_sizes_is_only_a_task_file(tmp_path):
     with Executor(task) as ex:
         result = ex.execute()
     assert result.success, result.failure
+
+
+def test_an_execution_does_not_depend_on_the_executions_before_it():
+    """Measured here: with several movable parts, PyBullet's body order and the IK's state per robot
+    made every other execution differ (by 0.2 N in the lid's insertion). Both are reset now."""
+    values = {"lid.insert.x": 0.004, "container.grasp.x": -0.0018, "container.grasp.y": 0.0045,
+              "hexagon.insert.x": -0.0018, "hexagon.insert.y": 0.0045}
+    errors = {"container": (0.0018, -0.0045)}
+    with Executor(load_task("assembly")) as first, Executor(load_task("assembly")) as second:
+        runs = [first.execute(values, errors, until_action=2) for _ in range(3)]
+        runs.append(second.execute(values, errors, until_action=2))
+    histories = [np.concatenate([h.reshape(-1) for h, _ in r.phases.values()]) for r in runs]
+    for other in histories[1:]:
+        assert np.array_equal(histories[0], other)

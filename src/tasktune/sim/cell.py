@@ -87,13 +87,18 @@ class Cell:
 
     def _reset(self, displacement: dict[str, tuple[float, float]]) -> None:
         self.robot.reset()
+        # All movable bodies go, newest first, then come back in spec order: the same ids in the same
+        # internal order every time. Removing and re-creating them one by one left PyBullet's body
+        # order (which the solver and its sorted pairs follow) alternating between executions, and a
+        # result depended on the execution before (measured on the assembly).
+        for body in sorted((o.body for o in self.objects.values() if not o.fixed), reverse=True):
+            self.bullet.removeBody(body)
         for name, obj in self.objects.items():
             before = obj.position
             shift = displacement.get(name)
             obj.placement = None if shift is None else (obj.spec.position[0] + float(shift[0]),
                                                         obj.spec.position[1] + float(shift[1]))
             if not obj.fixed:
-                self.bullet.removeBody(obj.body)
                 self._spawn(obj)
             elif obj.position != before:  # a fixed body is moved, not re-created (its id stays)
                 x, y = obj.position

@@ -14,6 +14,24 @@ TOOL_DOWN = np.array(pb.getQuaternionFromEuler([np.pi, 0.0, 0.0]))  # fingers cl
 _HOME_JOINTS: dict[tuple[float, ...], tuple[float, ...]] = {}
 
 
+def home_joints(position: tuple[float, ...]) -> tuple[float, ...]:
+    """The arm's joints for the TCP at `position`, tool down: solved once per process, in a client of
+    its own. PyBullet's IK keeps state per robot, so a robot that had solved these 30 rounds went on to
+    alternate between two results from one execution to the next (measured on the assembly)."""
+    if position not in _HOME_JOINTS:
+        from .bullet import BulletClient, c_output_silenced, pybullet_data
+
+        with c_output_silenced():
+            scratch = BulletClient(connection_mode=pb.DIRECT)
+        scratch.setAdditionalSearchPath(pybullet_data.getDataPath())
+        solver = Panda.__new__(Panda)
+        solver.bullet = scratch
+        solver.body = scratch.loadURDF("franka_panda/panda.urdf", [0, 0, 0], useFixedBase=True)
+        _HOME_JOINTS[position] = solver._joints_for(position, TOOL_DOWN)
+        scratch.disconnect()
+    return _HOME_JOINTS[position]
+
+
 class Panda:
     ARM_JOINTS = (0, 1, 2, 3, 4, 5, 6)
     FINGER_JOINTS = (9, 10)
@@ -32,19 +50,11 @@ class Panda:
         self.bullet = bullet
         self.gain = physics.arm_position_gain
         self.body = bullet.loadURDF("franka_panda/panda.urdf", [0, 0, 0], useFixedBase=True)
-        # PyBullet ignores the URDF mimic joint: couple the fingers with a gear constraint,
-        # or the peg slides in the hand by up to a centimetre during transport (measured).
-        gear = bullet.createConstraint(
-            self.body, 9, self.body, 10, pb.JOINT_GEAR, [1, 0, 0], [0, 0, 0], [0, 0, 0]
-        )
-        bullet.changeConstraint(gear, gearRatio=-1, erp=0.1, maxForce=50)
+        self.gear = None
         bullet.enableJointForceTorqueSensor(self.body, self.WRIST_JOINT, True)
         for finger in self.FINGER_JOINTS:
             bullet.changeDynamics(self.body, finger, lateralFriction=1.0)
-        key = tuple(float(v) for v in home_position)
-        if key not in _HOME_JOINTS:  # the same for every Panda: solved once per process
-            _HOME_JOINTS[key] = self._joints_for(home_position, TOOL_DOWN)
-        self.home = _HOME_JOINTS[key]
+        self.home = home_joints(tuple(float(v) for v in home_position))
         self.reset()
 
     def _joints_for(self, position, orientation, rounds: int = 30) -> tuple[float, ...]:
@@ -61,7 +71,18 @@ class Panda:
         for joint, q in zip(self.ARM_JOINTS, self._joints_for(position, TOOL_DOWN, rounds=4)):
             self.bullet.resetJointState(self.body, joint, q, 0.0)
 
+    def _couple_fingers(self) -> None:
+        """PyBullet ignores the URDF mimic joint: couple the fingers with a gear constraint, or the peg
+        slides in the hand by up to a centimetre during transport (measured). It is made anew at every
+        reset: a constraint kept across executions carried its solver impulse into the next one."""
+        if self.gear is not None:
+            self.bullet.removeConstraint(self.gear)
+        self.gear = self.bullet.createConstraint(
+            self.body, 9, self.body, 10, pb.JOINT_GEAR, [1, 0, 0], [0, 0, 0], [0, 0, 0])
+        self.bullet.changeConstraint(self.gear, gearRatio=-1, erp=0.1, maxForce=50)
+
     def reset(self) -> None:
+        self._couple_fingers()
         for joint, q in zip(self.ARM_JOINTS, self.home):
             self.bullet.resetJointState(self.body, joint, q, 0.0)
         for joint in self.FINGER_JOINTS:
