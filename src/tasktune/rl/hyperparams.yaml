@@ -46,9 +46,12 @@ insertion-forces:
 
 peg-in-hole-forces:
   env_id: tasktune/PegInHoleForces-v0
-  env_kwargs: {vision_error: true}
+  # "composed": the 1 mm recordings through the in-hand offset; the paper's 5 mm joint recording
+  # ("joint") left it at 60-70 % success after 140,000 steps (measured)
+  env_kwargs: {vision_error: true, source: composed}
   total_timesteps: 190000
   net_arch: [256, 256]
+  action_noise_std: 0.1
   eval_freq: 10000
 
 # The assembly's insertion models (paper: 4,000-5,000 steps for the container parts, 20,000 for the hexagon).
