@@ -53,5 +53,42 @@ def test_video_is_an_animated_gif(tmp_path):
         assert gif.size == (320, 240)
 
 
+def test_stills_show_the_scene_changing_at_each_chosen_skill(tmp_path):
+    """One panel per moment (the initial state, then each --after skill): the grasp lifts the peg off
+    the table and the insertion puts it into the hole, so the panels differ."""
+    import numpy as np
+
+    from tasktune.spec.loader import load_task
+    from tasktune.stills import film_stills, still_moments
+
+    task = load_task("peg-in-hole")
+    assert still_moments(task, []) == ["retreat"]  # by default: the end of each action
+    picture = film_stills(task, tmp_path / "stills.png", ["close", "insert"])
+    assert picture["success"] and picture["stills"] == 3
+    with Image.open(tmp_path / "stills.png") as image:
+        width, height = image.size
+        panels = np.asarray(image.convert("L"), dtype=float)
+    assert width > 2.5 * height  # three panels side by side
+    thirds = np.array_split(panels[int(height * 0.15):], 3, axis=1)
+    assert min(np.abs(a[:, :min(a.shape[1], b.shape[1])] - b[:, :min(a.shape[1], b.shape[1])]).mean()
+               for a, b in zip(thirds, thirds[1:])) > 0.5
+
+
+def test_stills_and_video_of_one_execution(tmp_path):
+    proc = tasktune("run", "peg-grasp", "--video", str(tmp_path / "run.gif"), "--stills", str(tmp_path / "run.png"),
+                    "--after", "close")
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "run.gif").stat().st_size > 1000 and (tmp_path / "run.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize("args, fragments", [
+    (("--stills", "x.jpg"), ["--stills", ".png", "x.jpg"]),
+    (("--stills", "x.png", "--after", "nope"), ["--after", "nope", "close"]),
+    (("--after", "close"), ["--after", "--stills"]),
+])
+def test_stills_bad_input_is_one_line(tmp_path, args, fragments):
+    assert_one_line_error(tasktune("run", "peg-in-hole", *args), *fragments)
+
+
 def test_gui_without_a_display_is_a_clear_error():
     assert_one_line_error(tasktune("run", "peg-grasp", "--gui", env={"DISPLAY": ""}), "--gui needs a display")

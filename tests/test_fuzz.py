@@ -159,7 +159,8 @@ MODEL = str(Path(__file__).resolve().parents[1] / "models" / "position")
 # ones (tiny budgets); the others always get at least one bad value, so they answer at once.
 COMMANDS = {
     "run": (True, {"": TASKS[:3], "--set": ["grasp.x=0.004", "grasp.x=9", "objects.hole.radius=x", "a=b", "="],
-                   "--vision-error": PAIRS, "--seed": NUMBERS, "--video": ["x.gif", "x.mp4", "/nonexistent/x.gif"]}),
+                   "--vision-error": PAIRS, "--seed": NUMBERS, "--video": ["x.gif", "x.mp4", "/nonexistent/x.gif"],
+                   "--stills": ["x.png", "x.jpg"], "--after": ["close", "nope"]}),
     "optimize": (True, {"": TASKS[:3], "--optimizer": ["random", "cma", "nope", "rl"], "--budget": ["1", "2", "0", "x"],
                         "--vision-error": PAIRS, "--programming-error": ["none", "sample", "grasp.x=0.01", "grasp.q=1",
                                                                          "grasp.x=abc", "x"],

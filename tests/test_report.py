@@ -117,9 +117,9 @@ def test_report_in_a_browser(tmp_path):
             assert "95 %" in page.inner_text("#efficiency-optimizers ~ .headline")
             # every image loaded
             images = page.eval_on_selector_all("img", "is => is.map(i => [i.getAttribute('src'), i.complete, i.naturalWidth])")
-            assert len(images) >= 4  # box plot, Figure 3, the demo GIF, at least one learning curve
+            assert len(images) >= 5  # box plot, Figures 3 and 4, the demo GIF, at least one learning curve
             assert [src for src, complete, width in images if not complete or width == 0] == []
-            assert {"img/figure3.png", "img/demo.gif", "img/optimizers-executions.png"} <= {s for s, _, _ in images}
+            assert {"img/figure3.png", "img/figure4.png", "img/demo.gif", "img/optimizers-executions.png"} <= {s for s, _, _ in images}
             # no horizontal scrolling at 1280 px (nor at 1024)
             assert page.evaluate("document.documentElement.scrollWidth") <= WIDTH
             page.screenshot(path=str(out / "screenshot.png"), full_page=True)

@@ -138,6 +138,9 @@ def run(
     forces: bool = typer.Option(False, "--forces", help="With --json, include the force/torque histories."),
     gui: bool = typer.Option(False, "--gui", help="Watch in the PyBullet GUI."),
     video: Optional[Path] = typer.Option(None, "--video", help="Write an animated GIF of the execution."),
+    stills: Optional[Path] = typer.Option(None, "--stills", help="Write stills of the execution side by side (PNG)."),
+    after: list[str] = typer.Option([], "--after", help="With --stills, a skill after which a still is taken "
+                                    "(repeatable; default: the end of every action)."),
 ) -> None:
     """Execute a task once and report what happened."""
     from .execution import Executor
@@ -145,23 +148,32 @@ def run(
     from .scenario import resolve_scenario
     from .sim.camera import GifCamera
     from .spec.loader import load_task
+    from .stills import outcome_title, still_camera
 
     definition = load_task(task, set_)
     vision = resolve_scenario(definition, vision_choice(vision_error or ["none"], definition), "none",
                               seed).localization(definition)
     if video is not None and video.suffix.lower() != ".gif":
         raise TaskTuneError(f"--video: expected a .gif file, got '{video}'")
-    camera = GifCamera(definition.spec.camera) if video else None
+    if stills is not None and stills.suffix.lower() != ".png":
+        raise TaskTuneError(f"--stills: expected a .png file, got '{stills}'")
+    if after and stills is None:
+        raise TaskTuneError("--after: only with --stills")
+    gif = GifCamera(definition.spec.camera) if video else None
+    still = still_camera(definition, after) if stills else None
     with Executor(definition, gui=gui) as executor:
-        result = executor.execute(vision_error=vision, camera=camera)
-    if camera is not None:
-        camera.save(video)
+        result = executor.execute(vision_error=vision, camera=[c for c in (gif, still) if c is not None])
+    if gif is not None:
+        gif.save(video)
+    if still is not None:
+        still.save(stills, outcome_title(definition, result))
     if json_out:
         print_json(result.to_dict(include_forces=forces))
         return
     console().print(result_table(f"{definition.name}: one execution", result))
-    if video:
-        console().print(f"video: {video}")
+    for kind, path in (("video", video), ("stills", stills)):
+        if path:
+            console().print(f"{kind}: {path}")
 
 
 @app.command()

@@ -58,7 +58,8 @@ class Executor:
     ) -> ExecutionResult:
         """One execution from the initial state. `vision_error`: detected minus true position, (x, y) for the
         task's vision object or per object; `displacement`: objects moved from their spec position;
-        `until_action`: stop once that action (an index) has ended, the later ones not executed."""
+        `until_action`: stop once that action (an index) has ended, the later ones not executed;
+        `camera`: one camera or a list (a GIF and stills of the same execution)."""
         values = self.parameters(params)
         errors = self.localization_errors(vision_error)
         start = time.perf_counter()
@@ -66,9 +67,10 @@ class Executor:
         cell.reset(dict(displacement or {}))
         recorder = ForceRecorder(cell, physics.force_sample_rate)
         ctx = ExecutionContext(cell, values, errors, recorder)
-        if camera is not None:
-            camera.attach(cell)
-            ctx.observers.append(camera)
+        cameras = list(camera) if isinstance(camera, (list, tuple)) else [camera] if camera is not None else []
+        for each in cameras:
+            each.attach(cell)
+            ctx.observers.append(each)
         try:
             bind(self.root, ctx)
             max_steps = int(physics.max_sim_time / physics.time_step)
@@ -96,8 +98,8 @@ class Executor:
                     cell.world.step()
         finally:
             recorder.detach()
-            if camera is not None:
-                camera.detach(cell)
+            for each in cameras:
+                each.detach(cell)
         outcomes = [judge_action(cell, a, ctx.actions.get(a.name), self.task.spec.reward) for a in self.task.spec.actions]
         poses = {}
         for name, obj in cell.objects.items():

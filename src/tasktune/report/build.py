@@ -58,6 +58,9 @@ def regenerate_list(benches: list[dict], models: list[str]) -> list[dict]:
         {"what": "Figure 3 (stills of an execution)", "commands": ["tasktune report"],
          "note": "one peg-in-hole execution; as an animation: tasktune run peg-in-hole --video run.gif",
          "output": f"{IMG}/figure3.png"},
+        {"what": "Figure 4 (the assembly's parts and final configuration)", "commands": ["tasktune report",
+         "tasktune run assembly --stills figure4.png"], "note": "one assembly execution, a still after each action",
+         "output": f"{IMG}/figure4.png"},
         {"what": "Figures 5-12 (learning curves)", "commands": ["tasktune plot models/NAME"],
          "note": "the report draws the same from the model's logs", "output": "models/NAME/learning.png"},
         {"what": "the demo GIF", "commands": ["tasktune report"],
@@ -80,7 +83,7 @@ def build_report(out: Path, root: Path = Path("."), benchmarks: list[Path] | Non
     """Write out/index.html and out/report.md from the artefacts under `root`.
 
     `benchmarks`: optimizer benchmark directories (default: benchmarks/results/optimizers and every
-    benchmarks/results/optimizers-* beside it). `simulate=False` leaves out Figure 3 and the demo
+    benchmarks/results/optimizers-* beside it). `simulate=False` leaves out Figures 3 and 4 and the demo
     GIF (the only parts that execute the simulator, a few seconds); `recordings=False` the heat maps.
     Returns the paths written and the missing artefacts, each with the command that produces it.
     """
@@ -124,23 +127,19 @@ def build_report(out: Path, root: Path = Path("."), benchmarks: list[Path] | Non
         bench.pop("rows", None)
         benches.append(bench)
 
-    # Figure 3 and the demo GIF (the simulator, a few seconds)
-    figure3 = demo = None
+    # Figures 3 and 4 and the demo GIF (the simulator, a few seconds)
+    simulated = {"figure3": None, "figure4": None, "demo": None}
     sim_hint = {"what": "not rendered (simulate=False)", "command": "tasktune report", "note":
-                "executes one peg-in-hole (Figure 3) and the demo's optimization (the GIF), a few seconds"}
+                "executes one peg-in-hole (Figure 3), one assembly (Figure 4) and the demo's optimization (the GIF), "
+                "a few seconds"}
     if simulate:
-        try:
-            figure3 = figures.figure3(picture("figure3.png"))
-            figure3["path"] = f"{IMG}/figure3.png"
-        except Exception as exc:  # noqa: BLE001 - the page says what failed
-            figure3 = {"error": _failure(exc)}
-            written.discard("figure3.png")
-        try:
-            demo = figures.demo_gif(picture("demo.gif"))
-            demo["path"] = f"{IMG}/demo.gif"
-        except Exception as exc:  # noqa: BLE001
-            demo = {"error": _failure(exc)}
-            written.discard("demo.gif")
+        for key, name, draw in (("figure3", "figure3.png", figures.figure3), ("figure4", "figure4.png", figures.figure4),
+                                ("demo", "demo.gif", figures.demo_gif)):
+            try:
+                simulated[key] = {**draw(picture(name)), "path": f"{IMG}/{name}"}
+            except Exception as exc:  # noqa: BLE001 - the page says what failed
+                simulated[key] = {"error": _failure(exc)}
+                written.discard(name)
 
     # Figures 5-12
     curves = []
@@ -192,10 +191,10 @@ def build_report(out: Path, root: Path = Path("."), benchmarks: list[Path] | Non
     missing = unique
     context = {
         "generated": _dt.datetime.now().strftime("%Y-%m-%d %H:%M"), "root": str(root),
-        "table1": table1, "table2": table2, "benches": benches, "figure3": figure3, "demo": demo,
+        "table1": table1, "table2": table2, "benches": benches, **simulated,
         "sim_hint": sim_hint, "simulate": simulate, "curves": curves, "recordings": recording_rows,
         "others": others, "missing": missing, "regenerate": regenerate_list(benches, artefacts.model_names(root)),
-        "paper": paper, "figure3_labels": paper.FIGURE3_LABELS,
+        "paper": paper, "figure3_labels": paper.FIGURE3_LABELS, "figure4_labels": paper.FIGURE4_LABELS,
     }
     env = environment()
     index = out / "index.html"

@@ -1,7 +1,7 @@
 """The report's pictures, with matplotlib: each reuses the function that draws it elsewhere.
 
 Cheap by design: learning curves are drawn from the training logs' CSVs, the box plot from the
-benchmark's runs.csv, Figure 3 is one peg-in-hole execution (about 0.1 s) filmed by a StillCamera,
+benchmark's runs.csv, Figures 3 and 4 are one execution each (0.1 s, 0.7 s) filmed by a StillCamera,
 and the demo GIF is the demo's optimization run once (a few seconds) with a few of its executions
 filmed again, one frame each above the hole and at the end.
 """
@@ -51,18 +51,18 @@ def benchmark_plot(bench: dict, out: Path) -> Path:
 
 def figure3(out: Path) -> dict:
     """Three stills of a peg-in-hole execution from the task's camera: initial state, grasp, insertion."""
-    from ..execution import Executor
-    from ..sim.camera import StillCamera
     from ..spec.loader import load_task
+    from ..stills import film_stills
 
-    task = load_task("peg-in-hole")
-    camera = StillCamera(task.spec.camera, after=["close", "insert"])
-    with Executor(task) as executor:
-        result = executor.execute(camera=camera)
-    camera.save(out, "peg-in-hole, programmed defaults, no vision error: "
-                + ("inserted" if result.success else f"failed ({result.failure})"), paper.FIGURE3_LABELS)
-    return {"path": out, "success": bool(result.success), "failure": result.failure,
-            "reward": float(result.reward)}
+    return film_stills(load_task("peg-in-hole"), out, ["close", "insert"], paper.FIGURE3_LABELS)
+
+
+def figure4(out: Path) -> dict:
+    """The assembly's parts before and after each action (programmed defaults): Figure 4's final configuration."""
+    from ..spec.loader import load_task
+    from ..stills import film_stills
+
+    return film_stills(load_task("assembly"), out, labels=paper.FIGURE4_LABELS)
 
 
 class _FrameCamera:

@@ -114,3 +114,7 @@ TABLE3_NOTE = ("The paper's Table 3 (TOF Algorithms 1-4, 20 processes each, at m
 
 # Figure 3 (section III-C): the working environment at the task's three moments.
 FIGURE3_LABELS = ["(a) initial state", "(b) grasping", "(c) insertion"]
+
+# Figure 4 (section III-C1): the multi-action task's objects and desired final configuration.
+FIGURE4_LABELS = ["holder A, container B, hexagon C, lid D", "B inserted in A", "C inserted in B",
+                  "D placed on C and B"]

@@ -230,7 +230,7 @@ def _cross_check(spec: TaskSpec, source: str) -> None:
 def _check_forces(spec: TaskSpec, source: str) -> None:
     """Phases name skills of one action; recordings name phases, parameters and objects that exist."""
     forces = spec.forces
-    skill_action = {(s.name or f"{s.skill}_{i}"): a.name for a in spec.actions for i, s in enumerate(a.skills)}
+    skill_action = {skill: a.name for a in spec.actions for skill in a.skill_names()}
     for phase, skills in forces.phases.items():
         for skill in skills:
             if skill not in skill_action:

@@ -318,6 +318,10 @@ class ActionSpec(Strict):
     # then the rest (goal: success).
     stages: list[StageSpec] | None = None
 
+    def skill_names(self) -> list[str]:
+        """Each skill's name in the tree: its own, else its kind and place (`move_to_0`)."""
+        return [skill.name or f"{skill.skill}_{i}" for i, skill in enumerate(self.skills)]
+
 
 class ScenarioSpec(Strict):
     """How scenarios (a vision-system error plus a programming error) are sampled."""

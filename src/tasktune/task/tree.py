@@ -13,9 +13,7 @@ class ActionNode(py_trees.composites.Sequence):
     """A TOF action: its skills in order; the first failing skill fails the action and the task."""
 
     def __init__(self, spec: ActionSpec):
-        children = [
-            SKILLS[skill.skill](skill.name or f"{skill.skill}_{i}", skill) for i, skill in enumerate(spec.skills)
-        ]
+        children = [SKILLS[skill.skill](name, skill) for name, skill in zip(spec.skill_names(), spec.skills)]
         super().__init__(spec.name, memory=True, children=children)
         self.spec = spec
         self.ctx: ExecutionContext | None = None

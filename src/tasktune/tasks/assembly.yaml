@@ -173,7 +173,7 @@ forces:
       span: 0.03
 
 camera:
-  target: [0.5, 0.0, 0.03]
-  distance: 0.75
-  yaw: 60.0
-  pitch: -35.0
+  target: [0.48, 0.06, 0.03]
+  distance: 0.5
+  yaw: 45.0
+  pitch: -40.0
