@@ -2,7 +2,6 @@
 `tasktune record` run on it exactly as serially; every Ray socket listens on 127.0.0.1 only; the
 cluster is stopped by its own processes' ids (never `ray stop`, which ends every Ray on the machine)."""
 
-import json
 import os
 import shutil
 import signal
