@@ -139,3 +139,26 @@ def test_bad_recording_input_is_one_line(serial, tmp_path):
         f.attrs["task_hash"] = "0" * 64
     assert_one_line_error(tasktune("record", "--resume", str(other)), "changed since the recording started")
     assert_one_line_error(tasktune("record", "--resume", str(serial), "--out", str(tmp_path / "y.h5")), "--resume")
+
+
+def test_plot_of_the_shipped_grasp_recording_answers_the_flat_finger_question(tmp_path):
+    """The peg is a cylinder: across the pads its offset shows in the contact (the fingers push it),
+    so the history recovers it where the peg is held; the insertion recording has no grasp figure."""
+    import shutil
+
+    from tasktune.rl.force_envs import shipped_recording
+
+    grasp = tmp_path / "grasp.h5"
+    shutil.copyfile(shipped_recording("peg-in-hole", "grasp"), grasp)
+    proc = tasktune("plot", str(grasp))
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "grasp.png").stat().st_size > 10_000
+    assert (tmp_path / "grasp-observability.png").stat().st_size > 10_000
+    held = {line.split(":")[0]: float(line.split("R² ")[1].split(",")[0])
+            for line in proc.stdout.splitlines() if "where the part is held" in line}
+    assert held["grasp.x"] > 0.8
+    insertion = tmp_path / "insertion.h5"
+    shutil.copyfile(shipped_recording("peg-in-hole", "insertion"), insertion)
+    proc = tasktune("plot", str(insertion))
+    assert proc.returncode == 0 and "where the part is held" not in proc.stdout
+    assert not (tmp_path / "insertion-observability.png").exists()

@@ -106,10 +106,17 @@ def heat_maps(path: Path, out: Path | None = None) -> tuple[Path, dict]:
     return out, observable
 
 
+def is_grasp_recording(path: Path) -> bool:
+    """A recording of a grasp alone (its name ends in `grasp`): the flat-finger question applies."""
+    with open_recording(path) as f:
+        return read_header(f, str(path)).kind.endswith("grasp")
+
+
 def flat_finger_figure(path: Path, out: Path | None = None) -> tuple[Path, dict]:
-    """The grasp's flat-finger question on a grasp recording: how well each axis of the grasp offset
-    is recovered from the history where the peg is held (cross-validated), and the payload torque
-    that carries the offset along the pads once the peg hangs in the hand."""
+    """The flat-finger question on a grasp recording: how well each axis of the grasp offset is
+    recovered from the history where the part is held (cross-validated), and, for the least
+    observable axis, the payload torque at rest that could still carry it (the held part's weight
+    acts at the offset)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -117,27 +124,35 @@ def flat_finger_figure(path: Path, out: Path | None = None) -> tuple[Path, dict]
 
     data = load(path)
     header, grasped = data["header"], data["done"] & data["outcome"]["grasped"]
-    held = observability(data, mask=grasped)
+    names = header.grid.parameters
+    held = observability(data, mask=grasped) if grasped.sum() >= 10 else {}
     everywhere = observability(data)
     offsets, phase = data["offsets"], next(iter(header.phases))
-    static_ty = data["forces"][phase][:, -8:, 4].mean(axis=1)  # the end of the phase: at rest, peg in hand
+    at_rest = data["forces"][phase][:, -8:, 3:5].mean(axis=1)  # Tx, Ty at the end of the phase, part in hand
+    weakest = min(range(len(names)), key=lambda j: held.get(names[j], everywhere[names[j]])["r2"])
+    other = 1 - weakest if len(names) == 2 else weakest
+    correlation = [abs(np.corrcoef(offsets[grasped, weakest], at_rest[grasped, c])[0, 1])
+                   if grasped.sum() > 2 and at_rest[grasped, c].std() > 0 else 0.0 for c in range(2)]
+    channel = int(np.argmax(correlation))
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-    for j, name in enumerate(header.grid.parameters):
+    for j, name in enumerate(names):
         axes[0].bar(j - 0.2, everywhere[name]["r2"], 0.4, color="tab:grey", label="every point" if j == 0 else None)
-        axes[0].bar(j + 0.2, held[name]["r2"], 0.4, color="tab:blue", label="peg held" if j == 0 else None)
-    axes[0].set_xticks(range(len(header.grid.parameters)), header.grid.parameters)
-    axes[0].set_ylim(0, 1)
+        if name in held:
+            axes[0].bar(j + 0.2, held[name]["r2"], 0.4, color="tab:blue", label="part held" if j == 0 else None)
+    axes[0].set_xticks(range(len(names)), names)
+    axes[0].set_ylim(min(0.0, *(v["r2"] for v in (*held.values(), *everywhere.values()))), 1)
     axes[0].set_ylabel("R² of the offset from the history")
     axes[0].legend(fontsize=8)
-    axes[0].set_title("observable share of each grasp offset")
-    shown = axes[1].scatter(1000 * offsets[grasped, 0], static_ty[grasped], c=1000 * offsets[grasped, 1], s=8,
-                            cmap="coolwarm")
-    fig.colorbar(shown, ax=axes[1], label=f"{header.grid.parameters[1]} offset (mm)")
-    axes[1].set_xlabel(f"{header.grid.parameters[0]} offset (mm)")
-    axes[1].set_ylabel("wrist Ty at rest, peg in hand (N m)")
-    axes[1].set_title("the payload's torque tells the offset along the pads")
+    axes[0].set_title(f"{path.name}: observable share of each grasp offset", fontsize=9)
+    shown = axes[1].scatter(1000 * offsets[grasped, weakest], at_rest[grasped, channel],
+                            c=1000 * offsets[grasped, other], s=8, cmap="coolwarm")
+    fig.colorbar(shown, ax=axes[1], label=f"{names[other]} offset (mm)")
+    axes[1].set_xlabel(f"{names[weakest]} offset (mm)")
+    axes[1].set_ylabel(f"wrist {'xy'[channel].upper()} torque at rest, part in hand (N m)")
+    axes[1].set_title(f"the least observable axis against the payload torque (|r| {correlation[channel]:.2f})",
+                      fontsize=9)
     fig.tight_layout()
     out = out or path.with_name(path.stem + "-observability.png")
     fig.savefig(out, dpi=110)
     plt.close(fig)
-    return out, {"held": held, "everywhere": everywhere}
+    return out, {"held": held, "everywhere": everywhere, "payload_correlation": float(correlation[channel])}
