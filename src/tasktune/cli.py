@@ -305,27 +305,33 @@ def evaluate(
 
 
 @app.command()
-def plot(path: Path = typer.Argument(..., help="A training run directory, or a recording (.h5).")) -> None:
+def plot(
+    path: Path = typer.Argument(..., help="A training run directory, or a recording (.h5)."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Directory for the pictures (default: beside PATH; "
+                                       "for a run, RUN-learning.png)."),
+) -> None:
     """A training run: success rate, episode length and reward against learning steps (Figures 5-12).
     A recording: heat maps of peak lateral force, peak torque and outcome over its grid, with how
     observable each offset axis is from the histories; of a grasp, also where the part is held (the
     flat-finger question)."""
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
     if path.suffix == ".h5":
         from .forces.pictures import flat_finger_figure, heat_maps, is_grasp_recording
 
-        picture, observable = heat_maps(path)
+        picture, observable = heat_maps(path, out / f"{path.stem}.png" if out else None)
         console().print(str(picture))
         for name, value in observable.items():
             console().print(f"{name}: R² {value['r2']:.2f}, RMSE {value['rmse_mm']:.1f} mm from the history")
         if is_grasp_recording(path):
-            picture, observable = flat_finger_figure(path)
+            picture, observable = flat_finger_figure(path, out / f"{path.stem}-observability.png" if out else None)
             console().print(str(picture))
             for name, value in observable["held"].items():
                 console().print(f"{name}: R² {value['r2']:.2f}, RMSE {value['rmse_mm']:.1f} mm where the part is held")
         return
     from .rl.plot import plot_training
 
-    console().print(str(plot_training(path)))
+    console().print(str(plot_training(path, out / f"{path.name}-learning.png" if out else None)))
 
 
 @app.command()
