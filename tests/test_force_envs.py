@@ -58,13 +58,34 @@ def test_eq7_inside_and_outside_the_known_range():
     env.reset(seed=0, options={"params": AT_NOMINAL, "errors": {"hole": (0.0005, 0.0005)}})
     _, reward, terminated, _, info = env.step(np.zeros(2))
     assert info["in_known_range"] and terminated and info["is_success"]
-    assert info["eq7"] == pytest.approx(1 - np.hypot(0.0005, 0.0005)) and reward == pytest.approx(info["eq7"] + REWARD_OFFSET)
+    correct = env.unwrapped.correct  # the centre of the recorded successes
+    assert np.linalg.norm(correct) < 0.001
+    assert info["eq7"] == pytest.approx(1 - np.linalg.norm(np.asarray(info["offset"]) - correct))
+    assert reward == pytest.approx(info["eq7"] + REWARD_OFFSET)
     env.reset(seed=0, options={"params": {"insert.x": 0.03, "insert.y": 0.0}, "errors": {"hole": (0.0, 0.0)}})
     _, reward, terminated, _, info = env.step(np.zeros(2))
     assert not info["in_known_range"] and not terminated
-    assert info["eq7"] == pytest.approx(-0.03)  # distance to the theoretical position (the nominal one)
+    # the distance to the theoretical position: the correct one were the hole where it was detected
+    assert info["eq7"] == pytest.approx(-np.linalg.norm(np.array([0.03, 0.0]) - correct))
     observation = env.unwrapped.observe()
     assert not np.any(observation[5:])  # no history outside the recorded area
+
+
+def test_distance_unit_scales_the_trained_reward_and_keeps_the_paper_s_in_info():
+    """In centimetres, 3 mm from success costs 0.3 of the reward instead of 0.003."""
+    options = {"params": AT_NOMINAL, "errors": {"hole": (0.003, 0.0)}}
+    steps = {}
+    for unit in (1.0, 0.01):
+        env = gym.make("tasktune/InsertionForces-v0", distance_unit=unit)
+        env.reset(seed=0, options=options)
+        steps[unit] = env.step(np.zeros(2))
+    distance = np.linalg.norm(np.asarray(steps[1.0][4]["offset"]) - env.unwrapped.correct)
+    assert 0.002 < distance < 0.004 and steps[1.0][4]["in_known_range"]
+    assert steps[1.0][4]["eq7"] == steps[0.01][4]["eq7"] == pytest.approx(1 - distance)
+    assert steps[0.01][1] == pytest.approx(1 - distance / 0.01 + REWARD_OFFSET)
+    assert steps[1.0][1] - steps[0.01][1] == pytest.approx(distance / 0.01 - distance)
+    with pytest.raises(ValueError, match="distance_unit"):
+        gym.make("tasktune/InsertionForces-v0", distance_unit=0)
 
 
 def test_episodes_start_inside_the_recorded_area_and_depend_on_the_seed():

@@ -10,7 +10,9 @@ the known range (the offset within the recorded grid): 1 - d(current, correct); 
 d(current, theoretical), the theoretical position being the one that would be correct were the
 object where it was detected. The correct position is the centre of the recorded successes (a part
 held a little off-centre succeeds a little off the nominal parameters; for a 5 mm grid, the nominal).
-Distances saturated to [0, 1] m; `info["eq7"]` keeps the paper's reward.
+Distances saturated to [0, 1] m; `info["eq7"]` keeps the paper's reward. `distance_unit` measures
+them in another unit (0.01: centimetres): in metres, a millimetre-sized success region earns 0.001
+more than a point 1 mm outside it, which hardly tells a policy where success is.
 
 Episodes start from a programming error plus a localization error of the recording's objects (the
 scenario's limits), kept within the recorded area. The fictitious environments take the histories
@@ -62,7 +64,7 @@ class ForceEnv(CellPicture, gym.Env):
     def __init__(self, recording: str | Path | None = None, vision_error: bool = True,
                  reward_offset: float = REWARD_OFFSET, render_mode: str | None = None,
                  force_noise: tuple[float, float] | None = FORCE_NOISE, history_length: int = HISTORY_LENGTH,
-                 success_radius: float = SUCCESS_RADIUS, memory: int = 0):
+                 success_radius: float = SUCCESS_RADIUS, memory: int = 0, distance_unit: float = 1.0):
         if render_mode is not None and render_mode not in RENDER_MODES:
             raise ValueError(f"render_mode must be one of {RENDER_MODES}, got {render_mode!r}")
         self.render_mode = render_mode
@@ -83,6 +85,9 @@ class ForceEnv(CellPicture, gym.Env):
         self.error_objects = tuple(spec.errors or dict.fromkeys(f for f in frames if f is not None))
         self.vision = bool(vision_error)
         self.reward_offset = float(reward_offset)
+        if not distance_unit > 0:
+            raise ValueError(f"distance_unit must be positive, got {distance_unit!r}")
+        self.distance_unit = float(distance_unit)  # m; eq. (7)'s distances are in metres (1)
         self.force_noise = force_noise
         self.history_length = int(history_length)
         self.success_radius = float(success_radius)
@@ -174,11 +179,14 @@ class ForceEnv(CellPicture, gym.Env):
         histories, durations, success = self.measure()
         self.last_features = self.features(histories, durations)
         offset = self.offset()
-        eq7 = eq7_reward(self.field.in_known_range(offset), float(np.linalg.norm(offset - self.correct)),
-                         float(np.linalg.norm(self.params - self.nominal - self.correct)))
-        info = {"is_success": bool(success), "eq7": eq7, "in_known_range": self.field.in_known_range(offset),
+        inside = self.field.in_known_range(offset)
+        distances = (float(np.linalg.norm(offset - self.correct)),
+                     float(np.linalg.norm(self.params - self.nominal - self.correct)))
+        eq7 = eq7_reward(inside, *distances)
+        shaped = eq7_reward(inside, *(d / self.distance_unit for d in distances))
+        info = {"is_success": bool(success), "eq7": eq7, "in_known_range": inside,
                 "offset": offset.tolist(), "params": self.space.to_dict(self.params)}
-        return self.observe(), eq7 + self.reward_offset, bool(success), False, info
+        return self.observe(), shaped + self.reward_offset, bool(success), False, info
 
     # ------------------------------------------------------------------ what the model sees
 
@@ -257,9 +265,10 @@ class ForceSimEnv(ForceEnv):
 
     def __init__(self, recording: str | Path | None = None, vision_error: bool = True,
                  reward_offset: float = REWARD_OFFSET, render_mode: str | None = None,
-                 history_length: int = HISTORY_LENGTH, success_radius: float = SUCCESS_RADIUS, memory: int = 0):
+                 history_length: int = HISTORY_LENGTH, success_radius: float = SUCCESS_RADIUS, memory: int = 0,
+                 distance_unit: float = 1.0):
         super().__init__(recording, vision_error, reward_offset, render_mode, None, history_length, success_radius,
-                         memory)
+                         memory, distance_unit)
 
     def measure(self) -> tuple[dict, dict, bool]:
         from ..execution import Executor
