@@ -147,6 +147,26 @@ def test_cli_evaluate_plot_and_rl_optimizer(run_dir, tmp_path):
     assert first["i"] == 1 and first["optimizer"] == "rl"
 
 
+def test_a_shipped_model_is_small_and_acts_as_the_trained_one(run_dir, tmp_path):
+    """The actor kept bit for bit, the critics zeroed, the optimizers' moments dropped: the same
+    evaluation, a file a fraction of the size, still loadable by SB3."""
+    from stable_baselines3 import TD3
+
+    proc = tasktune("ship", str(run_dir), "--out", str(tmp_path / "shipped"))
+    assert proc.returncode == 0, proc.stderr
+    shipped = tmp_path / "shipped"
+    assert (shipped / "best_model.zip").stat().st_size < 0.5 * (run_dir / "best_model.zip").stat().st_size
+    for name in ("config.yaml", "evaluations.npz", "learning.png", "logs/session_0/progress.csv"):
+        assert (shipped / name).is_file(), name
+    assert evaluate(shipped, episodes=6, seed=3) == {**evaluate(run_dir, episodes=6, seed=3),
+                                                      "model": str(shipped / "best_model.zip")}
+    trained, slim = policy_parameters(run_dir, "best_model.zip"), policy_parameters(shipped, "best_model.zip")
+    actor = [k for k in trained if k.startswith("actor.")]
+    assert actor and all(np.array_equal(trained[k], slim[k]) for k in actor)
+    assert all(not slim[k].any() for k in slim if k.startswith("critic"))
+    assert TD3.load(shipped / "best_model.zip", device="cpu").actor.optimizer.state_dict()["state"] == {}
+
+
 def test_the_warm_start_executes_what_the_model_proposes_then_refines_its_best(tmp_path):
     from tasktune.rl.envs import PositionEnv
 

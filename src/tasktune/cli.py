@@ -335,6 +335,20 @@ def plot(
 
 
 @app.command()
+def ship(
+    run_dir: Path = typer.Argument(..., help="A training run directory (tasktune train --out)."),
+    out: Path = typer.Option(..., "--out", help="Where the model ships (models/NAME); may be RUN_DIR itself."),
+) -> None:
+    """Ship a trained model: its best model made small for inference (actor kept, critics zeroed,
+    optimizer moments dropped, deflated; predictions checked identical), with its config,
+    evaluations, training summary, logs and learning curve."""
+    from .rl.ship import ship as ship_model
+
+    shipped = ship_model(run_dir, out)
+    console().print(f"{shipped['model']}: {shipped['bytes'] / 1e6:.2f} MB (from {shipped['bytes_before'] / 1e6:.2f} MB)")
+
+
+@app.command()
 def calibrate(
     cases: int = typer.Option(600, "--cases", min=50, help="PyBullet executions to fit on, and as many to check."),
     seed: int = typer.Option(0, "--seed", min=0),
