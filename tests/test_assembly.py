@@ -99,6 +99,15 @@ def test_the_actions_mode_tunes_an_action_only_after_the_earlier_one_succeeds(tm
     assert order == sorted(order, key=["insert_container", "place_hexagon", "close_lid"].index)
     tuned = [r for r in records if r["action"] == "place_hexagon"]
     assert tuned and len({r["params"]["container.insert.x"] for r in tuned}) == 1  # action 1 kept at its best
+    # the benchmark's per-action column: when each action first succeeded, counted from the start
+    from tasktune.bench.optimizers import executions_to_action_success
+    from tasktune.optim.run import Record
+
+    per_action = executions_to_action_success([Record.from_entry(r) for r in records], load_task("assembly"))
+    assert list(per_action) == ["insert_container", "place_hexagon", "close_lid"]
+    assert per_action["insert_container"] == first_success
+    hexagon = next((r["i"] for r in tuned if r["trial"]["success"]), None)
+    assert per_action["place_hexagon"] == hexagon and (hexagon is None or hexagon > first_success)
 
 
 def test_a_variant_with_other_sizes_is_only_a_task_file(tmp_path):

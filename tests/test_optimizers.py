@@ -84,3 +84,23 @@ def test_improves_on_the_start(name):
     drive(opt, 60)
     _, best = opt.best
     assert best.reward > reward(START).reward + 0.005
+
+
+def test_a_benchmark_csv_from_before_the_per_action_column_is_read_and_extended(tmp_path):
+    import csv
+
+    from tasktune.bench.optimizers import COLUMNS, read_rows
+
+    old = [c for c in COLUMNS if c != "executions_to_action_success"]
+    path = tmp_path / "runs.csv"
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, old)
+        writer.writeheader()
+        writer.writerow({c: "1" for c in old})
+    rows = read_rows(path)
+    assert rows[0]["executions_to_action_success"] == "" and rows[0]["optimizer"] == "1"
+    assert path.read_text().splitlines()[0].split(",") == COLUMNS  # appending now matches the header
+    with open(path, "w", newline="") as f:
+        f.write("optimizer,something_else\nx,y\n")
+    with pytest.raises(Exception, match="columns differ"):
+        read_rows(path)

@@ -31,7 +31,8 @@ from ..spec.loader import load_task
 
 COLUMNS = ["optimizer", "mode", "run", "seed", "scenario_seed", "budget", "task", "task_hash", "vision_error",
            "programming_error", "success", "executions", "executions_to_success", "executions_to_centering",
-           "wall_time_to_success_s", "best_reward", "wall_time_s"]
+           "wall_time_to_success_s", "best_reward", "wall_time_s", "executions_to_action_success"]
+ADDED_LATER = {"executions_to_action_success"}  # older files get them empty (rewritten once with the new header)
 KEY = ("optimizer", "run", "scenario_seed", "budget", "task_hash")
 WARM_EXECUTIONS = 3  # executions of every phase but the last
 ACTION_WARM_EXECUTIONS = 4  # executions of a part's own model before the optimizer, per action
@@ -114,7 +115,18 @@ def run_one(task_name: str, entry: str, run: int, scenario: dict, budget: int, p
         "wall_time_to_success_s": None if summary.wall_time_to_success_s is None else round(
             summary.wall_time_to_success_s, 2),
         "best_reward": round(summary.best_reward, 6), "wall_time_s": round(summary.wall_time_s, 2),
+        "executions_to_action_success": json.dumps(executions_to_action_success(summary.records, task)),
     }
+
+
+def executions_to_action_success(records, task) -> dict[str, int | None]:
+    """Per action: the execution (counted from the run's start) at which it first succeeded while
+    being tuned; in joint mode, where no action is tuned alone, when the whole task first did."""
+    out = {}
+    for action in task.spec.actions:
+        out[action.name] = next((r.index for r in records if (r.action == action.name and r.trial.success)
+                                 or (r.action is None and r.task.success)), None)
+    return out
 
 
 def read_rows(path: Path) -> list[dict]:
@@ -127,6 +139,13 @@ def read_rows(path: Path) -> list[dict]:
         path.write_text(text)
     rows = list(csv.DictReader(text.splitlines()))
     if rows and set(rows[0]) != set(COLUMNS):
+        if set(COLUMNS) - set(rows[0]) <= ADDED_LATER and set(rows[0]) <= set(COLUMNS):
+            rows = [{**dict.fromkeys(COLUMNS, ""), **r} for r in rows]
+            with open(path, "w", newline="") as f:
+                writer = csv.DictWriter(f, COLUMNS)
+                writer.writeheader()
+                writer.writerows(rows)
+            return rows
         raise TaskTuneError(f"{path}: written by another version of the benchmark (columns differ); "
                             "move it away or choose another --out")
     return rows
@@ -208,11 +227,33 @@ def _seconds(rows: list[dict]) -> np.ndarray | None:
     return np.array([float(v) for v in values])
 
 
+def _per_action(rows: list[dict], budget: int) -> str:
+    """Median executions (from the run's start) until each action first succeeded: '12 / 40 / 75'."""
+    counts: dict[str, list[float]] = {}
+    for r in rows:
+        for action, n in json.loads(r.get("executions_to_action_success") or "{}").items():
+            counts.setdefault(action, []).append(float(budget if n is None else n))
+    if not counts or any(len(v) != len(rows) for v in counts.values()):
+        return "-"
+    return " / ".join(f"{np.median(v):.0f}" for v in counts.values())
+
+
+def _actions_of(rows: list[dict]) -> list[str]:
+    for r in rows:
+        actions = list(json.loads(r.get("executions_to_action_success") or "{}"))
+        if actions:
+            return actions
+    return []
+
+
 def summary_table(rows: list[dict], optimizers: list[str], budget: int) -> str:
+    actions = _actions_of(rows)
+    per_action = len(actions) > 1
     lines = [
         "| optimizer | runs | success rate | to centering: mean / median [Q1, Q3] | to success: mean / median [Q1, Q3] "
-        "| wall time to success: median [Q1, Q3] |",
-        "|---|---|---|---|---|---|",
+        + (f"| each action's success, median ({' / '.join(actions)}) " if per_action else "")
+        + "| wall time to success: median [Q1, Q3] |",
+        "|---|---|---|---|---|---|" + ("---|" if per_action else ""),
     ]
     for name in optimizers:
         mine = [r for r in rows if r["optimizer"] == name]
@@ -226,7 +267,8 @@ def summary_table(rows: list[dict], optimizers: list[str], budget: int) -> str:
             cells.append(f"{v.mean():.1f} / {med:.1f} [{q1:.0f}, {q3:.0f}]")
         seconds = _seconds(mine)
         timing = "-" if seconds is None else "{1:.1f} s [{0:.1f}, {2:.1f}]".format(*np.percentile(seconds, [25, 50, 75]))
-        lines.append(f"| {name} | {len(mine)} | {100 * rate:.0f} % | {cells[0]} | {cells[1]} | {timing} |")
+        extra = f" {_per_action(mine, budget)} |" if per_action else ""
+        lines.append(f"| {name} | {len(mine)} | {100 * rate:.0f} % | {cells[0]} | {cells[1]} |{extra} {timing} |")
     lines.append(f"\nA process that never reached a goal counts as {budget} executions (and its whole wall time); "
                  "'-': wall time to success not measured by the run that made these rows.")
     return "\n".join(lines)
