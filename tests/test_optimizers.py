@@ -90,6 +90,7 @@ def test_a_benchmark_csv_from_before_the_per_action_column_is_read_and_extended(
     import csv
 
     from tasktune.bench.optimizers import COLUMNS, read_rows
+    from tasktune.report.artefacts import read_benchmark
 
     old = [c for c in COLUMNS if c != "executions_to_action_success"]
     path = tmp_path / "runs.csv"
@@ -97,6 +98,9 @@ def test_a_benchmark_csv_from_before_the_per_action_column_is_read_and_extended(
         writer = csv.DictWriter(f, old)
         writer.writeheader()
         writer.writerow({c: "1" for c in old})
+    before = path.read_text()
+    assert read_benchmark(path)[0]["executions_to_action_success"] == ""  # the report reads it too ...
+    assert path.read_text() == before  # ... and never writes
     rows = read_rows(path)
     assert rows[0]["executions_to_action_success"] == "" and rows[0]["optimizer"] == "1"
     assert path.read_text().splitlines()[0].split(",") == COLUMNS  # appending now matches the header

@@ -129,25 +129,32 @@ def executions_to_action_success(records, task) -> dict[str, int | None]:
     return out
 
 
+def parse_rows(path: Path, text: str) -> tuple[list[dict], bool]:
+    """The complete rows of a results CSV's text, and whether its header is an older one (whose rows
+    then get the columns added later, empty). Shared by the benchmark and the read-only report."""
+    if text and not text.endswith("\n"):  # the process was killed while writing its last row
+        text = text[: text.rfind("\n") + 1]
+    rows = list(csv.DictReader(text.splitlines()))
+    if not rows or set(rows[0]) == set(COLUMNS):
+        return rows, False
+    if set(COLUMNS) - set(rows[0]) <= ADDED_LATER and set(rows[0]) <= set(COLUMNS):
+        return [{**dict.fromkeys(COLUMNS, ""), **r} for r in rows], True
+    raise TaskTuneError(f"{path}: written by another version of the benchmark (columns differ); "
+                        "move it away or choose another --out")
+
+
 def read_rows(path: Path) -> list[dict]:
-    """The complete rows of a results CSV; a last line cut by a kill is dropped from the file."""
+    """The complete rows of a results CSV; a last line cut by a kill is dropped from the file, and an
+    older header is rewritten once with the new columns."""
     if not path.is_file():
         return []
     text = path.read_text()
-    if text and not text.endswith("\n"):  # the process was killed while writing its last row
-        text = text[: text.rfind("\n") + 1]
-        path.write_text(text)
-    rows = list(csv.DictReader(text.splitlines()))
-    if rows and set(rows[0]) != set(COLUMNS):
-        if set(COLUMNS) - set(rows[0]) <= ADDED_LATER and set(rows[0]) <= set(COLUMNS):
-            rows = [{**dict.fromkeys(COLUMNS, ""), **r} for r in rows]
-            with open(path, "w", newline="") as f:
-                writer = csv.DictWriter(f, COLUMNS)
-                writer.writeheader()
-                writer.writerows(rows)
-            return rows
-        raise TaskTuneError(f"{path}: written by another version of the benchmark (columns differ); "
-                            "move it away or choose another --out")
+    rows, older = parse_rows(path, text)
+    if older or (text and not text.endswith("\n")):
+        with open(path, "w", newline="") as f:
+            writer = csv.DictWriter(f, COLUMNS)
+            writer.writeheader()
+            writer.writerows(rows)
     return rows
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ..bench.optimizers import COLUMNS, _counts, summary_table
+from ..bench.optimizers import _counts, parse_rows, summary_table
 from ..errors import TaskTuneError
 from . import paper
 
@@ -218,13 +218,10 @@ def read_benchmark(path: Path) -> list[dict]:
     last line being written by a running benchmark is skipped, never cut from the file."""
     if not path.is_file():
         return []
-    text = path.read_text()
-    if text and not text.endswith("\n"):
-        text = text[: text.rfind("\n") + 1]
-    rows = list(csv.DictReader(text.splitlines()))
-    if rows and set(rows[0]) != set(COLUMNS):
-        raise ValueError(f"{path}: written by another version of the benchmark (its columns differ)")
-    return rows
+    try:
+        return parse_rows(path, path.read_text())[0]
+    except TaskTuneError as exc:
+        raise ValueError(str(exc)) from None
 
 
 def benchmark_dirs(root: Path, given: list[Path] | None = None) -> list[Path]:
