@@ -265,7 +265,7 @@ def demo() -> None:
 
 @app.command()
 def train(
-    model: str = typer.Argument(..., help="position or generic-position"),
+    model: str = typer.Argument(..., help="A model of rl/hyperparams.yaml, e.g. position, insertion-forces (an unknown name lists them all)."),
     steps: Optional[int] = typer.Option(None, "--steps", min=1, help="Learning steps (default: the YAML's)."),
     seed: Optional[int] = typer.Option(None, "--seed", min=0, help="Seed of a new run (default 0; a resume keeps its own)."),
     out: Optional[Path] = typer.Option(None, "--out", help="Run directory (default runs/train/<model>-s<seed>)."),
