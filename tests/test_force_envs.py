@@ -88,6 +88,24 @@ def test_distance_unit_scales_the_trained_reward_and_keeps_the_paper_s_in_info()
         gym.make("tasktune/InsertionForces-v0", distance_unit=0)
 
 
+def test_success_level_judges_success_only_well_inside_the_recorded_region():
+    """Half a grid step beyond the last recorded success counts under the nearest-point rule, not
+    with success_level 0.75; the region's middle counts under both."""
+    nearest = gym.make("tasktune/LidInsertionForces-v0").unwrapped
+    inside = gym.make("tasktune/LidInsertionForces-v0", success_level=0.75).unwrapped
+    field = nearest.field
+    step = field.grid.span / field.grid.points
+    successes = field.grid.values[np.argwhere(field.outcomes["success"])]
+    edge = successes[np.argmax(successes[:, 1])]  # the recorded success furthest along +y
+    beyond = edge + np.array([0.0, 0.4 * step])
+    assert not field.outcome(edge + np.array([0.0, step]))  # the next grid point failed
+    assert nearest.recorded_success(beyond) and not inside.recorded_success(beyond)
+    assert 0.5 < field.outcome_level(beyond) < 0.75
+    assert nearest.recorded_success(edge) and inside.recorded_success(edge - np.array([0.0, 0.1 * step]))
+    with pytest.raises(ValueError, match="success_level"):
+        gym.make("tasktune/LidInsertionForces-v0", success_level=1.5)
+
+
 def test_episodes_start_inside_the_recorded_area_and_depend_on_the_seed():
     env = gym.make("tasktune/PegInHoleForces-v0")
     offsets = []

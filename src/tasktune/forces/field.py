@@ -45,6 +45,7 @@ class ForceField:
             axis=1)
         self._interpolate = RegularGridInterpolator(axes, stacked.reshape(*self.grid.shape, -1), method="linear",
                                                     bounds_error=False, fill_value=0.0)
+        self._levels: dict[str, RegularGridInterpolator] = {}
         self.scales = {p: np.maximum(forces[p].reshape(-1, 6).std(axis=0), 1e-3) for p in self.phases}
         self.typical_durations = {p: max(float(np.median(durations[p])), 1e-3) for p in self.phases}
 
@@ -75,6 +76,15 @@ class ForceField:
         if self.grid.span / self.grid.points > 0.0011 or not len(points):
             return np.zeros(len(self.grid.parameters))
         return self.grid.values[points].mean(axis=0)
+
+    def outcome_level(self, offset, flag: str = "success") -> float:
+        """The recorded outcome interpolated linearly between grid points (1 where every neighbour has
+        it, 0 outside the grid): how deep inside the region of `flag` the offset lies."""
+        if flag not in self._levels:
+            axes = (self.grid.values,) * len(self.grid.parameters)
+            self._levels[flag] = RegularGridInterpolator(axes, self.outcomes[flag].astype(np.float64), method="linear",
+                                                         bounds_error=False, fill_value=0.0)
+        return float(self._levels[flag](np.asarray(offset, dtype=float).reshape(1, -1))[0])
 
     def outcome(self, offset, flag: str = "success") -> bool:
         """The recorded outcome at the grid point nearest to `offset` (False outside the grid)."""

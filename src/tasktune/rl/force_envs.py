@@ -21,6 +21,10 @@ the contact, not the last digits); their simulator-backed twins execute every st
 observe the measured history. Success is physical: in the twin, the execution's own; in the
 fictitious environment, the recorded outcome at the nearest grid point of a 1 mm grid (for the 5 mm
 peg-in-hole grid: the grasp's and the in-hand-corrected insertion's, from the 1 mm recordings).
+`success_level` (e.g. 0.75) asks instead for the success interpolated between grid points to reach
+that level: a quarter grid step inside the recorded region's edge, where the nearest-point rule
+claims up to half a step the physics may not grant. A policy trained so aims inside, not at the edge
+(measured on the assembly's hexagon: PyBullet disagreed at 0.25 mm outside the recorded region).
 
 The errors are realised in the twin the way the recordings realise offsets: the true object stands
 moved, the robot believes it where its spec puts it.
@@ -64,7 +68,8 @@ class ForceEnv(CellPicture, gym.Env):
     def __init__(self, recording: str | Path | None = None, vision_error: bool = True,
                  reward_offset: float = REWARD_OFFSET, render_mode: str | None = None,
                  force_noise: tuple[float, float] | None = FORCE_NOISE, history_length: int = HISTORY_LENGTH,
-                 success_radius: float = SUCCESS_RADIUS, memory: int = 0, distance_unit: float = 1.0):
+                 success_radius: float = SUCCESS_RADIUS, memory: int = 0, distance_unit: float = 1.0,
+                 success_level: float | None = None):
         if render_mode is not None and render_mode not in RENDER_MODES:
             raise ValueError(f"render_mode must be one of {RENDER_MODES}, got {render_mode!r}")
         self.render_mode = render_mode
@@ -88,6 +93,9 @@ class ForceEnv(CellPicture, gym.Env):
         if not distance_unit > 0:
             raise ValueError(f"distance_unit must be positive, got {distance_unit!r}")
         self.distance_unit = float(distance_unit)  # m; eq. (7)'s distances are in metres (1)
+        if success_level is not None and not 0 < success_level <= 1:
+            raise ValueError(f"success_level must be in (0, 1], got {success_level!r}")
+        self.success_level = success_level
         self.force_noise = force_noise
         self.history_length = int(history_length)
         self.success_radius = float(success_radius)
@@ -205,6 +213,8 @@ class ForceEnv(CellPicture, gym.Env):
 
     def recorded_success(self, offset: np.ndarray) -> bool:
         if self.field.grid.span / self.field.grid.points <= 0.0011:  # a 1 mm grid: what happened there
+            if self.success_level is not None:  # only well inside the recorded region
+                return self.field.outcome_level(offset, "success") >= self.success_level
             return self.field.outcome(offset, "success")
         return bool(np.all(np.abs(offset) <= self.success_radius))
 
@@ -266,9 +276,9 @@ class ForceSimEnv(ForceEnv):
     def __init__(self, recording: str | Path | None = None, vision_error: bool = True,
                  reward_offset: float = REWARD_OFFSET, render_mode: str | None = None,
                  history_length: int = HISTORY_LENGTH, success_radius: float = SUCCESS_RADIUS, memory: int = 0,
-                 distance_unit: float = 1.0):
+                 distance_unit: float = 1.0, success_level: float | None = None):
         super().__init__(recording, vision_error, reward_offset, render_mode, None, history_length, success_radius,
-                         memory, distance_unit)
+                         memory, distance_unit, success_level)
 
     def measure(self) -> tuple[dict, dict, bool]:
         from ..execution import Executor

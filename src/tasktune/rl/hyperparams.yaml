@@ -57,10 +57,12 @@ peg-in-hole-forces:
 # The assembly's insertion models (paper: 4,000-5,000 steps for the container parts, 20,000 for the hexagon).
 # memory 1: flat faces tell the direction of an offset, hardly its size, so the previous execution is
 # observed too; distance_unit 0.01: eq. (7)'s distances in cm (in metres the hexagon stayed at 2 %
-# after 20,000 steps, in cm it reached 98 % by 47,500; measured).
+# after 20,000 steps, in cm it reached 98 % by 47,500; measured); success_level 0.75: success only a
+# quarter millimetre inside the recorded region's edge (the nearest-point rule trained a hexagon model
+# to 100 % that reached 84 % in PyBullet, failing at the region's edge; measured).
 assembly-container-insertion:
   env_id: tasktune/ContainerInsertionForces-v0
-  env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01}
+  env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01, success_level: 0.75}
   total_timesteps: 60000
   net_arch: [256, 256]
   action_noise_std: 0.1
@@ -68,7 +70,7 @@ assembly-container-insertion:
 
 assembly-hexagon-insertion:
   env_id: tasktune/HexagonInsertionForces-v0
-  env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01}
+  env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01, success_level: 0.75}
   total_timesteps: 60000
   net_arch: [256, 256]
   action_noise_std: 0.1
@@ -76,7 +78,7 @@ assembly-hexagon-insertion:
 
 assembly-lid-insertion:
   env_id: tasktune/LidInsertionForces-v0
-  env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01}
+  env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01, success_level: 0.75}
   total_timesteps: 60000
   net_arch: [256, 256]
   action_noise_std: 0.1
