@@ -385,24 +385,19 @@ def bench_sim(
     publish_report(run_sim_benchmark(runs=runs, offsets=offsets, seed=seed, progress=not json_out), out, json_out)
 
 
-BENCH_OPTIMIZERS = ("bobyqa:stages,gp:stages,hill-climb:stages,hill-climb-adaptive-recency:stages,"
-                    "hill-climb-adaptive:stages,hill-climb-recency:stages,cma:stages,tpe:stages,random:stages,"
-                    "bobyqa,hill-climb,hill-climb-adaptive,hill-climb-recency,hill-climb-adaptive-recency,cma,tpe,random")
-# With --model: also "rl", "rl+bobyqa:stages", "rl+hill-climb:stages". Joint "gp" is left out by default:
-# Optuna's GP costs seconds per proposal after a few hundred trials.
-
-
 @bench_app.command("optimizers")
 def bench_optimizers(
     task: str = typer.Option("peg-in-hole", "--task", help=TASK_HELP),
     runs: int = typer.Option(20, "--runs", min=1, help="Optimization processes per optimizer."),
     budget: int = typer.Option(500, "--budget", min=1, help="Maximum executions per process."),
-    optimizers_: str = typer.Option(BENCH_OPTIMIZERS, "--optimizers",
-                                    help="Comma-separated entries: a name, optionally ':joint', ':actions' or "
-                                         "':stages', and 'rl+' before it for a warm start by the --model."),
+    optimizers_: Optional[str] = typer.Option(None, "--optimizers",
+                                              help="Comma-separated entries: a name, optionally ':joint', ':actions' "
+                                                   "or ':stages', and 'rl+' before it for a warm start by the "
+                                                   "--model (default: the task's list, bench/optimizers.py)."),
     seed: int = typer.Option(2024, "--seed", min=0, help="Seed of the scenario list (the same for every optimizer)."),
     workers: int = typer.Option(2, "--workers", min=1, help="Optimization processes run in parallel."),
-    out: Path = typer.Option(Path("benchmarks/results/optimizers"), "--out", help="Where the CSV, table and plot go."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Where the CSV, table and plot go (default "
+                                       "benchmarks/results/optimizers, for another task optimizers-TASK)."),
     model: Optional[Path] = typer.Option(None, "--model", help="The trained model the entries that need one use."),
     action_models_: list[str] = typer.Option([], "--action-models", help="ACTION=DIR,...: per-action models for "
                                              "'parts+' entries (each part's insertion model)."),
@@ -410,17 +405,19 @@ def bench_optimizers(
     ray_address: Optional[str] = typer.Option(None, "--ray-address", help="Join this Ray cluster."),
 ) -> None:
     """Table 3 of the paper, extended: executions to centering and to success on the same scenarios."""
-    from .bench.optimizers import run_benchmark
+    from .bench.optimizers import default_action_models, default_entries, default_out, run_benchmark
     from .optim import registry
+    from .spec.loader import load_task
 
-    entries = [e.strip() for e in optimizers_.split(",") if e.strip()]
+    entries = [e.strip() for e in (optimizers_ or default_entries(task)).split(",") if e.strip()]
     if not entries:
         raise TaskTuneError("--optimizers: give at least one entry")
     options = {name: {"model": str(model)} for name in registry.names()
                if model is not None and "model" in registry.required_options(name)}
-    from .spec.loader import load_task
-
+    if not action_models_ and any(e.startswith("parts+") for e in entries):
+        action_models_ = [default_action_models(task)]
     warm = action_models(action_models_, load_task(task), "--action-models")
+    out = out or default_out(task)
     report = run_benchmark(entries, runs=runs, budget=budget, seed=seed, workers=workers, out=out,
                            task_name=task, options=options, ray=ray, ray_address=ray_address,
                            action_models={k: p.options["model"] for k, p in warm.items()})

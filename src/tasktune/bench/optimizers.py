@@ -37,6 +37,40 @@ KEY = ("optimizer", "run", "scenario_seed", "budget", "task_hash")
 WARM_EXECUTIONS = 3  # executions of every phase but the last
 ACTION_WARM_EXECUTIONS = 4  # executions of a part's own model before the optimizer, per action
 
+# The entries run when --optimizers is not given. Peg-in-hole: every optimizer, by stages and jointly
+# (with --model also "rl", "rl+bobyqa:stages", ...; joint "gp" is left out: Optuna's GP costs seconds
+# per proposal after a few hundred trials). The assembly: the paper's TOF by actions, today's best
+# optimizers, and the parts' insertion models as warm starts.
+ENTRIES = {
+    "peg-in-hole": "bobyqa:stages,gp:stages,hill-climb:stages,hill-climb-adaptive-recency:stages,"
+                   "hill-climb-adaptive:stages,hill-climb-recency:stages,cma:stages,tpe:stages,random:stages,"
+                   "bobyqa,hill-climb,hill-climb-adaptive,hill-climb-recency,hill-climb-adaptive-recency,cma,tpe,random",
+    "assembly": "hill-climb:actions,bobyqa:stages,gp:stages,cma:stages,parts+bobyqa:stages",
+}
+ACTION_MODELS = {  # the shipped per-action models of `parts+` entries
+    "assembly": "insert_container=models/assembly-container-insertion,"
+                "place_hexagon=models/assembly-hexagon-insertion,close_lid=models/assembly-lid-insertion",
+}
+RESULTS = Path("benchmarks/results")
+
+
+def default_entries(task: str) -> str:
+    return ENTRIES.get(task, ENTRIES["peg-in-hole"])
+
+
+def default_action_models(task: str) -> str:
+    if task not in ACTION_MODELS:
+        raise TaskTuneError(f"--action-models: give ACTION=DIR,... for the 'parts+' entries of {task}")
+    return ACTION_MODELS[task]
+
+
+def default_out(task: str) -> Path:
+    """benchmarks/results/optimizers for peg-in-hole (the paper's Table 3), optimizers-NAME otherwise."""
+    if task == "peg-in-hole":
+        return RESULTS / "optimizers"
+    return RESULTS / f"optimizers-{Path(task).stem}"
+
+
 _evaluators: dict = {}  # per worker process: task -> SerialEvaluator
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ..bench.optimizers import _counts, parse_rows, summary_table
+from ..bench.optimizers import ACTION_MODELS, _counts, parse_rows, summary_table
 from ..errors import TaskTuneError
 from . import paper
 
@@ -253,10 +253,6 @@ def is_rl_entry(entry: str) -> bool:
     return entry.startswith(("rl", "parts+")) or "rl+" in entry
 
 
-ASSEMBLY_ACTION_MODELS = ("insert_container=models/assembly-container-insertion,"
-                          "place_hexagon=models/assembly-hexagon-insertion,close_lid=models/assembly-lid-insertion")
-
-
 def optimizer_benchmark(directory: Path, root: Path) -> dict:
     """Table 3 of one benchmark directory: its rows (of one setting), entries, budget and table."""
     try:
@@ -294,7 +290,7 @@ def optimizer_benchmark(directory: Path, root: Path) -> dict:
     if any(is_rl_entry(e) and "@" not in e and not e.startswith("parts+") for e in entries):
         command += " --model models/position"
     if any(e.startswith("parts+") for e in entries):
-        command += " --action-models " + (ASSEMBLY_ACTION_MODELS if task == "assembly" else "ACTION=DIR,...")
+        command += " --action-models " + ACTION_MODELS.get(task, "ACTION=DIR,...")
     result.update(rows=kept, entries=entries, budget=budget, task=task, scenario_seed=scenario_seed, runs=runs,
                   markdown=markdown, header=table["header"], table=table["rows"], notes=table["notes"],
                   dropped=len(rows) - len(kept), command=command)
