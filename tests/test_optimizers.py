@@ -1,5 +1,7 @@
 """Every optimizer behind the same protocol: start first, bounds, determinism, progress."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -108,3 +110,26 @@ def test_a_benchmark_csv_from_before_the_per_action_column_is_read_and_extended(
         f.write("optimizer,something_else\nx,y\n")
     with pytest.raises(Exception, match="columns differ"):
         read_rows(path)
+
+
+def test_bench_rl_updates_its_report_model_by_model(tmp_path):
+    """A rerun of one model replaces its row in place; another model's row is appended; a file that
+    is not such a report is refused in one line."""
+    import json
+
+    from tasktune.bench.rl_models import merge_report
+    from tasktune.errors import TaskTuneError
+
+    shipped = json.loads((Path(__file__).parents[1] / "benchmarks/results/rl.json").read_text())["models"]
+    a, b = (dict(r) for r in shipped[:2])
+    path = tmp_path / "rl.json"
+    merge_report(path, [a, b])
+    faster = {**a, "learning_steps": 1234}
+    report = merge_report(path, [faster])
+    assert [r["model"] for r in report["models"]] == [a["model"], b["model"]]
+    assert report["models"][0]["learning_steps"] == 1234 and "1234" in (tmp_path / "rl.md").read_text()
+    other = {**b, "model": "another"}
+    assert [r["model"] for r in merge_report(path, [other])["models"]] == [a["model"], b["model"], "another"]
+    path.write_text("[1, 2]")
+    with pytest.raises(TaskTuneError, match="not a report"):
+        merge_report(path, [a])

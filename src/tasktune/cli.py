@@ -430,16 +430,21 @@ def bench_rl(
     run_dirs: list[Path] = typer.Argument(..., help="Training run directories."),
     episodes: int = typer.Option(200, "--episodes", min=1, help="Fictitious episodes per evaluation."),
     sim_episodes: int = typer.Option(0, "--sim-episodes", min=0, help="Also evaluate in PyBullet."),
+    out: Optional[Path] = typer.Option(None, "--out", help="A JSON report to update: these models' rows are "
+                                       "replaced, the others kept; its Markdown table goes beside it (.md)."),
     json_out: bool = typer.Option(False, "--json"),
 ) -> None:
     """Table 2 indices of trained models (learning steps and time, goals, required steps)."""
-    from .bench.rl_models import model_indices, table
+    from .bench.rl_models import merge_report, model_indices, table
 
     rows = [model_indices(d, episodes, sim_episodes) for d in run_dirs]
+    report = {"models": rows, "table": table(rows)}
+    if out is not None:
+        report = merge_report(out, rows)
     if json_out:
-        print_json({"models": rows, "table": table(rows)})
+        print_json(report)
     else:
-        console().print(table(rows))
+        console().print(report["table"])
 
 
 @bench_app.command("soak")

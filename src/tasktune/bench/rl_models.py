@@ -68,3 +68,21 @@ def table(rows: list[dict]) -> str:
             f"{'yes' if r['vision_error_goal'] else 'no'} ({100 * r['success_rate_with_vision_error']:.0f} %) | "
             f"{steps} | {sim} |")
     return "\n".join(lines)
+
+
+def merge_report(path: Path, rows: list[dict]) -> dict:
+    """Update the report at `path` with `rows` (a model's new row replaces its old one, other models
+    stay, in their order), and write it with its Markdown table beside it."""
+    kept: list[dict] = []
+    if path.is_file():
+        try:
+            kept = list(json.loads(path.read_text())["models"])
+        except (ValueError, KeyError, TypeError) as exc:
+            raise TaskTuneError(f"{path}: not a report of `tasktune bench rl` ({exc})") from None
+    new = {r["model"]: r for r in rows}
+    merged = [new.pop(r.get("model"), r) for r in kept] + list(new.values())
+    report = {"models": merged, "table": table(merged)}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(report, indent=1))
+    path.with_suffix(".md").write_text(report["table"] + "\n")
+    return report

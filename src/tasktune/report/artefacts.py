@@ -48,7 +48,7 @@ def bench_rl_command(names: list[str]) -> str:
 def rl_json_command(names: list[str]) -> str:
     """The command that writes rl.json: one `bench rl` over every model directory (one row each)."""
     return (f"tasktune bench rl {' '.join(f'models/{n}' for n in names)} --episodes 500 --sim-episodes 200 "
-            f"--json > {RL_JSON}")
+            f"--out {RL_JSON}")
 
 
 def markdown_table(text: str) -> dict:
