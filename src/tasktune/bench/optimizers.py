@@ -20,10 +20,10 @@ from concurrent.futures import as_completed
 from pathlib import Path
 
 import numpy as np
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from ..errors import TaskTuneError
 from ..optim import registry
+from ..progress import progress_bar
 from ..optim.processes import processes
 from ..optim.run import Phase
 from ..scenario import scenarios
@@ -217,10 +217,7 @@ def run_benchmark(entries: list[str], runs: int = 20, budget: int = 500, seed: i
     done = {_key(r) for r in read_rows(csv_path)}
     todo = [(e, i) for e in entries for i in range(runs) if _key({"optimizer": e, "run": i, **same}) not in done]
     new_file = not csv_path.is_file()
-    with open(csv_path, "a", newline="") as f, Progress(
-        TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-        TimeRemainingColumn(), disable=not progress,
-    ) as bar:
+    with open(csv_path, "a", newline="") as f, progress_bar("{task.description}", progress) as bar:
         writer = csv.DictWriter(f, COLUMNS)
         if new_file:
             writer.writeheader()

@@ -88,14 +88,7 @@ def failure_kind(failure: str) -> str:
 
 
 def run_soak(executions: int = 10_000, seed: int = 0, workers: int = 1, progress: bool = True) -> dict:
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
+    from ..progress import progress_bar
 
     rng = np.random.default_rng(seed)
     groups, refused = [], collections.Counter()
@@ -110,8 +103,7 @@ def run_soak(executions: int = 10_000, seed: int = 0, workers: int = 1, progress
     started = time.perf_counter()
     totals = {"executions": 0, "variants": len(groups), "refused_variants": sum(refused.values()), "crashes": [],
               "failures": collections.Counter(), "succeeded": 0}
-    with Progress(TextColumn("soak"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TimeRemainingColumn(),
-                  disable=not progress) as bar, \
+    with progress_bar("soak", progress) as bar, \
             ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
         job = bar.add_task("variants", total=len(groups))
         for tally in pool.map(soak_group, *zip(*groups)):

@@ -214,7 +214,7 @@ def record(kind: str | None, task_name: str, out: Path, *, resume: bool = False,
            ray: bool = False, ray_address: str | None = None, progress: bool = True,
            overrides: list[str] | None = None) -> dict[str, Any]:
     """Make (or continue) a recording; returns its summary."""
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+    from ..progress import progress_bar
 
     from ..optim.evaluators import make_evaluator
 
@@ -253,8 +253,7 @@ def record(kind: str | None, task_name: str, out: Path, *, resume: bool = False,
     evaluator = make_evaluator(task, workers, ray, ray_address)
     batch = max(1, evaluator.workers) * 4
     try:
-        with Progress(TextColumn(f"recording {header.kind}"), BarColumn(), MofNCompleteColumn(),
-                      TimeElapsedColumn(), TimeRemainingColumn(), disable=not progress) as bar:
+        with progress_bar(f"recording {header.kind}", progress) as bar:
             job = bar.add_task("points", total=header.grid.size, completed=header.grid.size - len(todo))
             for start in range(0, len(todo), batch):
                 indices = todo[start: start + batch]

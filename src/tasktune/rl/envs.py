@@ -64,12 +64,19 @@ class CellPicture:
             return None
         from ..sim.camera import snapshot
 
-        cell = self.picture_cell()
-        with cell.world.drawing_paused():
-            self.pose_picture(cell)
+        cell = self.executed_cell()
+        if cell is None:
+            cell = self.picture_cell()
+            with cell.world.drawing_paused():
+                self.pose_picture(cell)
         if self.render_mode == "rgb_array":
             return snapshot(cell, self._picture_task().spec.camera)
         return None
+
+    def executed_cell(self):
+        """A PyBullet twin's own cell, as its last step left it (pictured as is), or None."""
+        executor = getattr(self, "_executor", None)
+        return executor.cell if executor is not None and self.render_mode == "rgb_array" else None
 
     def close_picture(self) -> None:
         cached = getattr(self, "_picture", None)
@@ -186,15 +193,6 @@ class SimulatedSteps:
             self._executor, self._executor_task = Executor(task), task
         values = {**task.space.defaults, **self.space.to_dict(params)}
         return self._executor.execute(values, tuple(self.vision_error)).actions[0]
-
-    def picture_cell(self):
-        if self.render_mode == "rgb_array" and self._executor is not None:
-            return self._executor.cell
-        return super().picture_cell()
-
-    def pose_picture(self, cell) -> None:
-        if self._executor is None or cell is not self._executor.cell:
-            super().pose_picture(cell)
 
     def close_executor(self) -> None:
         if self._executor is not None:

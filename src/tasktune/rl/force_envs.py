@@ -312,15 +312,6 @@ class ForceSimEnv(ForceEnv):
                         values[name] -= float(error @ along(self.definition, skill.frame, direction))
         return values
 
-    def picture_cell(self):
-        if self.render_mode == "rgb_array" and self._executor is not None:
-            return self._executor.cell
-        return super().picture_cell()
-
-    def pose_picture(self, cell) -> None:
-        if self._executor is None or cell is not self._executor.cell:
-            super().pose_picture(cell)
-
     def close(self):
         if self._executor is not None:
             self._executor.close()

@@ -237,17 +237,9 @@ class _progress_bar:
     """A rich progress bar over the whole run (all chunks and sessions), with an ETA."""
 
     def __init__(self, total: int, done: int, enabled: bool):
-        from rich.progress import (
-            BarColumn,
-            MofNCompleteColumn,
-            Progress,
-            TextColumn,
-            TimeElapsedColumn,
-            TimeRemainingColumn,
-        )
+        from ..progress import progress_bar
 
-        self.progress = Progress(TextColumn("learning steps"), BarColumn(), MofNCompleteColumn(),
-                                 TimeElapsedColumn(), TimeRemainingColumn(), disable=not enabled)
+        self.progress = progress_bar("learning steps", enabled)
         self.task = self.progress.add_task("train", total=total, completed=done)
 
     def __enter__(self):
