@@ -1,6 +1,8 @@
 """The force environments (eq. 7): the shipped recordings by default, another by `recording=`, the
 fictitious env equal to its PyBullet twin where it was recorded, and eq. (7)'s two regions."""
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -8,6 +10,8 @@ import pytest
 import tasktune
 from tasktune.errors import TaskTuneError
 from tasktune.rl.force_envs import REWARD_OFFSET, shipped_recording
+
+ROOT = Path(__file__).parents[1]
 
 FORCE_IDS = ["tasktune/GraspForces-v0", "tasktune/InsertionForces-v0", "tasktune/PegInHoleForces-v0"]
 AT_NOMINAL = {"insert.x": 0.0, "insert.y": 0.0}
@@ -157,3 +161,17 @@ def test_a_force_model_optimizes_the_insertion_from_the_forces_it_measures(tmp_p
     by_model = [r for r in records if r["optimizer"] == "rl"]
     assert by_model and all(len(r["trial"]["forces"]["insertion"][0]) == 64 for r in by_model)
     assert all("forces" not in r["trial"] for r in records if r["optimizer"] != "rl")
+
+
+def test_a_model_s_own_settings_make_its_pybullet_twin():
+    """The shipped peg-in-hole forces model trains on composed histories; its twin takes the same
+    settings (and measures its own histories), as `tasktune evaluate --sim` needs."""
+    from tasktune.rl.evaluate import load_config, sim_twin
+
+    config = load_config(ROOT / "models" / "peg-in-hole-forces")
+    env = gym.make(sim_twin(config.env_id), **config.env_kwargs)
+    assert env.unwrapped.source == config.env_kwargs["source"] == "composed"
+    assert env.observation_space == gym.make(config.env_id, **config.env_kwargs).observation_space
+    env.close()
+    with pytest.raises(ValueError, match="source"):
+        gym.make(sim_twin(config.env_id), source="elsewhere")

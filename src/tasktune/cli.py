@@ -437,10 +437,12 @@ def bench_rl(
     """Table 2 indices of trained models (learning steps and time, goals, required steps)."""
     from .bench.rl_models import merge_report, model_indices, table
 
-    rows = [model_indices(d, episodes, sim_episodes) for d in run_dirs]
-    report = {"models": rows, "table": table(rows)}
-    if out is not None:
-        report = merge_report(out, rows)
+    rows = []
+    for run_dir in run_dirs:  # each model's row is kept as soon as it is measured
+        rows.append(model_indices(run_dir, episodes, sim_episodes))
+        if out is not None:
+            merge_report(out, rows[-1:])
+    report = merge_report(out, []) if out is not None else {"models": rows, "table": table(rows)}
     if json_out:
         print_json(report)
     else:

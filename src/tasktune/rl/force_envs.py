@@ -359,17 +359,20 @@ class InHandComposition:
                       a.in_known_range and b.in_known_range and self.field.in_known_range(offset))
 
 
-class PegInHoleForcesEnv(InHandComposition, ForceEnv):
+class HistorySource:
     """`source="joint"` (the paper's): histories from the 4,096-point recording of the whole task;
-    "composed": from the 1 mm grasp and insertion recordings, composed through the in-hand offset."""
-
-    KIND = "peg-in-hole"
+    "composed": from the 1 mm grasp and insertion recordings, composed through the in-hand offset.
+    The twin accepts it too (it measures its own), so that a model's settings make its twin."""
 
     def __init__(self, *args, source: str = "joint", **kwargs):
         if source not in ("joint", "composed"):
             raise ValueError(f"source must be 'joint' or 'composed', got {source!r}")
         self.source = source
         super().__init__(*args, **kwargs)
+
+
+class PegInHoleForcesEnv(HistorySource, InHandComposition, ForceEnv):
+    KIND = "peg-in-hole"
 
 
 class GraspForcesSimEnv(ForceSimEnv):
@@ -380,7 +383,7 @@ class InsertionForcesSimEnv(ForceSimEnv):
     KIND = "insertion"
 
 
-class PegInHoleForcesSimEnv(ForceSimEnv):  # judged by the execution itself
+class PegInHoleForcesSimEnv(HistorySource, ForceSimEnv):  # judged by the execution itself
     KIND = "peg-in-hole"
 
 
