@@ -26,6 +26,8 @@ OPTIMIZERS_DIR = Path("benchmarks/results/optimizers")
 MODELS_DIR = Path("models")
 RECORDING_DIRS = (Path("src/tasktune/recordings"), Path("recordings"))
 REFERENCE = "hill-climb"  # the TOF hill climber, Algorithm 1, all parameters at once (joint)
+TASK_REFERENCES = {"assembly": "hill-climb:actions"}  # the TOF's own order on a multi-action task
+TASK_HYBRIDS = {"assembly": "parts+bobyqa:stages"}  # the RL entry the comparison asks for when none ran
 PAPER_RECORDINGS = {"grasp": "250 min", "insertion": "300 min", "peg-in-hole": "1400 min"}  # section IV-A
 
 
@@ -310,15 +312,16 @@ def efficiency(bench: dict, table2_rows: list[dict] | None = None, measured: dic
     vision errors). Counted: executions to full success of each optimization process; a process that
     never succeeded counts as the budget (as in Table 3)."""
     rows, budget = bench["rows"], bench.get("budget")
-    out = {"reference": REFERENCE, "paper": paper.EFFICIENCY, "paper_text": paper.EFFICIENCY_TEXT,
+    reference_entry = TASK_REFERENCES.get(bench.get("task"), REFERENCE)
+    out = {"reference": reference_entry, "paper": paper.EFFICIENCY, "paper_text": paper.EFFICIENCY_TEXT,
            "budget": budget, "comparisons": [], "best": None, "missing": None}
-    reference = {r["run"]: r for r in rows if r["optimizer"] == REFERENCE}
+    reference = {r["run"]: r for r in rows if r["optimizer"] == reference_entry}
     candidates = [e for e in bench["entries"] if is_rl_entry(e)]
     if not rows:
         return out
     if not reference or not candidates:
-        lacking = [] if reference else [REFERENCE]
-        lacking += [] if candidates else ["rl+bobyqa:stages"]
+        lacking = [] if reference else [reference_entry]
+        lacking += [] if candidates else [TASK_HYBRIDS.get(bench.get("task"), "rl+bobyqa:stages")]
         command = (f"tasktune bench optimizers --task {bench['task']} --runs {bench['runs']} --budget {budget} "
                    f"--seed {bench['scenario_seed']} --optimizers {','.join(lacking)} --model models/position "
                    f"--out {bench['directory']}")
