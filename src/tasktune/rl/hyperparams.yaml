@@ -64,7 +64,7 @@ peg-in-hole-forces:
 assembly-container-insertion:
   env_id: tasktune/ContainerInsertionForces-v0
   env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01, success_level: 0.75}
-  total_timesteps: 60000
+  total_timesteps: 100000
   net_arch: [256, 256]
   action_noise_std: 0.1
   eval_freq: 2500
@@ -80,7 +80,7 @@ assembly-hexagon-insertion:  # the nearest-point rule: with success_level 0.75 i
 assembly-lid-insertion:
   env_id: tasktune/LidInsertionForces-v0
   env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01, success_level: 0.75}
-  total_timesteps: 60000
+  total_timesteps: 100000
   net_arch: [256, 256]
   action_noise_std: 0.1
   eval_freq: 2500
