@@ -7,7 +7,7 @@ import pytest
 
 from cli_helpers import json_output, tasktune
 from tasktune.execution import Executor
-from tasktune.spec.loader import load_task
+from tasktune.spec.loader import action_stages, load_task
 from tasktune.task.outcome import judge_action
 
 
@@ -138,3 +138,44 @@ def test_an_execution_does_not_depend_on_the_executions_before_it():
     histories = [np.concatenate([h.reshape(-1) for h, _ in r.phases.values()]) for r in runs]
     for other in histories[1:]:
         assert np.array_equal(histories[0], other)
+
+
+class _KnockingLid:
+    """A scripted cell: every action succeeds, but the first closings of the lid knock the container
+    out of the holder, so the task fails (the lid action alone looks fine)."""
+
+    workers = 1
+
+    def __init__(self, task, knocks: int):
+        self.task, self.knocks, self.closings = task, knocks, 0
+
+    def evaluate(self, jobs):
+        from tasktune.optim.base import Trial
+        from tasktune.optim.evaluators import Evaluation
+
+        out = []
+        for params, _, _, until in jobs:
+            ok = Trial(1.0, True, False, True, True, True)
+            task_ok = until == len(self.task.spec.actions) - 1 and self.closings >= self.knocks
+            self.closings += until == len(self.task.spec.actions) - 1
+            task = Trial(1.0, True, False, True, True, task_ok, None if task_ok else "container knocked out")
+            out.append(Evaluation(params, task, (ok,) * len(self.task.spec.actions)))
+        return out
+
+    def close(self):
+        pass
+
+
+def test_the_last_action_is_tuned_until_the_whole_task_succeeds():
+    from tasktune.optim.run import Optimization, Phase, RunSpec
+    from tasktune.scenario import Scenario
+
+    task = load_task("assembly")
+    spec = RunSpec(task="assembly", phases=[Phase("random", "stages")], seed=0, budget=40,
+                   scenario=Scenario((0.0, 0.0), {}).as_dict())
+    summary = Optimization(spec, _KnockingLid(task, knocks=3), task=task).run()
+    assert summary.success  # before the fix: the first lid closing ended the run, the task failed
+    # one execution per stage of the first two actions; then the lid's pick (the scripted cell's first
+    # knock) and its closings: two more knocks, then one that holds
+    earlier = sum(len(action_stages(task.spec, k)) for k in range(len(task.spec.actions) - 1))
+    assert summary.executions == earlier + 1 + 3

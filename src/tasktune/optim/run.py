@@ -212,6 +212,14 @@ class Optimization:
         last_action = action is None or action == len(self.task.spec.actions) - 1
         return self.spec.until == "budget" and goal == "success" and last_action
 
+    def _reached(self, goal: str, action: int | None, judged: Trial, task: Trial) -> bool:
+        """The last action's success is the task's: it must also leave every earlier part in place
+        (the lid may close the container and knock it out of the holder)."""
+        last_action = action is None or action == len(self.task.spec.actions) - 1
+        if goal == "success" and last_action:
+            return judged.success and task.success
+        return bool(getattr(judged, goal))
+
     def _elapsed(self) -> float:
         """Wall time of the run so far, earlier sessions of a resumed run included."""
         before = self._replay[-1].elapsed_s if self._replay else 0.0
@@ -268,7 +276,7 @@ class Optimization:
             fresh = [r.as_entry() for r in new if r.index > len(self._replay)]
             if self.log is not None and fresh:
                 self.log.append(fresh)
-            reached = [getattr(t, goal) for t in trials]
+            reached = [self._reached(goal, action, judged, task) for judged, task in outcomes]
             if any(reached) and not self._keeps_going(goal, action):
                 params.update(space.to_dict(candidates[reached.index(True)]))
                 return True
