@@ -553,7 +553,7 @@ def report(
     summary = build_report(out, root, benchmarks=benchmark or None, simulate=not no_sim)
     typer.echo(f"report: {summary['index']} (Markdown: {summary['markdown']}, {len(summary['images'])} pictures)")
     for best in summary["efficiency"]:
-        typer.echo(f"section IV-C, {best['directory']}: {best['entry']} against hill-climb, "
+        typer.echo(f"section IV-C, {best['directory']}: {best['entry']} against {best['reference']}, "
                    f"{100 * best['efficiency_median']:.0f} % by medians, {100 * best['efficiency_mean']:.0f} % by "
                    "means (paper: 95 %)")
     for m in summary["missing"]:

@@ -201,7 +201,8 @@ def build_report(out: Path, root: Path = Path("."), benchmarks: list[Path] | Non
     index.write_text(env.get_template("index.html.j2").render(**context))
     markdown = out / "report.md"
     markdown.write_text(env.get_template("report.md.j2").render(**context))
-    best = [{"directory": b["directory"], **(b["efficiency"]["best"] or {})} for b in benches
+    best = [{"directory": b["directory"], "reference": b["efficiency"]["reference"], **(b["efficiency"]["best"] or {})}
+            for b in benches
             if b["efficiency"]["best"]]
     return {"index": index, "markdown": markdown, "images": sorted(str(img / n) for n in written),
             "missing": missing, "efficiency": best}
