@@ -72,3 +72,21 @@ def test_a_process_pool_gives_the_serial_trajectory(optimizer, peg_task, serial,
 @pytest.mark.parametrize("optimizer", OPTIMIZERS, ids=lambda o: f"{o[0]}-x{o[2]}")
 def test_ray_gives_the_serial_trajectory(optimizer, peg_task, serial, ray_evaluator):
     assert trajectory(ray_evaluator, peg_task, *optimizer) == serial[optimizer]
+
+
+def test_a_local_ray_for_one_process_at_a_time_has_one_cpu():
+    """`bench optimizers --ray --workers 1` runs one process at a time, as the pool does: the local
+    Ray it starts has one CPU (it had all of the machine's, which made a 1-worker baseline a 2-worker one)."""
+    pytest.importorskip("ray")
+    import subprocess
+    import sys
+    import tempfile
+
+    code = ("import os; from tasktune.optim.processes import processes; p = processes(1, ray=True); "
+            "print(p.workers); p.ray.shutdown()")
+    with tempfile.TemporaryDirectory(prefix="ray", dir="/tmp") as scratch:  # Ray's socket paths must be short
+        env = {**os.environ, "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0", "RAY_TMPDIR": scratch}
+        env.pop("RAY_ADDRESS", None)
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    assert out.returncode == 0, out.stderr[-500:]
+    assert out.stdout.strip().splitlines()[-1] == "1"

@@ -60,4 +60,6 @@ def connect_ray(workers: int | None = None, address: str | None = None):
 
 
 def processes(workers: int, ray: bool = False, address: str | None = None):
-    return RayProcesses(workers if workers > 1 else None, address) if (ray or address) else LocalProcesses(workers)
+    """`workers` processes at once: a local pool, or a local Ray of `workers` CPUs (a cluster at
+    `address` brings its own CPUs)."""
+    return RayProcesses(workers, address) if (ray or address) else LocalProcesses(workers)
