@@ -86,10 +86,8 @@ def vision_choice(items: list[str], definition):
     return parsed
 
 
-def action_models(items: list[str], definition, option: str) -> dict:
-    """ACTION=DIR pairs -> per-action warm-start phases."""
-    from .bench.optimizers import action_warm_starts
-
+def action_models(items: list[str], definition, option: str) -> dict[str, str]:
+    """ACTION=DIR pairs (comma-separated, repeatable) -> {action: model directory}, validated."""
     models = {}
     for item in items:
         for part in filter(None, (p.strip() for p in item.split(","))):
@@ -100,7 +98,7 @@ def action_models(items: list[str], definition, option: str) -> dict:
                 known = ", ".join(a.name for a in definition.spec.actions)
                 raise TaskTuneError(f"{option}: unknown action '{action}' in {definition.name} (actions: {known})")
             models[action] = directory
-    return action_warm_starts(models)
+    return models
 
 
 def parse_programming_error(text: str, space):
@@ -208,6 +206,7 @@ def optimize(
     json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Find parameters that make the task succeed, from a programming error and a vision error."""
+    from .bench.optimizers import action_warm_starts
     from .optim import registry
     from .optim.run import Phase, RunSpec
     from .optim.session import new_run, reopen_run, run_optimization
@@ -236,7 +235,8 @@ def optimize(
                        f"execution at a time whatever --workers says", err=True)
         spec = RunSpec(task=task, phases=phases, seed=seed, budget=budget or 500, until=until, batch=batch,
                        overrides=list(set_), scenario=scenario.as_dict(), parallel=workers,
-                       action_warm_starts=action_models(action_model, definition, "--action-model"))
+                       action_warm_starts=action_warm_starts(action_models(action_model, definition,
+                                                                           "--action-model")))
         log, definition = new_run(spec, out)
     report = run_optimization(spec, log, definition, resume=resume is not None, workers=workers, ray=ray,
                               ray_address=ray_address, progress=not json_out)
@@ -416,11 +416,9 @@ def bench_optimizers(
                if model is not None and "model" in registry.required_options(name)}
     if not action_models_ and any(e.startswith("parts+") for e in entries):
         action_models_ = [default_action_models(task)]
-    warm = action_models(action_models_, load_task(task), "--action-models")
-    out = out or default_out(task)
-    report = run_benchmark(entries, runs=runs, budget=budget, seed=seed, workers=workers, out=out,
-                           task_name=task, options=options, ray=ray, ray_address=ray_address,
-                           action_models={k: p.options["model"] for k, p in warm.items()})
+    report = run_benchmark(entries, runs=runs, budget=budget, seed=seed, workers=workers,
+                           out=out or default_out(task), task_name=task, options=options, ray=ray, ray_address=ray_address,
+                           action_models=action_models(action_models_, load_task(task), "--action-models"))
     console().print(report["table"])
     console().print(f"CSV: {report['csv']}  plot: {report['plot']}")
 
@@ -440,9 +438,7 @@ def bench_rl(
     rows = []
     for run_dir in run_dirs:  # each model's row is kept as soon as it is measured
         rows.append(model_indices(run_dir, episodes, sim_episodes))
-        if out is not None:
-            merge_report(out, rows[-1:])
-    report = merge_report(out, []) if out is not None else {"models": rows, "table": table(rows)}
+        report = merge_report(out, rows[-1:]) if out is not None else {"models": rows, "table": table(rows)}
     if json_out:
         print_json(report)
     else:

@@ -23,9 +23,9 @@ import numpy as np
 
 from ..errors import TaskTuneError
 from ..optim import registry
-from ..progress import progress_bar
 from ..optim.processes import processes
 from ..optim.run import Phase
+from ..progress import progress_bar
 from ..scenario import scenarios
 from ..spec.loader import load_task
 
@@ -205,13 +205,13 @@ def run_benchmark(entries: list[str], runs: int = 20, budget: int = 500, seed: i
     needing = [e for e in entries if uses_action_models(e)]
     if needing and not action_models:
         raise TaskTuneError(f"--optimizers {needing[0]}: 'parts+' needs --action-models ACTION=DIR,...")
+    task = load_task(task_name)
     warm = action_warm_starts(action_models or {})
-    unknown = [a for a in warm if a not in [x.name for x in load_task(task_name).spec.actions]]
+    unknown = [a for a in warm if a not in {x.name for x in task.spec.actions}]
     if unknown:
         raise TaskTuneError(f"--action-models: unknown action '{unknown[0]}' in {task_name}")
     out.mkdir(parents=True, exist_ok=True)
     csv_path = out / "runs.csv"
-    task = load_task(task_name)
     cases = [s.as_dict() for s in scenarios(task, runs, seed)]
     same = {"scenario_seed": seed, "budget": budget, "task": task_name, "task_hash": task.content_hash}
     done = {_key(r) for r in read_rows(csv_path)}

@@ -18,7 +18,6 @@ from ..spec.loader import load_task
 OPTIMIZATION_EXECUTIONS = 80
 BENCHMARK = {"entries": ["hill-climb:stages"], "runs": 20, "budget": 30}
 RECORDING_POINTS = 4  # per axis of the peg-in-hole recording: 256 executions of the whole task
-PAPER_RECORDING_MINUTES = 1400
 
 
 def _evaluator(task, backend: str, workers: int):

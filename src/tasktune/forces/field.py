@@ -37,7 +37,7 @@ class ForceField:
             durations = {p: f[f"durations/{p}"][...].astype(np.float64) for p in self.header.phases}
             self.outcomes = {flag: f[f"outcome/{flag}"][...].reshape(self.grid.shape) for flag in FLAGS}
             self.simulation_time_s = float(f["wall_time"][...].sum())
-        axes = (self.grid.values,) * len(self.grid.parameters)
+        self._axes = axes = (self.grid.values,) * len(self.grid.parameters)
         self.phases = tuple(self.header.phases)
         self.length = self.header.length
         stacked = np.concatenate(
@@ -73,7 +73,7 @@ class ForceField:
         """The mean offset of the grid points that succeeded (zero for a grid coarser than 1 mm, or
         with no success): where the task truly succeeds."""
         points = np.argwhere(self.outcomes["success"])
-        if self.grid.span / self.grid.points > 0.0011 or not len(points):
+        if not self.grid.fine or not len(points):
             return np.zeros(len(self.grid.parameters))
         return self.grid.values[points].mean(axis=0)
 
@@ -81,9 +81,8 @@ class ForceField:
         """The recorded outcome interpolated linearly between grid points (1 where every neighbour has
         it, 0 outside the grid): how deep inside the region of `flag` the offset lies."""
         if flag not in self._levels:
-            axes = (self.grid.values,) * len(self.grid.parameters)
-            self._levels[flag] = RegularGridInterpolator(axes, self.outcomes[flag].astype(np.float64), method="linear",
-                                                         bounds_error=False, fill_value=0.0)
+            self._levels[flag] = RegularGridInterpolator(self._axes, self.outcomes[flag].astype(np.float64),
+                                                         method="linear", bounds_error=False, fill_value=0.0)
         return float(self._levels[flag](np.asarray(offset, dtype=float).reshape(1, -1))[0])
 
     def outcome(self, offset, flag: str = "success") -> bool:
@@ -91,6 +90,6 @@ class ForceField:
         offset = np.asarray(offset, dtype=float).reshape(-1)
         if not self.in_known_range(offset):
             return False
-        step = self.grid.span / self.grid.points
-        index = tuple(np.clip(np.round((offset + self.grid.span / 2) / step - 0.5).astype(int), 0, self.grid.points - 1))
+        index = tuple(np.clip(np.round((offset + self.grid.span / 2) / self.grid.step - 0.5).astype(int), 0,
+                              self.grid.points - 1))
         return bool(self.outcomes[flag][index])

@@ -30,10 +30,18 @@ class Grid:
                    tuple(a.axis for a in spec.axes), spec.points, spec.span)
 
     @property
+    def step(self) -> float:
+        return self.span / self.points
+
+    @property
+    def fine(self) -> bool:
+        """A 1 mm grid: its points judge success where they stand (a 5 mm grid has too few near it)."""
+        return self.step <= 0.0011
+
+    @property
     def values(self) -> np.ndarray:
         """The points of one axis: the centres of `points` equal cells tiling [-span/2, +span/2]."""
-        step = self.span / self.points
-        return -self.span / 2 + step * (np.arange(self.points) + 0.5)
+        return -self.span / 2 + self.step * (np.arange(self.points) + 0.5)
 
     @property
     def shape(self) -> tuple[int, ...]:

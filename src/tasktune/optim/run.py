@@ -133,7 +133,8 @@ def summarize(spec: RunSpec, records: list[Record], wall_time: float) -> RunSumm
         optimizer=spec.label, seed=spec.seed, success=first("success") is not None,
         executions=len(records), executions_to_success=first("success"),
         executions_to_centering=first("centered"),
-        wall_time_to_success_s=next((r.elapsed_s for r in records if r.task.success), None), best_reward=best.task.reward if best else float("nan"),
+        wall_time_to_success_s=next((r.elapsed_s for r in records if r.task.success), None),
+        best_reward=best.task.reward if best else float("nan"),
         best_params=best.params if best else {}, scenario=spec.scenario, wall_time_s=wall_time,
         records=records,
     )
@@ -206,17 +207,19 @@ class Optimization:
                 if not self._tune(stage.parameters, params, index, stage.goal, phase, limit):
                     return  # a stage that never reached its goal: the later ones cannot
 
+    def _is_last(self, action: int | None) -> bool:
+        """Whether tuning `action` (None: the whole task) decides the task's own success."""
+        return action is None or action == len(self.task.spec.actions) - 1
+
     def _keeps_going(self, goal: str, action: int | None) -> bool:
         """With --until budget, the task's own success does not end the search (an earlier action's
         or a stage's goal still does: the next one is tuned from there)."""
-        last_action = action is None or action == len(self.task.spec.actions) - 1
-        return self.spec.until == "budget" and goal == "success" and last_action
+        return self.spec.until == "budget" and goal == "success" and self._is_last(action)
 
     def _reached(self, goal: str, action: int | None, judged: Trial, task: Trial) -> bool:
         """The last action's success is the task's: it must also leave every earlier part in place
         (the lid may close the container and knock it out of the holder)."""
-        last_action = action is None or action == len(self.task.spec.actions) - 1
-        if goal == "success" and last_action:
+        if goal == "success" and self._is_last(action):
             return judged.success and task.success
         return bool(getattr(judged, goal))
 
@@ -224,9 +227,6 @@ class Optimization:
         """Wall time of the run so far, earlier sessions of a resumed run included."""
         before = self._replay[-1].elapsed_s if self._replay else 0.0
         return before + time.perf_counter() - self._started
-
-    def _logged_elapsed(self, index: int) -> float:
-        return self._replay[index].elapsed_s if index < len(self._replay) else self._elapsed()
 
     def _finished(self, limit: int | None = None) -> bool:
         spec = self.spec
@@ -265,10 +265,11 @@ class Optimization:
             outcomes = self._evaluate(jobs, action, action_name, getattr(optimizer, "uses_forces", False))
             trials = [judged for judged, _ in outcomes]
             optimizer.tell(candidates, trials)
-            now = self._elapsed() if len(self.records) >= len(self._replay) else None
-            new = [Record(len(self.records) + i + 1, action_name, job[0], judged, task, optimizer.name, names,
-                          now if now is not None else self._logged_elapsed(len(self.records) + i))
-                   for i, (job, (judged, task), names) in enumerate(zip(jobs, outcomes, clipped))]
+            now = self._elapsed()  # a logged execution keeps the time it had when it was first run
+            elapsed = [self._replay[k].elapsed_s if k < len(self._replay) else now
+                       for k in range(len(self.records), len(self.records) + len(jobs))]
+            new = [Record(len(self.records) + i + 1, action_name, job[0], judged, task, optimizer.name, names, at)
+                   for i, (job, (judged, task), names, at) in enumerate(zip(jobs, outcomes, clipped, elapsed))]
             for record in new:
                 self.records.append(record)
                 if self.progress is not None:

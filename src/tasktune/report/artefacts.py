@@ -18,6 +18,7 @@ import numpy as np
 import yaml
 
 from ..bench.optimizers import ACTION_MODELS, _counts, parse_rows, summary_table
+from ..bench.recordings import PAPER_MINUTES
 from ..errors import TaskTuneError
 from . import paper
 
@@ -28,7 +29,7 @@ RECORDING_DIRS = (Path("src/tasktune/recordings"), Path("recordings"))
 REFERENCE = "hill-climb"  # the TOF hill climber, Algorithm 1, all parameters at once (joint)
 TASK_REFERENCES = {"assembly": "hill-climb:actions"}  # the TOF's own order on a multi-action task
 TASK_HYBRIDS = {"assembly": "parts+bobyqa:stages"}  # the RL entry the comparison asks for when none ran
-PAPER_RECORDINGS = {"grasp": "250 min", "insertion": "300 min", "peg-in-hole": "1400 min"}  # section IV-A
+PAPER_RECORDINGS = {kind: f"{minutes} min" for kind, minutes in PAPER_MINUTES.items()}  # section IV-A
 
 
 @dataclass(frozen=True)
@@ -97,7 +98,9 @@ OURS_TABLE1 = {
     "grasp-forces": "fictitious, the shipped grasp recording interpolated (40 × 40 points, 1 mm); reward eq. (7) − 1",
     "insertion-forces": "fictitious, the shipped insertion recording interpolated (40 × 40 points, 1 mm); "
                         "reward eq. (7) − 1",
-    "peg-in-hole-forces": "fictitious, the shipped whole-task recording (8⁴ = 4096 points, 5 mm); reward eq. (7) − 1",
+    "peg-in-hole-forces": "fictitious, histories composed from the shipped 1 mm grasp and insertion recordings through "
+                          "the in-hand offset (source: composed; the paper's 8⁴ = 4096-point 5 mm whole-task recording "
+                          "with source: joint); reward eq. (7) − 1",
 }
 
 

@@ -155,7 +155,7 @@ class PositionEnv(CellPicture, gym.Env):
 
     def observation_for(self, values: dict[str, float], forces=None) -> np.ndarray:
         """What the model would observe at these parameters (an optimizer's view; forces unused)."""
-        self.params = self.space.to_vector({**self.space.defaults, **{k: values[k] for k in self.space.names}})
+        self.params = self.space.to_vector(values)
         return self.observe()
 
     def observe(self) -> np.ndarray:

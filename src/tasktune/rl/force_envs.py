@@ -212,7 +212,7 @@ class ForceEnv(CellPicture, gym.Env):
         return self.field(offset)
 
     def recorded_success(self, offset: np.ndarray) -> bool:
-        if self.field.grid.span / self.field.grid.points <= 0.0011:  # a 1 mm grid: what happened there
+        if self.field.grid.fine:  # what happened there
             if self.success_level is not None:  # only well inside the recorded region
                 return self.field.outcome_level(offset, "success") >= self.success_level
             return self.field.outcome(offset, "success")
@@ -235,7 +235,7 @@ class ForceEnv(CellPicture, gym.Env):
         """What the model observes after an execution at `values` that measured `forces` (phase ->
         (history, duration)); none yet (the first proposal) reads as zeros, as outside the known range."""
         self._remember()
-        self.params = self.space.to_vector({**self.space.defaults, **{k: values[k] for k in self.space.names}})
+        self.params = self.space.to_vector(values)
         if forces is None:
             forces = {p: (np.zeros((self.field.length, 6)), 0.0) for p in self.field.phases}
         self.last_features = self.features({p: forces[p][0] for p in self.field.phases},
