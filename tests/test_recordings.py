@@ -129,6 +129,10 @@ def test_interpolation_is_exact_at_grid_points_between_them_in_between_and_zero_
 def test_bad_recording_input_is_one_line(serial, tmp_path):
     assert_one_line_error(tasktune("record", "insertion", "--set", SMALL[0], "--out", str(serial)), "--resume")
     assert_one_line_error(tasktune("record", "nope", "--out", str(tmp_path / "x.h5")), "no recording 'nope'")
+    # a grid wider than the bounds on both sides (the check once read `not low_ok and high_ok`)
+    assert_one_line_error(tasktune("record", "insertion", "--set", "forces.recordings.insertion.span=0.2",
+                                   "--out", str(tmp_path / "wide.h5")), "does not fit insert.x's bounds")
+    assert not (tmp_path / "wide.h5").exists()
     assert_one_line_error(tasktune("record", "--resume", str(tmp_path / "missing.h5")), "no such recording")
     garbage = tmp_path / "garbage.h5"
     garbage.write_bytes(b"not hdf5 at all")

@@ -74,7 +74,7 @@ class Header:
         grid = Grid.of(spec)
         for name in grid.parameters:  # the robot executes nominal values; the offsets must be reachable ones
             p = task.space[name]
-            if not p.low <= p.default - grid.limit and p.default + grid.limit <= p.high:
+            if not (p.low <= p.default - grid.limit and p.default + grid.limit <= p.high):
                 raise TaskTuneError(f"{task_name}: forces.recordings.{kind}: its grid (+-{1000 * grid.limit:g} mm) "
                                     f"does not fit {name}'s bounds [{p.low:g}, {p.high:g}] around {p.default:g}")
         names = [a.name for a in task.spec.actions]
