@@ -19,6 +19,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .rewards import REWARDS, Distances
+from .spec.schema import flat_normals
 
 
 @dataclass(frozen=True)
@@ -36,9 +37,7 @@ class Criteria:
         """Whether the object's axis, `offset` from the seat's, is within the clearance."""
         if self.profile == "round":
             return bool(np.linalg.norm(offset) <= self.clearance)
-        sides = {"square": 4, "hexagon": 6}[self.profile]
-        start = np.pi / sides if self.profile == "hexagon" else 0.0
-        normals = self.yaw + start + 2 * np.pi * np.arange(sides) / sides
+        normals = self.yaw + flat_normals(self.profile)
         return bool(np.max(np.cos(normals) * offset[0] + np.sin(normals) * offset[1]) <= self.clearance)
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..spec.schema import (ROUND_HOLE_WALLS, SIDES, Box, Cone, Container, Cylinder, Hole, ObjectSpec, Prism, Sphere,
-                           polygon_corners)
+                           flat_normals, polygon_corners)
 from .bullet import pb
 
 # PyBullet drops the 17th piece of a compound shape silently (measured: a hole of 16 walls and a
@@ -74,12 +74,9 @@ def prism_mesh(profile: str, inscribed: float, height: float, z_offset: float = 
 def ring_boxes(profile: str, inscribed: float, thickness: float, z0: float, z1: float):
     """(half extents, position, orientation) of the walls of a square or hexagonal ring whose inside
     is `inscribed` from the axis: one box per side, long enough to close the corners."""
-    sides = SIDES[profile]
-    start = np.pi / sides if profile == "hexagon" else 0.0  # the wall normals: the flats' directions
-    half_len = (inscribed + thickness) * np.tan(np.pi / sides)
+    half_len = (inscribed + thickness) * np.tan(np.pi / SIDES[profile])
     boxes = []
-    for k in range(sides):
-        a = start + 2 * np.pi * k / sides
+    for a in flat_normals(profile):  # one wall per flat, facing it
         centre = inscribed + thickness / 2
         boxes.append(([thickness / 2, half_len, (z1 - z0) / 2], [centre * np.cos(a), centre * np.sin(a), (z0 + z1) / 2],
                       list(pb.getQuaternionFromEuler([0, 0, a]))))

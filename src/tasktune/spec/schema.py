@@ -137,6 +137,13 @@ def polygon_corners(profile: str, inscribed: float) -> np.ndarray:
     return np.stack([circum * np.cos(angles), circum * np.sin(angles)], axis=1)
 
 
+def flat_normals(profile: str) -> np.ndarray:
+    """Directions of a square's or hexagon's flats (its walls' normals), laid out as polygon_corners."""
+    sides = SIDES[profile]
+    start = np.pi / sides if profile == "hexagon" else 0.0
+    return start + 2 * np.pi * np.arange(sides) / sides
+
+
 def cavity_reach_of(profile: str, inscribed: float) -> float:
     """From the axis to a corner of a cavity whose walls are `inscribed` from the axis."""
     sides = ROUND_HOLE_WALLS if profile == "round" else SIDES[profile]
