@@ -90,3 +90,19 @@ def test_a_local_ray_for_one_process_at_a_time_has_one_cpu():
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
     assert out.returncode == 0, out.stderr[-500:]
     assert out.stdout.strip().splitlines()[-1] == "1"
+
+
+def test_random_search_asked_ahead_stops_where_one_at_a_time_stops(peg_task, pool, ray_evaluator):
+    """With 2 workers random search asks 16 candidates at once (its proposals need no results), yet the run
+    is the one-at-a-time run: the same executions, ending at the same first success."""
+    def run(evaluator, parallel):
+        scenario = Scenario((0.002, -0.001), {"grasp.x": 0.004}).as_dict()
+        records = Optimization(RunSpec(task="peg-in-hole", phases=[Phase("random", "joint")], seed=0, budget=40,
+                                       scenario=scenario, parallel=parallel), evaluator, task=peg_task).run().records
+        return [(r.params, dataclasses.replace(r.task, wall_time_s=0.0)) for r in records]
+
+    one_at_a_time = run(SerialEvaluator(peg_task), 1)
+    assert 8 < len(one_at_a_time) < 40 and one_at_a_time[-1][1].success
+    assert not any(task.success for _, task in one_at_a_time[:-1])
+    assert run(pool, 2) == one_at_a_time
+    assert run(ray_evaluator, 2) == one_at_a_time

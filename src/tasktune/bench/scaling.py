@@ -15,7 +15,7 @@ from ..optim.run import Optimization, Phase, RunSpec
 from ..scenario import Scenario
 from ..spec.loader import load_task
 
-OPTIMIZATION_EXECUTIONS = 80
+OPTIMIZATION_EXECUTIONS = 500  # the default budget: a whole optimization, start-up included
 BENCHMARK = {"entries": ["hill-climb:stages"], "runs": 20, "budget": 30}
 RECORDING_POINTS = 4  # per axis of the peg-in-hole recording: 256 executions of the whole task
 
@@ -85,7 +85,7 @@ def recording(backend: str, workers: int) -> dict:
 def run_scaling(backends=("pool", "ray"), workers=(1, 2), progress: bool = True) -> dict:
     os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"  # a local Ray stays on loopback
     task = load_task("peg-in-hole")
-    workloads = {"one batched optimization (random, 80 executions)": lambda b, w: optimization(task, b, w),
+    workloads = {f"one batched optimization (random, {OPTIMIZATION_EXECUTIONS} executions)": lambda b, w: optimization(task, b, w),
                  "optimizer benchmark (hill-climb:stages, 20 processes)": benchmark,
                  f"recording (peg-in-hole, {RECORDING_POINTS ** 4} whole executions)": recording}
     rows, startups = [], {}

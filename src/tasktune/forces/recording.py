@@ -22,8 +22,10 @@ from __future__ import annotations
 import json
 import os
 import time
+from contextlib import closing
 from dataclasses import dataclass
 from importlib.metadata import PackageNotFoundError, version
+from itertools import islice
 from pathlib import Path
 from typing import Any
 
@@ -216,7 +218,7 @@ def record(kind: str | None, task_name: str, out: Path, *, resume: bool = False,
     """Make (or continue) a recording; returns its summary."""
     from ..progress import progress_bar
 
-    from ..optim.evaluators import make_evaluator
+    from ..optim.evaluators import make_evaluator, stream
 
     if resume:
         header, carried = _carry_over(out)
@@ -255,11 +257,13 @@ def record(kind: str | None, task_name: str, out: Path, *, resume: bool = False,
     try:
         with progress_bar(f"recording {header.kind}", progress) as bar:
             job = bar.add_task("points", total=header.grid.size, completed=header.grid.size - len(todo))
-            for start in range(0, len(todo), batch):
-                indices = todo[start: start + batch]
-                jobs = [execution_of(task, header.grid, offsets[i], header.action) for i in indices]
-                writer.write(indices, evaluator.evaluate(jobs))
-                bar.advance(job, len(indices))
+            jobs = [execution_of(task, header.grid, offsets[i], header.action) for i in todo]
+            # streamed: no worker waits for a batch's slowest point; written (and resumable) per batch
+            with closing(stream(evaluator, jobs)) as evaluations:
+                for start in range(0, len(todo), batch):
+                    indices = todo[start: start + batch]
+                    writer.write(indices, list(islice(evaluations, len(indices))))
+                    bar.advance(job, len(indices))
     finally:
         evaluator.close()
         writer.close()

@@ -73,6 +73,9 @@ class Optimizer(ABC):
     # "batch": it proposes several candidates at once (N executions in flight for N workers);
     # "sequential": each proposal needs the previous result (the faithful TOF hill climber, BOBYQA).
     parallel: str = "sequential"
+    # True when proposals do not depend on results (random search): a run may ask ahead of its workers
+    # and stop at the first success, the same run whatever the batch
+    feedback_free: bool = False
 
     @classmethod
     def parallel_options(cls, workers: int, dim: int) -> dict[str, Any]:

@@ -11,7 +11,7 @@ import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
-from typing import Protocol, Sequence
+from typing import Iterator, Protocol, Sequence
 
 import numpy as np
 
@@ -56,6 +56,13 @@ class Evaluator(Protocol):
     def close(self) -> None: ...
 
 
+def stream(evaluator, jobs: Sequence[Job]) -> Iterator[Evaluation]:
+    """The evaluations in submission order, each as soon as it and those before it are done; a
+    consumer that stops early leaves the rest unexecuted where the evaluator can cancel them."""
+    streamed = getattr(evaluator, "stream", None)
+    yield from streamed(jobs) if streamed is not None else evaluator.evaluate(jobs)
+
+
 class SerialEvaluator:
     workers = 1
 
@@ -63,7 +70,10 @@ class SerialEvaluator:
         self.executor = Executor(task)
 
     def evaluate(self, jobs):
-        return [evaluate_with(self.executor, job) for job in jobs]
+        return list(self.stream(jobs))
+
+    def stream(self, jobs):
+        return (evaluate_with(self.executor, job) for job in jobs)
 
     def close(self):
         self.executor.close()
@@ -81,6 +91,10 @@ def _evaluate_in_worker(job: Job) -> Evaluation:
     return evaluate_with(_worker_executor, job)
 
 
+def _worker_ready() -> int:
+    return os.getpid()
+
+
 class PoolEvaluator:
     """A local process pool; `spawn` so workers never inherit a parent's PyBullet or Ray state."""
 
@@ -90,9 +104,22 @@ class PoolEvaluator:
             self.workers, mp_context=multiprocessing.get_context("spawn"),
             initializer=_init_worker, initargs=(task,),
         )
+        # The pool spawns a process only when no worker is idle: an optimization that starts with one
+        # execution would start its second worker seconds later, mid-run. Start them all now, together.
+        for ready in [self.pool.submit(_worker_ready) for _ in range(self.workers)]:
+            ready.result()
 
     def evaluate(self, jobs):
         return list(self.pool.map(_evaluate_in_worker, jobs))
+
+    def stream(self, jobs):
+        futures = [self.pool.submit(_evaluate_in_worker, job) for job in jobs]
+        try:
+            for future in futures:
+                yield future.result()
+        finally:
+            for future in futures:
+                future.cancel()
 
     def close(self):
         self.pool.shutdown(cancel_futures=True)
@@ -110,8 +137,33 @@ class RayEvaluator:
         self.actors = [actor.remote(task) for _ in range(self.workers)]
 
     def evaluate(self, jobs):
-        refs = [self.actors[i % self.workers].evaluate.remote(job) for i, job in enumerate(jobs)]
-        return self.ray.get(refs)
+        return list(self.stream(jobs))
+
+    def stream(self, jobs):
+        """One execution per actor at a time, the next job to whichever actor is free first (an actor
+        given every other job would sit idle behind the other's long executions); results in order."""
+        jobs, finished, running = list(jobs), {}, {}  # running: ref -> (job index, actor)
+        idle, submitted, yielded = list(self.actors), 0, 0
+        try:
+            while yielded < len(jobs):
+                while idle and submitted < len(jobs):
+                    actor = idle.pop(0)
+                    running[actor.evaluate.remote(jobs[submitted])] = (submitted, actor)
+                    submitted += 1
+                while yielded in finished:
+                    yield finished.pop(yielded)
+                    yielded += 1
+                if running and yielded < len(jobs):
+                    ready, _ = self.ray.wait(list(running), num_returns=1)
+                    index, actor = running.pop(ready[0])
+                    finished[index] = self.ray.get(ready[0])
+                    idle.append(actor)
+        finally:
+            for ref in running:  # the consumer stopped early: what has not run yet need not run
+                try:
+                    self.ray.cancel(ref)
+                except Exception:  # a Ray that cannot cancel a running actor task lets it finish
+                    pass
 
     def close(self):
         for a in self.actors:

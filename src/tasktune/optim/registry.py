@@ -101,8 +101,15 @@ def make_optimizer(name: str, space, start, seed: int, parallel: int = 1, **opti
     return optimizer
 
 
+ASK_AHEAD = 8  # batches per worker a feedback-free optimizer proposes at once
+
+
 def default_batch(optimizer) -> int:
     """Candidates per ask: a CMA-ES generation; the executions in flight for a batch method; else
     one (the faithful hill climber and BOBYQA are sequential)."""
     size = getattr(optimizer, "ask_size", None)
-    return size() if callable(size) else getattr(optimizer, "in_flight", 1)
+    if callable(size):
+        return size()
+    in_flight = getattr(optimizer, "in_flight", 1)
+    # asked ahead, the workers are never left waiting for the slowest execution of a small batch
+    return in_flight * ASK_AHEAD if optimizer.feedback_free and in_flight > 1 else in_flight

@@ -13,6 +13,7 @@ fresh optimizer with the same seed (verifying it proposes the same candidates) a
 from __future__ import annotations
 
 import time
+from contextlib import closing
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any, Callable, Literal
 
@@ -21,7 +22,7 @@ from ..scenario import Scenario
 from ..spec.loader import TaskDefinition, action_stages, load_task, referenced_parameters
 from ..spec.schema import StageSpec
 from .base import Trial
-from .evaluators import Evaluator
+from .evaluators import Evaluator, stream
 from .registry import default_batch, make_optimizer
 from .runlog import RunLog
 
@@ -262,7 +263,16 @@ class Optimization:
             errors = self.scenario.localization(self.task)
             # tuning action k executes actions 1 to k only: the later ones cannot change its outcome
             jobs = [({**params, **space.to_dict(c)}, errors, None, action) for c in candidates]
-            outcomes = self._evaluate(jobs, action, action_name, getattr(optimizer, "uses_forces", False))
+            outcomes = []
+            with closing(self._evaluate(jobs, action, action_name, getattr(optimizer, "uses_forces", False))) as run:
+                for outcome in run:
+                    outcomes.append(outcome)
+                    # proposals that do not depend on results are asked ahead; the first to reach the
+                    # goal ends the run exactly where a one-at-a-time run would end
+                    if (optimizer.feedback_free and self._reached(goal, action, *outcome)
+                            and not self._keeps_going(goal, action)):
+                        break
+            candidates, jobs, clipped = candidates[:len(outcomes)], jobs[:len(outcomes)], clipped[:len(outcomes)]
             trials = [judged for judged, _ in outcomes]
             optimizer.tell(candidates, trials)
             now = self._elapsed()  # a logged execution keeps the time it had when it was first run
@@ -284,9 +294,8 @@ class Optimization:
         params.update(space.to_dict(optimizer.best[0]))
         return False
 
-    def _evaluate(self, jobs, action: int | None, action_name: str | None,
-                  forces: bool = False) -> list[tuple[Trial, Trial]]:
-        """(judged, whole-task) trials; logged executions come from the log, verified to be the same."""
+    def _evaluate(self, jobs, action: int | None, action_name: str | None, forces: bool = False):
+        """(judged, whole-task) trials in order; logged executions come from the log, verified to be the same."""
         done = len(self.records)
         logged = self._replay[done: done + len(jobs)]
         for record, (params, *_) in zip(logged, jobs):
@@ -294,11 +303,11 @@ class Optimization:
                 raise TaskTuneError(
                     f"cannot resume: execution {record.index} in the log is not what {self.spec.label} "
                     f"with seed {self.spec.seed} proposes (was the log edited?)")
-        outcomes = [(r.trial, r.task) for r in logged]
+        yield from ((r.trial, r.task) for r in logged)
         if len(logged) < len(jobs):
-            for e in self.evaluator.evaluate(jobs[len(logged):]):
-                judged = e.judged(action)
-                if forces:  # the optimizer reads the wrench histories: they go into its trials (and the log)
-                    judged = replace(judged, forces=e.phases)
-                outcomes.append((judged, e.task))
-        return outcomes
+            with closing(stream(self.evaluator, jobs[len(logged):])) as evaluations:
+                for e in evaluations:
+                    judged = e.judged(action)
+                    if forces:  # the optimizer reads the wrench histories: they go into its trials (and the log)
+                        judged = replace(judged, forces=e.phases)
+                    yield judged, e.task
