@@ -488,7 +488,8 @@ def record(
     task: str = typer.Option("peg-in-hole", "--task", help=TASK_HELP),
     out: Optional[Path] = typer.Option(None, "--out", help="The HDF5 file (default recordings/<task>-<kind>.h5)."),
     resume: Optional[Path] = typer.Option(None, "--resume", help="Continue this interrupted recording."),
-    workers: int = typer.Option(1, "--workers", min=1, help="Parallel executions (a local process pool)."),
+    workers: Optional[int] = typer.Option(None, "--workers", min=1, help="Parallel executions: a local process "
+                                          "pool (default 1), or Ray actors (default one per CPU of the cluster)."),
     ray: bool = typer.Option(False, "--ray", help="Execute on Ray (local, or RAY_ADDRESS)."),
     ray_address: Optional[str] = typer.Option(None, "--ray-address", help="Join this Ray cluster."),
     set_: list[str] = typer.Option([], "--set", help=SET_HELP),

@@ -17,7 +17,7 @@ from ..spec.loader import load_task
 
 OPTIMIZATION_EXECUTIONS = 500  # the default budget: a whole optimization, start-up included
 BENCHMARK = {"entries": ["hill-climb:stages"], "runs": 20, "budget": 30}
-RECORDING_POINTS = 4  # per axis of the peg-in-hole recording: 256 executions of the whole task
+RECORDING_POINTS = 5  # per axis of the peg-in-hole recording: 625 executions of the whole task
 
 
 def _evaluator(task, backend: str, workers: int):

@@ -212,7 +212,7 @@ def _carry_over(path: Path) -> tuple[Header, dict[str, np.ndarray]]:
         return header, carried
 
 
-def record(kind: str | None, task_name: str, out: Path, *, resume: bool = False, workers: int = 1,
+def record(kind: str | None, task_name: str, out: Path, *, resume: bool = False, workers: int | None = None,
            ray: bool = False, ray_address: str | None = None, progress: bool = True,
            overrides: list[str] | None = None) -> dict[str, Any]:
     """Make (or continue) a recording; returns its summary."""

@@ -140,10 +140,11 @@ class RayEvaluator:
         return list(self.stream(jobs))
 
     def stream(self, jobs):
-        """One execution per actor at a time, the next job to whichever actor is free first (an actor
-        given every other job would sit idle behind the other's long executions); results in order."""
+        """Two executions queued per actor (the second hides Ray's round trip), the next job to whichever
+        actor frees a slot first (an actor given every other job would sit idle behind the other's long
+        executions); results in order."""
         jobs, finished, running = list(jobs), {}, {}  # running: ref -> (job index, actor)
-        idle, submitted, yielded = list(self.actors), 0, 0
+        idle, submitted, yielded = list(self.actors) * 2, 0, 0
         try:
             while yielded < len(jobs):
                 while idle and submitted < len(jobs):
@@ -179,9 +180,11 @@ class _RayCell:
         return evaluate_with(self.executor, job)
 
 
-def make_evaluator(task: TaskDefinition, workers: int = 1, ray: bool = False, ray_address: str | None = None):
+def make_evaluator(task: TaskDefinition, workers: int | None = 1, ray: bool = False, ray_address: str | None = None):
+    """`workers` executions at once: serial for one, else a process pool; on Ray that many actors
+    (None: one per CPU of the cluster)."""
     if ray or ray_address:
-        return RayEvaluator(task, workers if workers > 1 else None, ray_address)
-    if workers > 1:
+        return RayEvaluator(task, workers, ray_address)
+    if (workers or 1) > 1:
         return PoolEvaluator(task, workers)
     return SerialEvaluator(task)
