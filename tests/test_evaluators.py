@@ -106,3 +106,35 @@ def test_random_search_asked_ahead_stops_where_one_at_a_time_stops(peg_task, poo
     assert not any(task.success for _, task in one_at_a_time[:-1])
     assert run(pool, 2) == one_at_a_time
     assert run(ray_evaluator, 2) == one_at_a_time
+
+
+def test_a_pool_starts_every_worker_before_the_first_execution(peg_task):
+    """The executor spawns a process only when no worker is idle: a run starting with one execution got
+    its second worker seconds into the run. Both must be up (and distinct) once the pool exists."""
+    evaluator = PoolEvaluator(peg_task, workers=2)
+    try:
+        processes = list(evaluator.pool._processes.values())
+        assert len(processes) == 2 and all(p.is_alive() for p in processes)
+    finally:
+        evaluator.close()
+
+
+def test_one_worker_on_a_local_ray_is_one_actor_and_none_is_every_cpu():
+    """`record --ray --workers 1` (the scaling baseline) had two actors on this 2-CPU machine."""
+    pytest.importorskip("ray")
+    import subprocess
+    import sys
+    import tempfile
+
+    code = ("import sys; from tasktune.optim.evaluators import make_evaluator; from tasktune.spec.loader import "
+            "load_task; import ray; n = None if sys.argv[1] == 'all' else int(sys.argv[1]); "
+            "e = make_evaluator(load_task('peg-in-hole'), n, ray=True); print(e.workers, "
+            "int(ray.cluster_resources()['CPU'])); e.close(); ray.shutdown()")
+    for workers, expected in (("1", "1 1"), ("all", f"{os.cpu_count()} {os.cpu_count()}")):
+        with tempfile.TemporaryDirectory(prefix="ray", dir="/tmp") as scratch:
+            env = {**os.environ, "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0", "RAY_TMPDIR": scratch}
+            env.pop("RAY_ADDRESS", None)
+            out = subprocess.run([sys.executable, "-c", code, workers], capture_output=True, text=True, env=env,
+                                 timeout=120)
+        assert out.returncode == 0, out.stderr[-500:]
+        assert out.stdout.strip().splitlines()[-1] == expected
