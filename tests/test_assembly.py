@@ -1,6 +1,7 @@
 """The multi-action assembly in PyBullet: physical outcomes per action and for the whole task."""
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -156,9 +157,11 @@ class _KnockingLid:
         out = []
         for params, _, _, until in jobs:
             ok = Trial(1.0, True, False, True, True, True)
-            task_ok = until == len(self.task.spec.actions) - 1 and self.closings >= self.knocks
-            self.closings += until == len(self.task.spec.actions) - 1
-            task = Trial(1.0, True, False, True, True, task_ok, None if task_ok else "container knocked out")
+            last = until == len(self.task.spec.actions) - 1
+            task_ok = last and self.closings >= self.knocks
+            self.closings += last
+            knocked = last and not task_ok  # executions that stop earlier end without a failure
+            task = Trial(1.0, True, False, True, True, task_ok, "container knocked out" if knocked else None)
             out.append(Evaluation(params, task, (ok,) * len(self.task.spec.actions)))
         return out
 
@@ -179,3 +182,83 @@ def test_the_last_action_is_tuned_until_the_whole_task_succeeds():
     # knock) and its closings: two more knocks, then one that holds
     earlier = sum(len(action_stages(task.spec, k)) for k in range(len(task.spec.actions) - 1))
     assert summary.executions == earlier + 1 + 3
+
+
+def test_the_fit_angular_play_keeps_half_the_clearance():
+    """A 50 mm square in a 52 mm cavity passes up to 2.34 degrees turned (50 (cos t + sin t) = 52); keeping
+    half of its 1 mm a side leaves 1.16. The hexagon (30 in 32 across flats) keeps half at 3.49."""
+    from tasktune.spec.schema import angular_play_deg
+
+    task = load_task("assembly")
+    parts = task.spec.objects
+    plays = [angular_play_deg(parts[a.object], parts[a.target], a.fit) for a in task.spec.actions]
+    assert plays == pytest.approx([1.158, 3.495, 1.158], abs=0.002)
+    peg = load_task("peg-in-hole").spec
+    assert angular_play_deg(peg.objects["peg"], peg.objects["hole"], "into") is None  # round: turning is free
+
+
+def test_a_container_grasped_off_centre_is_held_turned_and_the_pick_stage_goes_on(assembly):
+    """Across the pads a grasp 4 mm off turns the container in the hand by about 2.5 degrees: held, but
+    past the fit's play, so the pick stage's goal ("aligned") is not reached and no place offset seats it."""
+    off = assembly.execute({"container.grasp.y": 0.004}, {}, until_action=0).actions[0]
+    assert off.grasped and not off.aligned and not off.success
+    nominal = assembly.execute({}, {}, until_action=0).actions[0]
+    assert nominal.grasped and nominal.aligned and nominal.success
+    assert [s.goal for s in action_stages(load_task("assembly").spec, 0)] == ["aligned", "success"]
+
+
+def test_a_round_part_is_aligned_whenever_it_is_grasped(executor):
+    """For the peg the pick goal stays the paper's: grasped (and an older run log without the flag reads so)."""
+    from tasktune.optim.base import Trial
+
+    for params in ({}, {"grasp.x": 0.012}, {"grasp.x": 0.04}):
+        outcome = executor.execute(params).actions[0]
+        assert outcome.aligned == outcome.grasped
+    old = Trial(reward=0.9, grasped=True, collided=False, centered=False, inserted=False, success=False)
+    logged_before = {k: v for k, v in old.as_dict().items() if k != "aligned"}
+    assert old.aligned and Trial.from_dict(logged_before).aligned
+    assert not Trial.from_dict({**logged_before, "grasped": False}).aligned
+
+
+class _SlidIn:
+    """A scripted cell: the container's first insertions give up ("jammed") yet leave it seated, as one
+    that slid in on release does; the task stops there. Then one runs clean; every other action succeeds."""
+
+    workers = 1
+
+    def __init__(self, task, slid: int):
+        self.task, self.slid, self.insertions = task, slid, 0
+
+    def evaluate(self, jobs):
+        from tasktune.optim.base import Trial
+        from tasktune.optim.evaluators import Evaluation
+
+        out = []
+        for params, _, _, until in jobs:
+            ok = Trial(1.0, True, False, True, True, True)
+            failure = None
+            if until == 0:
+                self.insertions += 1
+                if 1 < self.insertions <= 1 + self.slid:  # the first execution is the pick stage's
+                    failure = "container_insert: jammed: stopped 2.5 cm above holder"
+            task = Trial(1.0, True, False, True, True, until == 2 and failure is None, failure)
+            out.append(Evaluation(params, task, (replace(ok, failure=failure),) * len(self.task.spec.actions)))
+        return out
+
+    def close(self):
+        pass
+
+
+def test_an_earlier_part_seated_after_its_skill_gave_up_is_tuned_on():
+    """A seated container whose insertion skill failed ends the task there: the hexagon is never placed,
+    so the container's place stage goes on until an insertion that runs clean (it moved on at once)."""
+    from tasktune.optim.run import Optimization, Phase, RunSpec
+    from tasktune.scenario import Scenario
+
+    task = load_task("assembly")
+    spec = RunSpec(task="assembly", phases=[Phase("random", "stages")], seed=0, budget=40,
+                   scenario=Scenario((0.0, 0.0), {}).as_dict())
+    summary = Optimization(spec, _SlidIn(task, slid=3), task=task).run()
+    container = [r.trial.failure for r in summary.records if r.action == "insert_container"]
+    assert summary.success
+    assert len(container) == 1 + 3 + 1 and container[-1] is None  # its pick, 3 that gave up, 1 clean

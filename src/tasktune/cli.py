@@ -187,7 +187,8 @@ def optimize(
     until: str = typer.Option("success", "--until", help="'success': stop at the first full success; 'budget'."),
     mode: Optional[str] = typer.Option(
         None, "--mode", help="'joint': all parameters at once; 'actions': action by action; 'stages': "
-        "each action stage by stage (pick until grasped, then place). Default: the optimizer's (stages)."),
+        "each action stage by stage (pick until held as the fit allows, then place). Default: the "
+        "optimizer's (stages)."),
     batch: Optional[int] = typer.Option(None, "--batch", min=1, help="Candidates per ask (default: the optimizer's)."),
     workers: int = typer.Option(1, "--workers", min=1, help="Executions in flight, on a local process pool (or on "
                                 "Ray): a batch method proposes that many at once."),

@@ -32,6 +32,10 @@ class ExecutionResult:
         return all(a.grasped for a in self.actions)
 
     @property
+    def aligned(self) -> bool:
+        return all(a.aligned for a in self.actions)
+
+    @property
     def collided(self) -> bool:
         return any(a.collided for a in self.actions)
 
@@ -74,8 +78,8 @@ class ExecutionResult:
             "object_poses": self.object_poses,
             "actions": [
                 {
-                    "name": a.name, "grasped": a.grasped, "collided": a.collided, "centered": a.centered,
-                    "inserted": a.inserted, "reward": round(a.reward, 6), "collisions": a.collisions,
+                    "name": a.name, "grasped": a.grasped, "aligned": a.aligned, "collided": a.collided,
+                    "centered": a.centered, "inserted": a.inserted, "reward": round(a.reward, 6), "collisions": a.collisions,
                 }
                 for a in self.actions
             ],

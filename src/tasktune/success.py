@@ -32,6 +32,10 @@ class Criteria:
     max_tilt_deg: float = 5.0
     profile: str = "round"  # the cavity's: a polygon's clearance is per flat, not a circle
     yaw: float = 0.0  # the cavity's orientation about the vertical
+    # how far the part may be turned from the cavity keeping half its clearance (schema.angular_play_deg),
+    # and its symmetry (a square's turns repeat every 90 degrees); None: turning does not matter
+    angular_play_deg: float | None = None
+    sides: int = 4
 
     def offset_within(self, offset: np.ndarray) -> bool:
         """Whether the object's axis, `offset` from the seat's, is within the clearance."""
@@ -39,6 +43,14 @@ class Criteria:
             return bool(np.linalg.norm(offset) <= self.clearance)
         normals = self.yaw + flat_normals(self.profile)
         return bool(np.max(np.cos(normals) * offset[0] + np.sin(normals) * offset[1]) <= self.clearance)
+
+    def turn_allowed(self, yaw: float | None) -> bool:
+        """Whether a part held at `yaw` (radians) keeps half its clearance in the cavity, symmetry counted."""
+        if self.angular_play_deg is None or yaw is None:
+            return True
+        period = 2 * np.pi / self.sides
+        turn = (yaw - self.yaw + period / 2) % period - period / 2
+        return bool(abs(np.degrees(turn)) <= self.angular_play_deg)
 
 
 @dataclass(frozen=True)
@@ -53,6 +65,7 @@ class EndState:
     tilt_deg: float = 0.0
     seat: np.ndarray | None = None  # where the base belongs (the target's floor centre); None: no target
     collisions: tuple[str, ...] = field(default_factory=tuple)
+    grasp_yaw: float | None = None  # its yaw (radians) when first held clear of its support; None: not measured
 
     def shifted(self, origin: np.ndarray) -> "EndState":
         """The same state with positions measured from `origin`."""
@@ -73,6 +86,7 @@ class ActionOutcome:
     success: bool
     reward: float
     distances: Distances
+    aligned: bool = False  # grasped, and turned in the hand no more than the fit allows
     collisions: list[str] = field(default_factory=list)
     state: EndState | None = field(default=None, repr=False, compare=False)
 
@@ -100,8 +114,9 @@ def judge(name: str, state: EndState, criteria: Criteria | None, reward: str = "
                         and state.tilt_deg <= criteria.max_tilt_deg)
     d = distances(state)
     success = inserted if state.seat is not None else state.grasped
+    aligned = state.grasped and (criteria is None or criteria.turn_allowed(state.grasp_yaw))
     return ActionOutcome(
         name=name, grasped=state.grasped, collided=state.collided, centered=centered, inserted=inserted,
         success=success, reward=REWARDS[reward](state.grasped, state.collided, d), distances=d,
-        collisions=list(state.collisions), state=state,
+        collisions=list(state.collisions), state=state, aligned=aligned,
     )

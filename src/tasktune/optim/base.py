@@ -32,11 +32,14 @@ class Trial:
     success: bool
     failure: str | None = None
     wall_time_s: float = 0.0
+    aligned: bool | None = None  # grasped and turned no more than the fit allows; None (older logs): grasped
     # the execution's force phases (phase -> (history, duration)), for the optimizers that read forces
     forces: dict | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:  # plain Python types, whatever produced them (JSON, numpy)
-        for name in ("grasped", "collided", "centered", "inserted", "success"):
+        if self.aligned is None:
+            object.__setattr__(self, "aligned", self.grasped)
+        for name in ("grasped", "collided", "centered", "inserted", "success", "aligned"):
             object.__setattr__(self, name, bool(getattr(self, name)))
         object.__setattr__(self, "reward", float(self.reward))
         object.__setattr__(self, "wall_time_s", float(self.wall_time_s))
@@ -60,10 +63,10 @@ class Trial:
         """From an ExecutionResult, judged on the whole task or on one of its actions."""
         if action is None:
             return cls(result.reward, result.grasped, result.collided, result.centered, result.inserted,
-                       result.success, result.failure, result.wall_time_s)
+                       result.success, result.failure, result.wall_time_s, result.aligned)
         a = result.actions[action]
         return cls(a.reward, a.grasped, a.collided, a.centered, a.inserted, a.success, result.failure,
-                   result.wall_time_s)
+                   result.wall_time_s, a.aligned)
 
 
 class Optimizer(ABC):

@@ -3,7 +3,8 @@
 `mode="joint"` tunes all parameters at once; `mode="actions"` is the TOF way: action by action in
 task order, each action's parameters tuned (judged on that action) while the earlier actions keep
 their best values; `mode="stages"` goes one level further, tuning each action stage by stage (by
-default its pick parameters until grasped, then its place parameters until it succeeds). A
+default its pick parameters until the part is held as its fit allows, then its place parameters
+until it succeeds). A
 one-action task such as peg-in-hole is the degenerate case of "actions".
 
 Every execution is appended to the run log as it finishes; resuming replays the log through a
@@ -219,9 +220,13 @@ class Optimization:
 
     def _reached(self, goal: str, action: int | None, judged: Trial, task: Trial) -> bool:
         """The last action's success is the task's: it must also leave every earlier part in place
-        (the lid may close the container and knock it out of the holder)."""
+        (the lid may close the container and knock it out of the holder). An earlier action must also
+        have run all its skills: a container that slid into its seat after its insertion gave up is
+        seated, but the task stops there and the next part is never placed."""
         if goal == "success" and self._is_last(action):
             return judged.success and task.success
+        if goal == "success":
+            return judged.success and task.failure is None
         return bool(getattr(judged, goal))
 
     def _elapsed(self) -> float:

@@ -265,7 +265,10 @@ def _value_fields(skill) -> list[tuple[str, tuple]]:
 
 
 def action_stages(spec: TaskSpec, action_index: int) -> list[StageSpec]:
-    """How an action is tuned piece by piece: declared stages, or pick (until grasped) then place."""
+    """How an action is tuned piece by piece: declared stages, or pick then place. The pick stage goes
+    on until the part is held as its fit allows ("aligned"): a square part grasped off-centre turns
+    in the hand, and past 2.3 degrees (for 1 mm a side) no place offset can seat it; "aligned" keeps
+    half the clearance (1.2 degrees). For a round part "aligned" is "grasped" (the paper's pick goal)."""
     action = spec.actions[action_index]
     if action.stages is not None:
         return list(action.stages)
@@ -281,7 +284,7 @@ def action_stages(spec: TaskSpec, action_index: int) -> list[StageSpec]:
     place = [n for n in names if n not in pick]
     if not pick or not place or action.object is None:
         return [StageSpec(parameters=names, goal="success")] if names else []
-    return [StageSpec(parameters=pick, goal="grasped"), StageSpec(parameters=place, goal="success")]
+    return [StageSpec(parameters=pick, goal="aligned"), StageSpec(parameters=place, goal="success")]
 
 
 def referenced_parameters(spec: TaskSpec, action_index: int) -> list[str]:

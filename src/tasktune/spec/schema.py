@@ -209,6 +209,32 @@ def radial_clearance(hole: ObjectSpec, obj: ObjectSpec) -> float:
     return cavity_half_width(hole) - object_half_width(obj)
 
 
+def outside_profile(obj: ObjectSpec) -> str:
+    """A part's outline seen from above: a polygon's, a square box's, else round."""
+    if isinstance(obj, (Prism, Container)):
+        return obj.profile
+    if isinstance(obj, Box) and obj.size[0] == obj.size[1]:
+        return "square"
+    return "round"
+
+
+def angular_play_deg(obj: ObjectSpec, target: ObjectSpec, fit: str) -> float | None:
+    """How far a polygon may be turned about its axis in a cavity of the same polygon and keep half
+    of its clearance (a 50 mm square in a 52 mm one: 1.2 degrees; at 2.3 it no longer passes at all),
+    so that a place offset can still find the rest; None where turning does not matter (round parts,
+    unlike profiles, or a cavity the polygon's corners clear)."""
+    inner, outer = (obj, target) if fit == "into" else (target, obj)
+    profile = outside_profile(inner)
+    if profile == "round" or not has_cavity(outer) or cavity_profile(outer) != profile:
+        return None
+    sides = SIDES[profile]
+    corner = object_half_width(inner) / np.cos(np.pi / sides)
+    room = (cavity_half_width(outer) + object_half_width(inner)) / 2  # half the clearance left
+    if room >= corner:
+        return None
+    return float(np.degrees(np.pi / sides - np.arccos(room / corner)))
+
+
 def fit_clearance(obj: ObjectSpec, target: ObjectSpec, fit: str) -> float:
     """`into`: the object into the target's cavity; `over`: the object's cavity over the target."""
     return radial_clearance(target, obj) if fit == "into" else radial_clearance(obj, target)
@@ -303,7 +329,7 @@ class SuccessSpec(Strict):
     seat_height: float | None = None
 
 
-Goal = Literal["grasped", "centered", "success"]
+Goal = Literal["grasped", "aligned", "centered", "success"]
 
 
 class StageSpec(Strict):
@@ -321,7 +347,8 @@ class ActionSpec(Strict):
     parameters: list[str] | None = None  # default: those its skills reference
     skills: list[SkillSpec] = Field(min_length=1)
     success: SuccessSpec = SuccessSpec()
-    # Default stages: the parameters of the skills up to the gripper closing (goal: grasped),
+    # Default stages: the parameters of the skills up to the gripper closing (goal: aligned, a hold
+    # the fit allows),
     # then the rest (goal: success).
     stages: list[StageSpec] | None = None
 

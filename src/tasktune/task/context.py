@@ -77,6 +77,7 @@ class ActionRecord:
     name: str
     grasp_target: np.ndarray | None = None  # the commanded TCP position where the gripper closed
     grasped: bool = False
+    grasp_yaw: float | None = None  # the object's yaw when first held clear of its support
     collided: bool = False
     collisions: list[str] = field(default_factory=list)
 
@@ -139,5 +140,6 @@ class ExecutionContext:
         if self.action is None or obj is None or self.holding != obj:
             return
         base, _ = self.cell.base_pose(obj)
-        if base[2] > 0.01 and self.cell.held_by_both_fingers(obj):
+        if base[2] > 0.01 and self.cell.held_by_both_fingers(obj) and not self.action.grasped:
             self.action.grasped = True
+            self.action.grasp_yaw = self.cell.current_frame(obj)[1]

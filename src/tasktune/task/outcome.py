@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..sim.cell import Cell
-from ..spec.schema import ActionSpec, cavity_profile, fit_clearance, has_cavity, object_height
+from ..spec.schema import SIDES, ActionSpec, angular_play_deg, cavity_profile, fit_clearance, has_cavity, object_height
 from ..success import ActionOutcome, Criteria, EndState, judge
 from .context import ActionRecord
 
@@ -20,6 +20,7 @@ def end_state(cell: Cell, spec: ActionSpec, record: ActionRecord) -> EndState:
         grasped=record.grasped, collided=record.collided, grasp_target=record.grasp_target,
         object_centre=obj.frame + [0.0, 0.0, object_height(obj.spec) / 2], object_base=base,
         tilt_deg=cell.tilt_deg(spec.object), seat=seat, collisions=tuple(record.collisions),
+        grasp_yaw=record.grasp_yaw,
     )
 
 
@@ -48,10 +49,12 @@ def criteria(cell: Cell, spec: ActionSpec) -> Criteria | None:
     clearance = fit_clearance(obj, target, spec.fit)
     owner = target if spec.fit == "into" else obj
     profile = cavity_profile(owner) if has_cavity(owner) else "round"
+    play = angular_play_deg(obj, target, spec.fit)
+    sides = SIDES.get(profile, 4)
     if s.center_tolerance is not None:  # a tolerance the task file gives is a radius
         profile, clearance = "round", s.center_tolerance
     _, yaw = cell.current_frame(spec.target)
-    return Criteria(clearance, s.seat_tolerance, s.max_tilt_deg, profile, yaw)
+    return Criteria(clearance, s.seat_tolerance, s.max_tilt_deg, profile, yaw, play, sides)
 
 
 def judge_action(cell: Cell, spec: ActionSpec, record: ActionRecord | None, reward: str) -> ActionOutcome:
