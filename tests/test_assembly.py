@@ -1,7 +1,6 @@
 """The multi-action assembly in PyBullet: physical outcomes per action and for the whole task."""
 
 import json
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -141,32 +140,41 @@ def test_an_execution_does_not_depend_on_the_executions_before_it():
         assert np.array_equal(histories[0], other)
 
 
-class _KnockingLid:
-    """A scripted cell: every action succeeds, but the first closings of the lid knock the container
-    out of the holder, so the task fails (the lid action alone looks fine)."""
+class _ScriptedCell:
+    """A cell whose outcomes a test scripts: `outcome(until)` gives (task trial, action trial) for an
+    execution that stops after action `until`."""
 
     workers = 1
 
-    def __init__(self, task, knocks: int):
-        self.task, self.knocks, self.closings = task, knocks, 0
-
     def evaluate(self, jobs):
-        from tasktune.optim.base import Trial
         from tasktune.optim.evaluators import Evaluation
 
         out = []
         for params, _, _, until in jobs:
-            ok = Trial(1.0, True, False, True, True, True)
-            last = until == len(self.task.spec.actions) - 1
-            task_ok = last and self.closings >= self.knocks
-            self.closings += last
-            knocked = last and not task_ok  # executions that stop earlier end without a failure
-            task = Trial(1.0, True, False, True, True, task_ok, "container knocked out" if knocked else None)
-            out.append(Evaluation(params, task, (ok,) * len(self.task.spec.actions)))
+            task, action = self.outcome(until)
+            out.append(Evaluation(params, task, (action,) * len(self.task.spec.actions)))
         return out
 
     def close(self):
         pass
+
+
+class _KnockingLid(_ScriptedCell):
+    """Every action succeeds, but the first closings of the lid knock the container out of the holder,
+    so the task fails (the lid action alone looks fine)."""
+
+    def __init__(self, task, knocks: int):
+        self.task, self.knocks, self.closings = task, knocks, 0
+
+    def outcome(self, until):
+        from tasktune.optim.base import Trial
+
+        last = until == len(self.task.spec.actions) - 1
+        task_ok = last and self.closings >= self.knocks
+        self.closings += last
+        knocked = last and not task_ok  # executions that stop earlier end without a failure
+        task = Trial(1.0, True, False, True, True, task_ok, "container knocked out" if knocked else None)
+        return task, Trial(1.0, True, False, True, True, True)
 
 
 def test_the_last_action_is_tuned_until_the_whole_task_succeeds():
@@ -220,33 +228,23 @@ def test_a_round_part_is_aligned_whenever_it_is_grasped(executor):
     assert not Trial.from_dict({**logged_before, "grasped": False}).aligned
 
 
-class _SlidIn:
-    """A scripted cell: the container's first insertions give up ("jammed") yet leave it seated, as one
-    that slid in on release does; the task stops there. Then one runs clean; every other action succeeds."""
-
-    workers = 1
+class _SlidIn(_ScriptedCell):
+    """The container's first insertions give up ("jammed") yet leave it seated, as one that slid in on
+    release does; the task stops there. Then one runs clean; every other action succeeds."""
 
     def __init__(self, task, slid: int):
         self.task, self.slid, self.insertions = task, slid, 0
 
-    def evaluate(self, jobs):
+    def outcome(self, until):
         from tasktune.optim.base import Trial
-        from tasktune.optim.evaluators import Evaluation
 
-        out = []
-        for params, _, _, until in jobs:
-            ok = Trial(1.0, True, False, True, True, True)
-            failure = None
-            if until == 0:
-                self.insertions += 1
-                if 1 < self.insertions <= 1 + self.slid:  # the first execution is the pick stage's
-                    failure = "container_insert: jammed: stopped 2.5 cm above holder"
-            task = Trial(1.0, True, False, True, True, until == 2 and failure is None, failure)
-            out.append(Evaluation(params, task, (replace(ok, failure=failure),) * len(self.task.spec.actions)))
-        return out
-
-    def close(self):
-        pass
+        failure = None
+        if until == 0:
+            self.insertions += 1
+            if 1 < self.insertions <= 1 + self.slid:  # the first execution is the pick stage's
+                failure = "container_insert: jammed: stopped 2.5 cm above holder"
+        task = Trial(1.0, True, False, True, True, until == 2 and failure is None, failure)
+        return task, Trial(1.0, True, False, True, True, True, failure)
 
 
 def test_an_earlier_part_seated_after_its_skill_gave_up_is_tuned_on():

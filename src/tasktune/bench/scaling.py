@@ -85,7 +85,8 @@ def recording(backend: str, workers: int) -> dict:
 def run_scaling(backends=("pool", "ray"), workers=(1, 2), progress: bool = True) -> dict:
     os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"  # a local Ray stays on loopback
     task = load_task("peg-in-hole")
-    workloads = {f"one batched optimization (random, {OPTIMIZATION_EXECUTIONS} executions)": lambda b, w: optimization(task, b, w),
+    workloads = {f"one batched optimization (random, {OPTIMIZATION_EXECUTIONS} executions)":
+                 lambda b, w: optimization(task, b, w),
                  "optimizer benchmark (hill-climb:stages, 20 processes)": benchmark,
                  f"recording (peg-in-hole, {RECORDING_POINTS ** 4} whole executions)": recording}
     rows, startups = [], {}

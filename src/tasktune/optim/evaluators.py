@@ -110,7 +110,7 @@ class PoolEvaluator:
             ready.result()
 
     def evaluate(self, jobs):
-        return list(self.pool.map(_evaluate_in_worker, jobs))
+        return list(self.stream(jobs))
 
     def stream(self, jobs):
         futures = [self.pool.submit(_evaluate_in_worker, job) for job in jobs]

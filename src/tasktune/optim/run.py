@@ -269,7 +269,8 @@ class Optimization:
             # tuning action k executes actions 1 to k only: the later ones cannot change its outcome
             jobs = [({**params, **space.to_dict(c)}, errors, None, action) for c in candidates]
             outcomes = []
-            with closing(self._evaluate(jobs, action, action_name, getattr(optimizer, "uses_forces", False))) as run:
+            forces = getattr(optimizer, "uses_forces", False)
+            with closing(self._evaluate(jobs, action, action_name, forces)) as run:
                 for outcome in run:
                     outcomes.append(outcome)
                     # proposals that do not depend on results are asked ahead; the first to reach the

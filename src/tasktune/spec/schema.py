@@ -227,12 +227,11 @@ def angular_play_deg(obj: ObjectSpec, target: ObjectSpec, fit: str) -> float | N
     profile = outside_profile(inner)
     if profile == "round" or not has_cavity(outer) or cavity_profile(outer) != profile:
         return None
-    sides = SIDES[profile]
-    corner = object_half_width(inner) / np.cos(np.pi / sides)
+    corner = cavity_reach_of(profile, object_half_width(inner))
     room = (cavity_half_width(outer) + object_half_width(inner)) / 2  # half the clearance left
     if room >= corner:
         return None
-    return float(np.degrees(np.pi / sides - np.arccos(room / corner)))
+    return float(np.degrees(np.pi / SIDES[profile] - np.arccos(room / corner)))
 
 
 def fit_clearance(obj: ObjectSpec, target: ObjectSpec, fit: str) -> float:
