@@ -260,3 +260,92 @@ def test_an_earlier_part_seated_after_its_skill_gave_up_is_tuned_on():
     container = [r.trial.failure for r in summary.records if r.action == "insert_container"]
     assert summary.success
     assert len(container) == 1 + 3 + 1 and container[-1] is None  # its pick, 3 that gave up, 1 clean
+
+
+def test_a_flat_sided_part_counts_as_aligned_only_when_picked_centred(assembly):
+    """Pads closing off-centre on a flat face push the part round as they meet it; the pick stage's
+    goal for such a part is a pick within the fit's clearance of its axis, and it is told how far off it
+    closed (squared), held or not."""
+    along = assembly.execute({"container.grasp.x": 0.003}, {}, until_action=0).actions[0]
+    nominal = assembly.execute({}, {}, until_action=0).actions[0]
+    assert along.grasped and not along.aligned
+    assert nominal.grasped and nominal.aligned
+    assert nominal.grasp_reward > along.grasp_reward
+    assert along.grasp_reward == pytest.approx(1 - 0.003 ** 2 / 0.3, abs=1e-6)
+
+
+def test_a_pick_stage_is_told_the_grasp_and_a_place_stage_eq6():
+    from tasktune.optim.base import Trial
+
+    trial = Trial(reward=0.97, grasped=True, collided=False, centered=False, inserted=False, success=False,
+                  grasp_reward=0.9999)
+    assert trial.as_seen_by("aligned").reward == trial.as_seen_by("grasped").reward == 0.9999
+    assert trial.as_seen_by("success").reward == 0.97
+    logged = Trial.from_dict(trial.as_dict())
+    assert logged.grasp_reward == 0.9999  # a resumed run tells its optimizer the same
+    peg = Trial(reward=0.5, grasped=True, collided=False, centered=False, inserted=False, success=False)
+    assert peg.as_seen_by("aligned").reward == 0.5  # a round part's pick: eq. (6), as the paper's
+
+
+def test_a_round_part_has_no_grasp_reward(executor):
+    """The peg's pick stage is judged on eq. (6) as before: its trajectories do not change."""
+    assert executor.execute({"grasp.x": 0.004}).actions[0].grasp_reward is None
+
+
+def test_the_lid_held_high_closes_and_is_judged_on_the_part():
+    """The insertion's depth check reads the part's base (the TCP less the grasp height): the lid held
+    8 mm higher than programmed closes the container; a check on the TCP would call it jammed, 8 mm
+    above where a nominal lid's TCP stops."""
+    task = load_task("assembly")
+    with Executor(task) as ex:
+        nominal = ex.execute({}, {})
+        high = ex.execute({"lid.grasp.z": 0.035}, {})
+    assert nominal.success and high.success and high.failure is None
+    lid_height = lambda r: r.object_poses["lid"]["position"][2]  # noqa: E731
+    assert lid_height(high) == pytest.approx(lid_height(nominal), abs=0.002)
+
+
+@pytest.mark.parametrize("part", ["container", "hexagon", "lid"])
+def test_the_lowest_approach_with_the_highest_grasp_does_not_press_the_part_into_its_target(part):
+    """The z bounds keep the held part's base above its target's rim on the way: the transport cannot
+    collide, and the nominal place still seats the part."""
+    task = load_task("assembly")
+    space = task.space
+    params = {f"{part}.grasp.z": space[f"{part}.grasp.z"].high, f"{part}.insert.z": space[f"{part}.insert.z"].low}
+    index = [a.object for a in task.spec.actions].index(part)
+    with Executor(task) as ex:
+        result = ex.execute(params, {}, until_action=index)
+    outcome = result.actions[index]
+    assert not outcome.collided and outcome.success, result.failure
+
+
+def test_the_pick_stage_locates_a_flat_sided_part_in_few_picks():
+    """BOBYQA's quadratic model fits the squared grasp distance: from a 15 mm programming error and a
+    vision error, the container's pick stage reaches a centred hold within 10 executions."""
+    from tasktune.bench.optimizers import scenarios
+    from tasktune.optim.evaluators import SerialEvaluator
+    from tasktune.optim.run import Optimization, Phase, RunSpec
+
+    task = load_task("assembly")
+    case = scenarios(task, 1, 2024)[0].as_dict()
+    spec = RunSpec(task="assembly", phases=[Phase("bobyqa", "stages")], seed=0, budget=12, scenario=case)
+    evaluator = SerialEvaluator(task)
+    try:
+        records = Optimization(spec, evaluator, task=task).run().records
+    finally:
+        evaluator.close()
+    first_aligned = next(r.index for r in records if r.trial.aligned)
+    assert first_aligned <= 10
+    assert not records[0].trial.aligned  # the programmed pick was off
+
+
+def test_a_pick_the_arm_settles_short_of_is_aimed_again_and_held(assembly):
+    """PyBullet's IK leaves the TCP 2 mm short at the container's corner of the workspace: with `reaim`
+    the pick 1 mm to -x of the nominal one is reached and held; without, it was 'unreachable'."""
+    result = assembly.execute({"container.grasp.x": -0.001}, {}, until_action=0)
+    assert result.actions[0].grasped, result.failure
+    assert "unreachable" not in (result.failure or "")
+    task = load_task("assembly", ["actions.0.skills.0.reaim=false"])
+    with Executor(task) as ex:
+        stiff = ex.execute({"container.grasp.x": -0.001}, {}, until_action=0)
+    assert "unreachable" in stiff.failure and not stiff.actions[0].grasped

@@ -1,6 +1,7 @@
 """One definition of success: the PyBullet judge and the fictitious cell give the same flags,
 distances and reward for the same end state."""
 
+import numpy as np
 import pytest
 
 from tasktune.rl.cell_model import outcome_of
@@ -32,3 +33,18 @@ def test_a_jammed_peg_is_judged_by_what_it_still_has_to_travel(executor):
     # both: about 1 cm across plus the 7 cm of the hole still to go down
     assert jammed.distances.d_ot == pytest.approx(0.08, abs=0.006)
     assert predicted.distances.d_ot == pytest.approx(0.08, abs=0.006)
+
+
+def test_a_flat_part_pressed_into_its_wall_is_still_centred_but_not_one_beside_it():
+    """A polygon's flats give way by tenths of a millimetre into a flat wall in PyBullet; a round fit is
+    judged on its clearance alone."""
+    from tasktune.success import Criteria
+
+    hexagon = Criteria(clearance=0.001, profile="hexagon")
+    from tasktune.spec.schema import flat_normals
+
+    flat = flat_normals("hexagon")[0]
+    along = np.array([np.cos(flat), np.sin(flat)])
+    assert hexagon.offset_within(0.0013 * along)
+    assert not hexagon.offset_within(0.0016 * along)
+    assert not Criteria(clearance=0.001).offset_within(np.array([0.0012, 0.0]))

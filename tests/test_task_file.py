@@ -79,3 +79,12 @@ def test_skill_references_are_checked(tmp_path):
     )
     with pytest.raises(TaskFileError, match=r"actions.0.skills.0.offset: unknown parameter 'zz'"):
         load_task(path)
+
+
+@pytest.mark.parametrize("overrides, message", [
+    (["actions.0.skills.3.depth_check.of=wrist"], r"assembly.yaml: actions.0.skills.3.*depth_check.of: Input should be 'tcp' or 'part'"),
+    (["actions.0.skills.0.reaim=3"], r"assembly.yaml: actions.0.skills.0.*reaim: Input should be a valid boolean"),
+])
+def test_the_new_skill_fields_are_validated(overrides, message):
+    with pytest.raises(TaskFileError, match=message):
+        load_task("assembly", overrides)

@@ -49,6 +49,15 @@ def eq6_reward(grasped: bool, collided: bool, d: Distances) -> float:
     return -0.3 - d.d_go
 
 
+def grasp_reward(d: Distances) -> float:
+    """What the pick stage of a part that must enter its cavity square is judged on: how far from the
+    part's axis the gripper closed (d_hgo), held or not, in [0.7, 1]. A pick stage does not tune the
+    place, so where the part ended would only be noise to it; an off-centre pick turns a flat-sided
+    part in the hand. Squared, it is the quadratic that BOBYQA's and a GP's models fit exactly, so
+    three or four picks locate the axis (a cone, 1 - d_hgo, took 8-42)."""
+    return 1.0 - d.d_hgo ** 2 / D_HGO_MAX
+
+
 def eq7_reward(in_known_range: bool, d_correct: float, d_theoretical: float) -> float:
     """Eq. (7) of the force models: [0, 1] inside the recorded area, [-1, 0] outside."""
     if in_known_range:

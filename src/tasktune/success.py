@@ -18,7 +18,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .rewards import REWARDS, Distances
+from .rewards import REWARDS, Distances, grasp_reward
 from .spec.schema import flat_normals
 
 
@@ -36,13 +36,23 @@ class Criteria:
     # and its symmetry (a square's turns repeat every 90 degrees); None: turning does not matter
     angular_play_deg: float | None = None
     sides: int = 4
+    # how far from the part's axis a pick may close for the part to count as aligned; None: anywhere.
+    # Pads that close off-centre on a flat face push the part round as they meet it (4 degrees at
+    # 4 mm, measured), and how much of that it keeps depends on the transport: only a centred pick
+    # reliably leaves the part square in the hand
+    grasp_tolerance: float | None = None
+
+    # A flat face pressed against a flat wall gives way into it in PyBullet: the seated hexagon sat
+    # 1.3 mm off its cavity's axis (1 mm per flat) after the lid closed over it and pressed it aside
+    FLAT_CONTACT_SLOP = 0.0005
 
     def offset_within(self, offset: np.ndarray) -> bool:
         """Whether the object's axis, `offset` from the seat's, is within the clearance."""
         if self.profile == "round":
             return bool(np.linalg.norm(offset) <= self.clearance)
         normals = self.yaw + flat_normals(self.profile)
-        return bool(np.max(np.cos(normals) * offset[0] + np.sin(normals) * offset[1]) <= self.clearance)
+        reach = np.max(np.cos(normals) * offset[0] + np.sin(normals) * offset[1])
+        return bool(reach <= self.clearance + self.FLAT_CONTACT_SLOP)
 
     def turn_allowed(self, yaw: float | None) -> bool:
         """Whether a part held at `yaw` (radians) keeps half its clearance in the cavity, symmetry counted."""
@@ -87,6 +97,7 @@ class ActionOutcome:
     reward: float
     distances: Distances
     aligned: bool = False  # grasped, and turned in the hand no more than the fit allows
+    grasp_reward: float | None = None  # what its pick stage is judged on (rewards.grasp_reward); None: eq. (6)
     collisions: list[str] = field(default_factory=list)
     state: EndState | None = field(default=None, repr=False, compare=False)
 
@@ -114,9 +125,12 @@ def judge(name: str, state: EndState, criteria: Criteria | None, reward: str = "
                         and state.tilt_deg <= criteria.max_tilt_deg)
     d = distances(state)
     success = inserted if state.seat is not None else state.grasped
-    aligned = state.grasped and (criteria is None or criteria.turn_allowed(state.grasp_yaw))
+    aligned = state.grasped and (criteria is None or (
+        criteria.turn_allowed(state.grasp_yaw)
+        and (criteria.grasp_tolerance is None or d.d_hgo <= criteria.grasp_tolerance)))
     return ActionOutcome(
         name=name, grasped=state.grasped, collided=state.collided, centered=centered, inserted=inserted,
         success=success, reward=REWARDS[reward](state.grasped, state.collided, d), distances=d,
         collisions=list(state.collisions), state=state, aligned=aligned,
+        grasp_reward=None if criteria is None or criteria.grasp_tolerance is None else grasp_reward(d),
     )

@@ -12,7 +12,7 @@ told, which is how a run resumes: its log is replayed through a fresh optimizer 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Sequence
 
 import numpy as np
@@ -33,6 +33,7 @@ class Trial:
     failure: str | None = None
     wall_time_s: float = 0.0
     aligned: bool | None = None  # grasped and turned no more than the fit allows; None (older logs): grasped
+    grasp_reward: float | None = None  # what a pick stage is judged on; None (older logs, whole task): reward
     # the execution's force phases (phase -> (history, duration)), for the optimizers that read forces
     forces: dict | None = field(default=None, compare=False, repr=False)
 
@@ -42,6 +43,8 @@ class Trial:
         for name in ("grasped", "collided", "centered", "inserted", "success", "aligned"):
             object.__setattr__(self, name, bool(getattr(self, name)))
         object.__setattr__(self, "reward", float(self.reward))
+        if self.grasp_reward is not None:
+            object.__setattr__(self, "grasp_reward", float(self.grasp_reward))
         object.__setattr__(self, "wall_time_s", float(self.wall_time_s))
 
     def as_dict(self) -> dict[str, Any]:
@@ -66,7 +69,14 @@ class Trial:
                        result.success, result.failure, result.wall_time_s, result.aligned)
         a = result.actions[action]
         return cls(a.reward, a.grasped, a.collided, a.centered, a.inserted, a.success, result.failure,
-                   result.wall_time_s, a.aligned)
+                   result.wall_time_s, a.aligned, a.grasp_reward)
+
+    def as_seen_by(self, goal: str) -> "Trial":
+        """The trial a stage with `goal` is told: a pick stage (goal grasped or aligned) is judged on
+        its grasp (rewards.grasp_reward), every other stage on the action's eq. (6)."""
+        if goal in ("grasped", "aligned") and self.grasp_reward is not None:
+            return replace(self, reward=self.grasp_reward)
+        return self
 
 
 class Optimizer(ABC):

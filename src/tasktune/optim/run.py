@@ -90,7 +90,7 @@ class Record:
     index: int  # 1-based execution number
     action: str | None  # the action being tuned (None: joint)
     params: dict[str, float]
-    trial: Trial  # judged as the optimizer saw it
+    trial: Trial  # judged on the action being tuned (a pick stage is told it as_seen_by its goal)
     task: Trial  # judged on the whole task
     optimizer: str = ""  # the phase's optimizer that proposed it
     clipped: list[str] = field(default_factory=list)  # parameters its proposal had outside the bounds
@@ -254,7 +254,7 @@ class Optimization:
         action_name = None if action is None else self.task.spec.actions[action].name
         last = self.records[-1] if self.records else None
         if last is not None and last.action == action_name and last.params == params:
-            optimizer.tell(optimizer.ask(1), [last.trial])  # the stage starts where the last one ended
+            optimizer.tell(optimizer.ask(1), [last.trial.as_seen_by(goal)])  # the stage starts where the last one ended
         try:
             return self._search(optimizer, space, params, batch, action, action_name, goal, limit)
         finally:
@@ -279,8 +279,7 @@ class Optimization:
                             and not self._keeps_going(goal, action)):
                         break
             candidates, jobs, clipped = candidates[:len(outcomes)], jobs[:len(outcomes)], clipped[:len(outcomes)]
-            trials = [judged for judged, _ in outcomes]
-            optimizer.tell(candidates, trials)
+            optimizer.tell(candidates, [judged.as_seen_by(goal) for judged, _ in outcomes])
             now = self._elapsed()  # a logged execution keeps the time it had when it was first run
             elapsed = [self._replay[k].elapsed_s if k < len(self._replay) else now
                        for k in range(len(self.records), len(self.records) + len(jobs))]

@@ -276,6 +276,9 @@ class MoveToSpec(_Skill):
     via_height: float | None = None  # lift to this z before travelling sideways (default: scene safe height)
     max_force: PositiveFloat = 25.0  # wrist force guard (N, tared at the start of the move)
     tolerance: PositiveFloat = 0.002  # final TCP position error that still counts as arrived
+    # when the arm settles further than that from the target, aim once more at the target plus the error
+    # left (PyBullet's null-space IK settles 2 mm short at the edge of the workspace) before giving up
+    reaim: bool = False
 
 
 class GripperSpec(_Skill):
@@ -288,10 +291,14 @@ class GripperSpec(_Skill):
 
 
 class DepthCheck(Strict):
-    """Where a tactile move must stop: the TCP at most `max_height` above the frame, else it jammed."""
+    """Where a tactile move must stop: the TCP (`of: tcp`) or the held part's base (`of: part`) at most
+    `max_height` above the frame, else it jammed. The part's base is reckoned as a controller would,
+    from the TCP and the height it grasped the part at, so a part held higher or lower in the hand
+    neither reads as jammed when it is seated nor as seated when it is stuck on the rim."""
 
     frame: str
     max_height: float
+    of: Literal["tcp", "part"] = "tcp"
 
 
 class TactileSpec(_Skill):
@@ -347,8 +354,7 @@ class ActionSpec(Strict):
     skills: list[SkillSpec] = Field(min_length=1)
     success: SuccessSpec = SuccessSpec()
     # Default stages: the parameters of the skills up to the gripper closing (goal: aligned, a hold
-    # the fit allows),
-    # then the rest (goal: success).
+    # the fit allows), then the rest (goal: success).
     stages: list[StageSpec] | None = None
 
     def skill_names(self) -> list[str]:

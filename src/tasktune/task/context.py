@@ -76,6 +76,7 @@ class ActionRecord:
 
     name: str
     grasp_target: np.ndarray | None = None  # the commanded TCP position where the gripper closed
+    grasp_height: float | None = None  # that TCP's height above the object's detected frame
     grasped: bool = False
     grasp_yaw: float | None = None  # the object's yaw when first held clear of its support
     collided: bool = False

@@ -54,7 +54,9 @@ def criteria(cell: Cell, spec: ActionSpec) -> Criteria | None:
     if s.center_tolerance is not None:  # a tolerance the task file gives is a radius
         profile, clearance = "round", s.center_tolerance
     _, yaw = cell.current_frame(spec.target)
-    return Criteria(clearance, s.seat_tolerance, s.max_tilt_deg, profile, yaw, play, sides)
+    # a polygon that must enter its cavity square must also be picked centred (success.Criteria)
+    grasp_tolerance = None if play is None else fit_clearance(obj, target, spec.fit)
+    return Criteria(clearance, s.seat_tolerance, s.max_tilt_deg, profile, yaw, play, sides, grasp_tolerance)
 
 
 def judge_action(cell: Cell, spec: ActionSpec, record: ActionRecord | None, reward: str) -> ActionOutcome:

@@ -133,8 +133,12 @@ class MoveTo(Skill):
         self.guard_from = self.total - self.durations[-1]  # the guard watches the final segment only
         self.tare = None
         self.monitor = ContactMonitor(ctx)
+        self.aim = np.zeros(3)  # added to the last waypoint by a re-aim (spec.reaim)
+        self.deadline = self.total + self.cell.spec.physics.arrival_timeout
         if ctx.action is not None and ctx.holding is None and self._next_is_close():
             ctx.action.grasp_target = target
+            if ctx.action_object is not None:
+                ctx.action.grasp_height = float(target[2] - ctx.detected_frame(ctx.action_object)[0][2])
 
     def _next_is_close(self) -> bool:
         parent = self.parent
@@ -170,7 +174,7 @@ class MoveTo(Skill):
                 break
             elapsed += d
         else:
-            pos = self.waypoints[-1]
+            pos = self.waypoints[-1] + self.aim
         return pos, self.cell.robot.orientation_between(self.start_orn, self.goal_orn, min(t / self.total, 1.0))
 
     def _guard(self) -> Status | None:
@@ -197,10 +201,17 @@ class MoveTo(Skill):
         self.monitor.check()
         if self.t < self.total:
             return Status.RUNNING
-        error = np.linalg.norm(robot.tcp_pose()[0] - self.target)
+        position = robot.tcp_pose()[0]
+        error = np.linalg.norm(position - self.target)
         if error <= self.spec.tolerance:
+            if self.aim.any():  # the next move starts from the target, not from where it aimed
+                robot.tcp_target = (self.target.copy(), robot.tcp_target[1])
             return Status.SUCCESS
-        if self.t > self.total + self.cell.spec.physics.arrival_timeout:
+        if self.t > self.deadline:
+            if self.spec.reaim and not self.aim.any():
+                self.aim = self.target - position
+                self.deadline = self.t + self.cell.spec.physics.arrival_timeout
+                return Status.RUNNING
             return self.failed(f"target unreachable: TCP {1000 * error:.1f} mm from it")
         return Status.RUNNING
 
@@ -281,9 +292,13 @@ class TactileMovement(Skill):
         if check is not None:
             frame, _ = self.ctx.detected_frame(check.frame)
             height = position[2] - frame[2]
+            what = ""
+            grasp_height = self.ctx.action.grasp_height if self.ctx.action is not None else None
+            if check.of == "part" and grasp_height is not None:
+                height, what = height - grasp_height, "part "
             if height > check.max_height:
                 return self.failed(
-                    f"jammed: stopped {100 * height:.1f} cm above {check.frame}, "
+                    f"jammed: {what}stopped {100 * height:.1f} cm above {check.frame}, "
                     f"expected at most {100 * check.max_height:.1f} cm"
                 )
         return Status.SUCCESS

@@ -50,49 +50,64 @@ objects:
     position: [0.62, 0.0]
     color: [0.3, 0.7, 0.35, 1.0]
 
-parameters:                    # metres; grasp relative to the part's detected frame, insert to the target's
+# Metres; grasp relative to the part's detected frame, insert to the target's. The z bounds keep a
+# grasp on the part and the approach above the target: with the highest grasp the held part's base
+# still clears the target's rim by 3 mm. Lower, the transport pressed the part into the rim, and
+# eq. (6) rewarded that as closer than a clean jam (BOBYQA went there and stayed).
+parameters:
   container.grasp.x:  {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
   container.grasp.y:  {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
-  container.grasp.z:  {default: 0.032, low: 0.012, high: 0.06, delta_max: 0.01}
+  container.grasp.z:  {default: 0.032, low: 0.015, high: 0.04, delta_max: 0.01}
   container.insert.x: {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
   container.insert.y: {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
-  container.insert.z: {default: 0.047, low: 0.03,  high: 0.1,  delta_max: 0.01}
+  container.insert.z: {default: 0.047, low: 0.043, high: 0.1,  delta_max: 0.01}
   hexagon.grasp.x:    {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
   hexagon.grasp.y:    {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
-  hexagon.grasp.z:    {default: 0.05,  low: 0.03,  high: 0.075, delta_max: 0.01}
+  hexagon.grasp.z:    {default: 0.05,  low: 0.035, high: 0.06, delta_max: 0.01}
   hexagon.insert.x:   {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
   hexagon.insert.y:   {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
-  hexagon.insert.z:   {default: 0.107, low: 0.08,  high: 0.16, delta_max: 0.01}
+  hexagon.insert.z:   {default: 0.107, low: 0.105, high: 0.16, delta_max: 0.01}
   lid.grasp.x:        {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
   lid.grasp.y:        {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
-  lid.grasp.z:        {default: 0.027, low: 0.012, high: 0.05, delta_max: 0.01}
+  lid.grasp.z:        {default: 0.027, low: 0.012, high: 0.035, delta_max: 0.01}
   lid.insert.x:       {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
   lid.insert.y:       {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
   lid.insert.z:       {default: 0.102, low: 0.08,  high: 0.15, delta_max: 0.01}
 
 actions:
+  # Picks re-aim: at the container's corner of the workspace PyBullet's IK settles 2 mm short of the
+  # target (measured), and the pick 1 mm to -x of the nominal one was called unreachable.
   - name: insert_container
     object: container
     target: holder
+    # Stages tune where the part is picked and placed; the heights stay as programmed (the z bounds make
+    # any of them work), so BOBYQA models 2 parameters a stage instead of 3: 6-7 picks, not 8-9.
+    stages:
+      - {parameters: [container.grasp.x, container.grasp.y], goal: aligned}
+      - {parameters: [container.insert.x, container.insert.y], goal: success}
     skills:
-      - {skill: move_to, name: container_approach, frame: container, offset: [container.grasp.x, container.grasp.y, container.grasp.z], approach: 0.06}
+      - {skill: move_to, name: container_approach, frame: container, offset: [container.grasp.x, container.grasp.y, container.grasp.z], approach: 0.06, reaim: true}
       - {skill: gripper, name: container_close, command: close, force: 40}
       - {skill: move_to, name: container_above, frame: holder, offset: [container.insert.x, container.insert.y, container.insert.z]}
-      # seated: the TCP 1.4 cm above the holder's opening; on its rim: 3.4 cm
+      # seated: the container's base 2 cm below the holder's opening; on its rim: at it. Checked on
+      # the part (the TCP less the grasp height), so a higher or lower grasp does not change the verdict
       - {skill: tactile, name: container_insert, speed: 0.1, force_limit: 10, max_distance: 0.1,
-         depth_check: {frame: holder, max_height: 0.024}}
+         depth_check: {frame: holder, max_height: -0.008, of: part}}
       - {skill: gripper, name: container_release, command: open}
       - {skill: move_to, name: container_retreat, frame: tcp, offset: [0.0, 0.0, 0.05]}
   - name: place_hexagon
     object: hexagon
     target: container
+    stages:
+      - {parameters: [hexagon.grasp.x, hexagon.grasp.y], goal: aligned}
+      - {parameters: [hexagon.insert.x, hexagon.insert.y], goal: success}
     skills:
-      - {skill: move_to, name: hexagon_approach, frame: hexagon, offset: [hexagon.grasp.x, hexagon.grasp.y, hexagon.grasp.z], approach: 0.06}
+      - {skill: move_to, name: hexagon_approach, frame: hexagon, offset: [hexagon.grasp.x, hexagon.grasp.y, hexagon.grasp.z], approach: 0.06, reaim: true}
       - {skill: gripper, name: hexagon_close, command: close, force: 40}
       - {skill: move_to, name: hexagon_above, frame: container, offset: [hexagon.insert.x, hexagon.insert.y, hexagon.insert.z]}
-      # seated on the container's floor: the TCP 5.5 cm above the container's base; on its rim: 9.2 cm
+      # seated: the hexagon's base on the container's floor, 5 mm above the container's base; on its rim: 42 mm
       - {skill: tactile, name: hexagon_insert, speed: 0.1, force_limit: 10, max_distance: 0.1,
-         depth_check: {frame: container, max_height: 0.07}}
+         depth_check: {frame: container, max_height: 0.02, of: part}}
       - {skill: gripper, name: hexagon_release, command: open}
       - {skill: move_to, name: hexagon_retreat, frame: tcp, offset: [0.0, 0.0, 0.05]}
   - name: close_lid
@@ -100,13 +115,16 @@ actions:
     target: container
     fit: over                  # the lid's cavity goes over the container
     success: {seat_height: 0.034}   # its rim 8 mm below the container's top: it rests on the hexagon
+    stages:
+      - {parameters: [lid.grasp.x, lid.grasp.y], goal: aligned}
+      - {parameters: [lid.insert.x, lid.insert.y], goal: success}
     skills:
-      - {skill: move_to, name: lid_approach, frame: lid, offset: [lid.grasp.x, lid.grasp.y, lid.grasp.z], approach: 0.06}
+      - {skill: move_to, name: lid_approach, frame: lid, offset: [lid.grasp.x, lid.grasp.y, lid.grasp.z], approach: 0.06, reaim: true}
       - {skill: gripper, name: lid_close, command: close, force: 40}
       - {skill: move_to, name: lid_above, frame: container, offset: [lid.insert.x, lid.insert.y, lid.insert.z]}
-      # closed: the TCP 6.1 cm above the container's base; on its top edge: 6.9 cm
+      # closed: the lid's rim 34 mm above the container's base; on its top edge: 42 mm
       - {skill: tactile, name: lid_insert, speed: 0.1, force_limit: 10, max_distance: 0.1,
-         depth_check: {frame: container, max_height: 0.065}}
+         depth_check: {frame: container, max_height: 0.038, of: part}}
       - {skill: gripper, name: lid_release, command: open}
       - {skill: move_to, name: lid_retreat, frame: tcp, offset: [0.0, 0.0, 0.05]}
 
