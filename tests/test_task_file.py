@@ -84,7 +84,32 @@ def test_skill_references_are_checked(tmp_path):
 @pytest.mark.parametrize("overrides, message", [
     (["actions.0.skills.3.depth_check.of=wrist"], r"assembly.yaml: actions.0.skills.3.*depth_check.of: Input should be 'tcp' or 'part'"),
     (["actions.0.skills.0.reaim=3"], r"assembly.yaml: actions.0.skills.0.*reaim: Input should be a valid boolean"),
+    (["optimizers.bobyqa.radius=1"], r"assembly.yaml: optimizers.bobyqa.radius: not an option of bobyqa"),
+    (["optimizers.newton={}"], r"assembly.yaml: optimizers.newton: unknown optimizer \(known: hill-climb"),
 ])
 def test_the_new_skill_fields_are_validated(overrides, message):
     with pytest.raises(TaskFileError, match=message):
         load_task("assembly", overrides)
+
+
+def test_a_task_files_optimizer_options_reach_its_runs_but_not_its_recordings():
+    """`optimizers:` sets how the task's processes start (resolved into the run spec, so the log says
+    what ran; a run's own option wins); it changes the content hash of runs, not the execution hash
+    that recordings and their models carry."""
+    from tasktune.optim.run import Optimization, Phase, RunSpec
+    from tasktune.optim.evaluators import SerialEvaluator
+
+    task = load_task("assembly")
+    assert task.spec.optimizers == {"bobyqa": {"rhobeg": 1.0}}
+    evaluator = SerialEvaluator(task)
+    try:
+        spec = RunSpec(task="assembly", phases=[Phase("bobyqa"), Phase("cma")], budget=1)
+        Optimization(spec, evaluator, task=task)
+        own = RunSpec(task="assembly", phases=[Phase("bobyqa", options={"rhobeg": 0.3})], budget=1)
+        Optimization(own, evaluator, task=task)
+    finally:
+        evaluator.close()
+    assert spec.phases[0].options == {"rhobeg": 1.0} and spec.phases[1].options == {}
+    assert own.phases[0].options == {"rhobeg": 0.3}
+    retuned = load_task("assembly", ["optimizers.bobyqa.rhobeg=0.7"])
+    assert retuned.execution_hash == task.execution_hash and retuned.content_hash != task.content_hash

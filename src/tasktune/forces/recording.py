@@ -81,7 +81,7 @@ class Header:
                                     f"does not fit {name}'s bounds [{p.low:g}, {p.high:g}] around {p.default:g}")
         names = [a.name for a in task.spec.actions]
         action = names.index(spec.action) if spec.action is not None else 0
-        return cls(kind, task_name, tuple(overrides), task.content_hash, grid, action,
+        return cls(kind, task_name, tuple(overrides), task.execution_hash, grid, action,
                    {p: forces.phases[p] for p in spec.phases}, forces.length, task.spec.physics.force_sample_rate)
 
     def load_task(self) -> TaskDefinition:

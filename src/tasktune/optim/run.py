@@ -157,6 +157,9 @@ class Optimization:
         self.evaluator = evaluator
         self.log = log
         self.progress = progress
+        # the task file's optimizer options, resolved into the spec so the run log records what ran
+        defaults = self.task.spec.optimizers
+        spec.phases = [replace(p, options={**defaults.get(p.optimizer, {}), **p.options}) for p in spec.phases]
         self.scenario = Scenario.from_dict(spec.scenario)
         self.records: list[Record] = []
         self._replay: list[Record] = []

@@ -79,7 +79,7 @@ class ForceEnv(CellPicture, gym.Env):
             raise TaskTuneError(f"{self.recording}: a '{self.field.header.kind}' recording, this environment needs "
                                 f"a '{self.KIND}' one")
         self.definition = self.field.header.load_task()
-        if self.definition.content_hash != self.field.header.task_hash:
+        if self.definition.execution_hash != self.field.header.task_hash:
             raise TaskTuneError(f"{self.recording}: recorded on another version of the task "
                                 f"{self.field.header.task} (its content hash differs): record it again")
         grid = self.field.grid

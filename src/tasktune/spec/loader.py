@@ -45,8 +45,18 @@ class TaskDefinition:
         """SHA-256 of the task as it executes: the validated spec with overrides applied; comments,
         layout, fields left at their defaults (so a new schema option does not invalidate old runs)
         and what does not change an execution (description, camera, force recordings) do not count.
-        Run logs, benchmark rows and recordings carry it; a resume against another task is refused."""
-        executed = self.spec.model_dump_json(exclude_defaults=True, exclude={"description", "camera", "forces"})
+        Run logs and benchmark rows carry it (with the optimizers' options, which decide a run); a
+        resume against another task is refused."""
+        return self._hash({"description", "camera", "forces"})
+
+    @cached_property
+    def execution_hash(self) -> str:
+        """The same without the optimizers' options: what one execution does. Recordings carry it, so
+        retuning how a task is optimized does not invalidate its force recordings and models."""
+        return self._hash({"description", "camera", "forces", "optimizers"})
+
+    def _hash(self, ignored: set[str]) -> str:
+        executed = self.spec.model_dump_json(exclude_defaults=True, exclude=ignored)
         return hashlib.sha256(executed.encode()).hexdigest()
 
 
@@ -63,10 +73,27 @@ def task_from_dict(raw: dict[str, Any], source: str = "<task>") -> TaskDefinitio
     except ValidationError as exc:
         raise _first_error(exc, source) from None
     _cross_check(spec, source)
+    _check_optimizer_options(spec, source)
     space = ParameterSpace(
         [Parameter(n, p.default, p.low, p.high, p.delta_max) for n, p in spec.parameters.items()]
     )
     return TaskDefinition(spec, source, space)
+
+
+def _check_optimizer_options(spec: TaskSpec, source: str) -> None:
+    """Each `optimizers` entry names a known optimizer and options its constructor takes."""
+    import inspect
+
+    from ..optim import registry
+
+    for name, options in spec.optimizers.items():
+        if name not in registry.names():
+            raise TaskFileError(source, f"optimizers.{name}", f"unknown optimizer (known: {', '.join(registry.names())})")
+        made = registry.factory(name)
+        accepted = inspect.signature(getattr(made, "func", made)).parameters
+        for option in options:
+            if option not in accepted or option in ("space", "start", "seed"):
+                raise TaskFileError(source, f"optimizers.{name}.{option}", f"not an option of {name}")
 
 
 def _read(task: str | Path) -> tuple[str, dict[str, Any]]:

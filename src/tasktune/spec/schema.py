@@ -7,7 +7,7 @@ variant of a task (other sizes, clearances or parameter ranges) is a new file, n
 
 from __future__ import annotations
 
-from typing import Annotated, Literal, Union
+from typing import Annotated, Any, Literal, Union
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PositiveFloat, PositiveInt, model_validator
@@ -433,6 +433,9 @@ class TaskSpec(Strict):
     parameters: dict[str, ParameterSpec] = {}
     actions: list[ActionSpec] = Field(min_length=1)
     reward: Literal["eq6"] = "eq6"
+    # Per optimizer, the options this task's processes start with (BOBYQA's first radius, say), checked
+    # against the optimizer when the task loads; an option a run gives itself wins
+    optimizers: dict[str, dict[str, Any]] = {}
     scenario: ScenarioSpec = ScenarioSpec()
     camera: CameraSpec = CameraSpec()
     forces: ForcesSpec = ForcesSpec()

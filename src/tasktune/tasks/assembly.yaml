@@ -74,6 +74,12 @@ parameters:
   lid.insert.y:       {default: 0.0,   low: -0.04, high: 0.04, delta_max: 0.01}
   lid.insert.z:       {default: 0.102, low: 0.08,  high: 0.15, delta_max: 0.01}
 
+# BOBYQA's first steps span the errors a stage corrects: 1.0 x delta_max (10 mm), about twice a
+# typical error per axis, where its quadratic model puts the minimum of eq. (6)'s cone right. Its
+# default (5 mm) took a median of 44.5 executions on the benchmark's first 10 scenarios, this 38.5.
+optimizers:
+  bobyqa: {rhobeg: 1.0}
+
 actions:
   # Picks re-aim: at the container's corner of the workspace PyBullet's IK settles 2 mm short of the
   # target (measured), and the pick 1 mm to -x of the nominal one was called unreachable.
