@@ -89,7 +89,9 @@ def test_the_actions_mode_tunes_an_action_only_after_the_earlier_one_succeeds(tm
     out = json_output(tasktune("optimize", "assembly", "--mode", "actions", "--optimizer", "bobyqa", "--seed", "2",
                                "--budget", "60", "--until", "budget", "--vision-error", "none",
                                "--programming-error", "container.insert.x=0.004,hexagon.insert.y=-0.003",
-                               "--out", str(run), "--json"))
+                               # the task's radius for its 2-parameter stages (1.0) overshoots a 4 mm
+                               # error in six parameters at once: BOBYQA's default here
+                               "--set", "optimizers.bobyqa.rhobeg=0.5", "--out", str(run), "--json"))
     records = [json.loads(line) for line in (run / "runlog.jsonl").read_text().splitlines()[1:]]
     assert out["executions"] == len(records)
     order = [r["action"] for r in records]
