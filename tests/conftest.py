@@ -1,4 +1,9 @@
+import os
+
 import pytest
+
+# Network tests stay on loopback: Ray reads this when it is first imported, by any test
+os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
 
 from tasktune.execution import Executor
 from tasktune.spec.loader import load_task

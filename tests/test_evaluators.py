@@ -44,6 +44,53 @@ def ray_evaluator(peg_task, tmp_path_factory):
     ray.shutdown()
 
 
+LISTENING = """
+import json, os, subprocess
+import ray  # imported before tasktune sets the variable, as a caller's script may
+from tasktune.optim.processes import connect_ray
+connect_ray(1)
+parents = {}
+for entry in os.listdir("/proc"):
+    if entry.isdigit():
+        try:
+            parents[int(entry)] = int(open(f"/proc/{entry}/stat").read().rsplit(")", 1)[1].split()[1])
+        except OSError:
+            pass
+ours, grown = {os.getpid()}, True
+while grown:
+    new = {pid for pid, parent in parents.items() if parent in ours} - ours
+    ours |= new
+    grown = bool(new)
+listing = subprocess.run(["ss", "-ltnpH"], capture_output=True, text=True, check=True).stdout
+print(json.dumps([l.split()[3] for l in listing.splitlines() if any(f"pid={pid}," in l for pid in ours)]))
+ray.shutdown()
+"""
+
+
+def test_a_local_ray_listens_on_loopback_only():
+    """connect_ray keeps a local Ray on 127.0.0.1 even when ray was imported before the variable was
+    set (Ray reads it at import; set after, its daemons listened on every interface)."""
+    import json
+    import subprocess
+    import sys
+
+    pytest.importorskip("ray")
+    import shutil
+    import tempfile
+
+    scratch = tempfile.mkdtemp(prefix="ray", dir="/tmp")  # short: Ray's socket paths have a length limit
+    env = {k: v for k, v in os.environ.items() if k != "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"}
+    env["RAY_TMPDIR"] = scratch
+    try:
+        done = subprocess.run([sys.executable, "-c", LISTENING], env=env, capture_output=True, text=True, timeout=120)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    assert done.returncode == 0, done.stderr[-2000:]
+    addresses = json.loads(done.stdout.strip().splitlines()[-1])
+    assert addresses, "no listening socket of the local Ray found"
+    assert all(a.startswith(("127.0.0.1:", "[::ffff:127.0.0.1]:")) for a in addresses), addresses
+
+
 def test_the_trajectories_depend_on_the_feedback(serial):
     """Not a test of evaluators: a check that these optimizers do move on what they are told."""
     for optimizer in OPTIMIZERS:

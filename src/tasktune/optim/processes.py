@@ -44,19 +44,30 @@ class RayProcesses:
 
 def connect_ray(workers: int | None = None, address: str | None = None):
     """Join the cluster at `address` (or RAY_ADDRESS), or start a local Ray on this machine's loopback."""
+    address = address or os.environ.get("RAY_ADDRESS")
+    if not address:  # Ray reads this when it is imported: set after, a local Ray bound every interface
+        os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
     try:
         import ray
     except ImportError as exc:  # pragma: no cover - depends on the extra
         raise TaskTuneError("Ray needs the extra: pip install 'tasktune[ray]'") from exc
-    address = address or os.environ.get("RAY_ADDRESS")
     if not ray.is_initialized():
         if address:
             ray.init(address=address, log_to_driver=False)
         else:  # a local Ray; RAY_TMPDIR points its session files somewhere disposable
-            os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")  # on loopback
+            _keep_on_loopback()
             ray.init(num_cpus=workers or os.cpu_count(), log_to_driver=False, include_dashboard=False,
                      _temp_dir=os.environ.get("RAY_TMPDIR"))
     return ray
+
+
+def _keep_on_loopback() -> None:
+    """A Ray imported before the variable was set (by the caller, say) read it as unset: tell it now
+    (`services.get_node_ip_address` reads the constant when it runs)."""
+    from ray._private import ray_constants
+
+    if os.environ.get("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER") == "0":
+        ray_constants.ENABLE_RAY_CLUSTER = False
 
 
 def processes(workers: int, ray: bool = False, address: str | None = None):
