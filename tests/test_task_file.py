@@ -21,19 +21,25 @@ def test_set_overrides_a_parameter_and_a_field():
 
 
 @pytest.mark.parametrize(
-    "overrides, message",
+    "task, overrides, message",
     [
-        (["grasp.x=0.5"], r"--set: grasp.x: 0.5 is outside its bounds \[-0.04, 0.04\]"),
-        (["objects.hole.colour=1"], r"peg-in-hole.yaml: objects.hole.colour: unknown field"),
-        (["objects.lid.radius=1"], r"--set: objects.lid.radius: unknown field"),
-        (["objects.hole.radius=0.029"], r"objects.hole.radius: 0.029 leaves no clearance for 'peg'"),
-        (["objects.peg.radius=-1"], r"objects.peg.radius: Input should be greater than 0"),
-        (["grasp.x"], r"--set: grasp.x: expected FIELD=VALUE"),
+        ("peg-in-hole", ["grasp.x=0.5"], r"--set: grasp.x: 0.5 is outside its bounds \[-0.04, 0.04\]"),
+        ("peg-in-hole", ["objects.hole.colour=1"], r"peg-in-hole.yaml: objects.hole.colour: unknown field"),
+        ("peg-in-hole", ["objects.lid.radius=1"], r"--set: objects.lid.radius: unknown field"),
+        ("peg-in-hole", ["objects.hole.radius=0.029"], r"objects.hole.radius: 0.029 leaves no clearance for 'peg'"),
+        ("peg-in-hole", ["objects.peg.radius=-1"], r"objects.peg.radius: Input should be greater than 0"),
+        ("peg-in-hole", ["grasp.x"], r"--set: grasp.x: expected FIELD=VALUE"),
+        ("assembly", ["actions.0.skills.3.depth_check.of=wrist"],
+         r"assembly.yaml: actions.0.skills.3.*depth_check.of: Input should be 'tcp' or 'part'"),
+        ("assembly", ["actions.0.skills.0.reaim=3"],
+         r"assembly.yaml: actions.0.skills.0.*reaim: Input should be a valid boolean"),
+        ("assembly", ["optimizers.bobyqa.radius=1"], r"assembly.yaml: optimizers.bobyqa.radius: not an option of bobyqa"),
+        ("assembly", ["optimizers.newton={}"], r"assembly.yaml: optimizers.newton: unknown optimizer \(known: hill-climb"),
     ],
 )
-def test_bad_overrides_name_what_is_wrong(overrides, message):
+def test_bad_overrides_name_what_is_wrong(task, overrides, message):
     with pytest.raises(TaskFileError, match=message):
-        load_task("peg-in-hole", overrides)
+        load_task(task, overrides)
 
 
 def test_malformed_and_missing_files(tmp_path):
@@ -79,17 +85,6 @@ def test_skill_references_are_checked(tmp_path):
     )
     with pytest.raises(TaskFileError, match=r"actions.0.skills.0.offset: unknown parameter 'zz'"):
         load_task(path)
-
-
-@pytest.mark.parametrize("overrides, message", [
-    (["actions.0.skills.3.depth_check.of=wrist"], r"assembly.yaml: actions.0.skills.3.*depth_check.of: Input should be 'tcp' or 'part'"),
-    (["actions.0.skills.0.reaim=3"], r"assembly.yaml: actions.0.skills.0.*reaim: Input should be a valid boolean"),
-    (["optimizers.bobyqa.radius=1"], r"assembly.yaml: optimizers.bobyqa.radius: not an option of bobyqa"),
-    (["optimizers.newton={}"], r"assembly.yaml: optimizers.newton: unknown optimizer \(known: hill-climb"),
-])
-def test_the_new_skill_fields_are_validated(overrides, message):
-    with pytest.raises(TaskFileError, match=message):
-        load_task("assembly", overrides)
 
 
 def test_a_task_files_optimizer_options_reach_its_runs_but_not_its_recordings():

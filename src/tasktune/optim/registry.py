@@ -7,6 +7,7 @@ time with `register`; an entry point is imported only when its optimizer is aske
 
 from __future__ import annotations
 
+import inspect
 from functools import partial
 from importlib.metadata import entry_points
 from typing import Any, Callable
@@ -61,9 +62,18 @@ def factory(name: str) -> Callable[..., Any]:
     return _registered[name]
 
 
-def _attribute(name: str, attribute: str, default: Any) -> Any:
+def _class(name: str) -> Any:
     made = factory(name)
-    return getattr(made.func if isinstance(made, partial) else made, attribute, default)
+    return made.func if isinstance(made, partial) else made
+
+
+def _attribute(name: str, attribute: str, default: Any) -> Any:
+    return getattr(_class(name), attribute, default)
+
+
+def option_names(name: str) -> tuple[str, ...]:
+    """The options the optimizer's constructor takes besides its space, start and seed."""
+    return tuple(p for p in inspect.signature(_class(name)).parameters if p not in ("space", "start", "seed"))
 
 
 def required_options(name: str) -> tuple[str, ...]:
@@ -93,8 +103,7 @@ def make_optimizer(name: str, space, start, seed: int, parallel: int = 1, **opti
     """The optimizer, set up for `parallel` executions in flight when it can propose that many."""
     made = factory(name)
     if parallel > 1 and parallel_kind(name) == "batch":
-        cls = made.func if isinstance(made, partial) else made
-        options = {**cls.parallel_options(parallel, space.dim), **options}
+        options = {**_class(name).parallel_options(parallel, space.dim), **options}
     optimizer = made(space, start, seed, **options)
     optimizer.name = name
     optimizer.in_flight = parallel if optimizer.parallel == "batch" else 1

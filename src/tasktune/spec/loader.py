@@ -82,18 +82,14 @@ def task_from_dict(raw: dict[str, Any], source: str = "<task>") -> TaskDefinitio
 
 def _check_optimizer_options(spec: TaskSpec, source: str) -> None:
     """Each `optimizers` entry names a known optimizer and options its constructor takes."""
-    import inspect
-
     from ..optim import registry
 
     for name, options in spec.optimizers.items():
         if name not in registry.names():
             raise TaskFileError(source, f"optimizers.{name}", f"unknown optimizer (known: {', '.join(registry.names())})")
-        made = registry.factory(name)
-        accepted = inspect.signature(getattr(made, "func", made)).parameters
-        for option in options:
-            if option not in accepted or option in ("space", "start", "seed"):
-                raise TaskFileError(source, f"optimizers.{name}.{option}", f"not an option of {name}")
+        unknown = [option for option in options if option not in registry.option_names(name)]
+        if unknown:
+            raise TaskFileError(source, f"optimizers.{name}.{unknown[0]}", f"not an option of {name}")
 
 
 def _read(task: str | Path) -> tuple[str, dict[str, Any]]:

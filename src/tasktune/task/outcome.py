@@ -46,7 +46,7 @@ def criteria(cell: Cell, spec: ActionSpec) -> Criteria | None:
         return None
     s = spec.success
     obj, target = cell.objects[spec.object].spec, cell.objects[spec.target].spec
-    clearance = fit_clearance(obj, target, spec.fit)
+    clearance = part_clearance = fit_clearance(obj, target, spec.fit)
     owner = target if spec.fit == "into" else obj
     profile = cavity_profile(owner) if has_cavity(owner) else "round"
     play = angular_play_deg(obj, target, spec.fit)
@@ -55,7 +55,7 @@ def criteria(cell: Cell, spec: ActionSpec) -> Criteria | None:
         profile, clearance = "round", s.center_tolerance
     _, yaw = cell.current_frame(spec.target)
     # a polygon that must enter its cavity square must also be picked centred (success.Criteria)
-    grasp_tolerance = None if play is None else fit_clearance(obj, target, spec.fit)
+    grasp_tolerance = None if play is None else part_clearance  # the fit's, not a task-file tolerance
     return Criteria(clearance, s.seat_tolerance, s.max_tilt_deg, profile, yaw, play, sides, grasp_tolerance)
 
 
