@@ -1,12 +1,12 @@
-"""Diagnostic for an open determinism issue: does an execution depend on what its process executed
-before? `python benchmarks/probe_execution_history.py [--before 0 2 4 6 8] [--run 10]`
+"""Diagnostic: does an execution depend on what its process executed before?
+`python benchmarks/probe_execution_history.py [--before 0 2 4 6 8] [--run 10]`
 
 It records the executions of one optimization process (the TOF hill climber by actions on the
 assembly benchmark's scenario `--run`) in a fresh cell, then runs the processes `--before` in
 another fresh cell and replays the recorded executions there, reporting the first whose reward
-differs. Measured: after runs 0 2 4 6 8, execution 51 of run 10 differs by 2.6e-7 in reward (the
-hexagon jammed on the rim a fraction of a micrometre elsewhere); the hill climber then goes another
-way, and the run that succeeded at 174 fails within 200. After run 8 alone nothing differs.
+differs. Before every execution built its world anew, execution 51 of run 10 differed by 2.6e-7 in
+reward after runs 0 2 4 6 8 (~900 executions), and the run then went another way. Now: "every
+execution is the same" (about 9 minutes on one core).
 """
 
 from __future__ import annotations

@@ -24,13 +24,14 @@ VisionError = Union[tuple[float, float], Mapping[str, tuple[float, float]]]
 class Executor:
     """Executes one task, again and again, in its own simulated cell.
 
-    Every execution starts from the same initial state, so its result depends only on the
-    parameters and the vision error, never on what was executed before.
+    Every execution starts from a world built anew, so its result depends only on the parameters and
+    the scenario, never on what was executed before. `visual`: every execution can be pictured (an
+    environment's rgb_array rendering of its last step); a camera passed to `execute` gets it anyway.
     """
 
-    def __init__(self, task: TaskDefinition, gui: bool = False):
+    def __init__(self, task: TaskDefinition, gui: bool = False, visual: bool = False):
         self.task = task
-        self.cell = Cell(task.spec, gui=gui)
+        self.cell = Cell(task.spec, gui=gui, visual=visual)
         self.root = build_tree(task.spec)
 
     def parameters(self, params: Mapping[str, float] | None) -> dict[str, float]:
@@ -64,10 +65,10 @@ class Executor:
         errors = self.localization_errors(vision_error)
         start = time.perf_counter()
         cell, physics = self.cell, self.task.spec.physics
-        cell.reset(dict(displacement or {}))
+        cameras = list(camera) if isinstance(camera, (list, tuple)) else [camera] if camera is not None else []
+        cell.reset(dict(displacement or {}), watched=bool(cameras))
         recorder = ForceRecorder(cell, physics.force_sample_rate)
         ctx = ExecutionContext(cell, values, errors, recorder)
-        cameras = list(camera) if isinstance(camera, (list, tuple)) else [camera] if camera is not None else []
         for each in cameras:
             each.attach(cell)
             ctx.observers.append(each)

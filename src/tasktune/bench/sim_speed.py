@@ -38,6 +38,44 @@ def median_wall_time(executor: Executor, runs: int) -> dict[str, float]:
             "runs": runs}
 
 
+def respawn_in_place(cell) -> None:
+    """The reset before executions were history-free, for its cost only: the movable objects removed and
+    created again in the same world, the robot put back at home, the arm settled. It left PyBullet's pair
+    cache and solver pools as the last execution had them (results depended on what ran before)."""
+    bullet = cell.bullet
+    for body in sorted((o.body for o in cell.objects.values() if not o.fixed), reverse=True):
+        bullet.removeBody(body)
+    bullet.removeConstraint(cell.robot.gear)
+    cell.robot.reset()
+    for obj in cell.objects.values():
+        if not obj.fixed:
+            cell._spawn(obj)
+    for _ in range(max(1, round(cell.spec.physics.reset_settle_time / cell.world.dt))):
+        cell.world.step()
+
+
+def reset_cost(task_name: str, runs: int) -> dict:
+    """What building every execution's world anew costs, against the in-place reset it replaced, measured
+    in the same run: both resets and a whole execution, median wall times."""
+    with Executor(load_task(task_name)) as executor:
+        cell = executor.cell
+        execution = median_wall_time(executor, runs)["median_s"]
+        rebuild = _median_call(cell.reset, runs)
+        respawn = _median_call(lambda: respawn_in_place(cell), runs)
+    before = execution - rebuild + respawn
+    return {"task": task_name, "execution_s": execution, "rebuild_s": rebuild, "respawn_s": respawn,
+            "slowdown": (execution - before) / before}
+
+
+def _median_call(fn, runs: int) -> float:
+    times = []
+    for _ in range(runs):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
 def boundary_offsets(count: int, seed: int) -> list[dict[str, float]]:
     """Offsets spread where outcomes change: half probe the grasp window (fingers 10 mm from the
     peg, pads near its top), half the 2 mm insertion clearance (the peg is held off-centre by
@@ -84,7 +122,10 @@ def agreement(cases, progress: bool, label: str) -> dict:
     }
 
 
-def run_sim_benchmark(runs: int = 20, offsets: int = 120, seed: int = 0, progress: bool = True) -> dict:
+def run_sim_benchmark(runs: int = 20, offsets: int = 120, seed: int = 0, progress: bool = True,
+                      cases: int | None = None) -> dict:
+    """`cases`: the sampled scenarios and the mixed cases compared with the reference, each (default:
+    offsets / 2 and offsets, at least 50 of each)."""
     core = pin_to_one_core()
     with Executor(load_task("peg-in-hole")) as full, Executor(load_task("peg-grasp")) as grasp:
         report = {
@@ -95,10 +136,12 @@ def run_sim_benchmark(runs: int = 20, offsets: int = 120, seed: int = 0, progres
         }
     with Executor(load_task("peg-in-hole", REFERENCE)) as fine:
         report["reference_full_execution"] = median_wall_time(fine, max(3, runs // 4))
+    report["reset_cost"] = [reset_cost(name, runs) for name in ("peg-in-hole", "assembly")]
     boundary = [(params, (0.0, 0.0)) for params in boundary_offsets(offsets, seed)]
     report["agreement_boundary"] = agreement(boundary, progress, "boundary offsets")
-    report["agreement_scenarios"] = agreement(scenario_cases(max(50, offsets // 2), seed), progress, "scenarios")
-    mixed = sample_cases(load_task("peg-in-hole"), max(50, offsets), seed + 7)
+    report["agreement_scenarios"] = agreement(scenario_cases(cases or max(50, offsets // 2), seed), progress,
+                                              "scenarios")
+    mixed = sample_cases(load_task("peg-in-hole"), cases or max(50, offsets), seed + 7)
     report["agreement_mixed"] = agreement(mixed, progress, "training-like and near-success cases")
     report["markdown"] = to_markdown(report)
     return report
@@ -115,6 +158,9 @@ def to_markdown(r: dict) -> str:
         f"({r['grasp_execution']['min_s']:.3f} s) |",
         f"| fine reference (dt 1/240, 150 iterations), full execution | {r['reference_full_execution']['median_s']:.3f} s |",
         f"| simulation steps of a full execution | {r['full_sim_steps']} |",
+        *(f"| {c['task']}: the world built anew for every execution (history-free) against the in-place reset "
+          f"it replaced | {1000 * c['rebuild_s']:.1f} ms against {1000 * c['respawn_s']:.1f} ms: an execution "
+          f"{100 * c['slowdown']:+.1f} % ({c['execution_s']:.3f} s) |" for c in r.get("reset_cost", [])),
         f"| agreement with the reference, {b['cases']} boundary offsets (grasped and inserted) "
         f"| {100 * b['outcome_agreement']:.1f} % ({b['inserted_reference']} inserted) |",
         f"| agreement with the reference, {s['cases']} sampled scenarios (grasped and inserted) "

@@ -55,7 +55,7 @@ class CellPicture:
         cached = getattr(self, "_picture", None)
         if cached is None or cached[0] is not task:
             self.close_picture()
-            self._picture = (task, Cell(task.spec, gui=self.render_mode == "human"))
+            self._picture = (task, Cell(task.spec, gui=self.render_mode == "human", visual=True))
         return self._picture[1]
 
     def render(self):
@@ -190,7 +190,7 @@ class SimulatedSteps:
         task = self._picture_task()
         if self._executor is None or self._executor_task is not task:
             self.close_executor()
-            self._executor, self._executor_task = Executor(task), task
+            self._executor, self._executor_task = Executor(task, visual=self.render_mode == "rgb_array"), task
         values = {**task.space.defaults, **self.space.to_dict(params)}
         return self._executor.execute(values, tuple(self.vision_error)).actions[0]
 

@@ -284,7 +284,7 @@ class ForceSimEnv(ForceEnv):
         from ..execution import Executor
 
         if self._executor is None:
-            self._executor = Executor(self.definition)
+            self._executor = Executor(self.definition, visual=self.render_mode == "rgb_array")
         vision = {o: tuple(e) for o, e in self.errors.items()}
         # An object the recording moved is moved here too (the belief stays put); any other error
         # is a shifted belief, as the recording's offset parameters are.

@@ -21,9 +21,7 @@ MAX_REACH = 5.0  # m from the robot's base: an object further away was thrown by
 class SimObject:
     name: str
     spec: ObjectSpec
-    collision: int
-    visual: int
-    origin_height: float  # of the body origin (centre of mass) above the table
+    origin_height: float = 0.0  # of the body origin (centre of mass) above the table
     body: int = -1
     placement: tuple[float, float] | None = None  # where it truly stands (x, y); None: its spec position
 
@@ -43,70 +41,56 @@ class SimObject:
 
 
 class Cell:
-    """World + robot + objects. Every execution starts from `reset()`, the same initial state.
+    """World + robot + objects. Every execution starts from `reset()`: a world built anew, table, robot
+    and objects in the same order, so that an execution is a function of its task, parameters and
+    scenario only, whatever the process executed before (tested bit for bit against fresh processes).
 
-    `reset` re-creates the movable objects instead of restoring a saved state: PyBullet's
-    restoreState keeps contact-solver caches of the previous execution, which made results
-    depend on what ran before.
-    """
+    `visual` loads the robot's visual meshes, which only pictures need (the GUI has them always); the
+    physics is the same without them (tested)."""
 
-    def __init__(self, spec: TaskSpec, gui: bool = False):
+    def __init__(self, spec: TaskSpec, gui: bool = False, visual: bool = False):
         self.spec = spec
+        self.visual = gui or visual
         self.world = World(spec.physics, gui=gui)
-        with self.world.drawing_paused():
-            self._build(spec)
+        self.wrench = np.zeros(6)  # wrist F/T reading of the last step, read once per step
+        self.world.step_hooks.append(self._sense)
+        self.objects: dict[str, SimObject] = {name: SimObject(name, obj) for name, obj in spec.objects.items()}
+        self.reset()
 
-    def _build(self, spec: TaskSpec) -> None:
-        b = self.bullet = self.world.bullet
+    @property
+    def bullet(self):
+        return self.world.bullet
+
+    def reset(self, displacement: dict[str, tuple[float, float]] | None = None, watched: bool = False) -> None:
+        """The initial state, with the objects named in `displacement` moved by (dx, dy) from where their
+        spec puts them (how a recording moves the true object while the robot's belief stays put);
+        `watched`: a camera films this execution, so the robot gets its visual meshes."""
+        with self.world.drawing_paused():
+            self.world.rebuild()
+            self._build(displacement or {}, self.visual or watched)
+
+    def _build(self, displacement: dict[str, tuple[float, float]], visual: bool) -> None:
+        b, physics = self.bullet, self.spec.physics
         col = b.createCollisionShape(pb.GEOM_BOX, halfExtents=TABLE_HALF_EXTENTS)
         vis = b.createVisualShape(pb.GEOM_BOX, halfExtents=TABLE_HALF_EXTENTS, rgbaColor=[0.85, 0.8, 0.7, 1])
         self.table = b.createMultiBody(0, col, vis, TABLE_CENTER)
-        b.changeDynamics(self.table, -1, lateralFriction=spec.physics.table_friction)
-        self.robot = Panda(b, spec.physics, spec.home)
-        self.wrench = np.zeros(6)  # wrist F/T reading of the last step, read once per step
-        self.world.step_hooks.append(self._sense)
-        self.objects: dict[str, SimObject] = {}
-        for name, obj in spec.objects.items():
-            collision, visual, height = build_shapes(b, obj)
-            self.objects[name] = SimObject(name, obj, collision, visual, height)
-            self._spawn(self.objects[name])
-        self.reset()
-
-    def _spawn(self, obj: SimObject) -> None:
-        x, y = obj.position
-        orn = pb.getQuaternionFromEuler([0, 0, obj.spec.yaw])
-        mass = 0.0 if obj.fixed else obj.spec.mass
-        obj.body = self.bullet.createMultiBody(mass, obj.collision, obj.visual, [x, y, obj.origin_height], orn)
-        self.bullet.changeDynamics(obj.body, -1, lateralFriction=obj.spec.friction)
-
-    def reset(self, displacement: dict[str, tuple[float, float]] | None = None) -> None:
-        """The initial state, with the objects named in `displacement` moved by (dx, dy) from where their
-        spec puts them (how a recording moves the true object while the robot's belief stays put)."""
-        with self.world.drawing_paused():
-            self._reset(displacement or {})
-
-    def _reset(self, displacement: dict[str, tuple[float, float]]) -> None:
-        self.robot.reset()
-        # All movable bodies go, newest first, then come back in spec order: the same ids in the same
-        # internal order every time. Removing and re-creating them one by one left PyBullet's body
-        # order (which the solver and its sorted pairs follow) alternating between executions, and a
-        # result depended on the execution before (measured on the assembly).
-        for body in sorted((o.body for o in self.objects.values() if not o.fixed), reverse=True):
-            self.bullet.removeBody(body)
+        b.changeDynamics(self.table, -1, lateralFriction=physics.table_friction)
+        self.robot = Panda(b, physics, self.spec.home, visual=visual)
         for name, obj in self.objects.items():
-            before = obj.position
             shift = displacement.get(name)
             obj.placement = None if shift is None else (obj.spec.position[0] + float(shift[0]),
                                                         obj.spec.position[1] + float(shift[1]))
-            if not obj.fixed:
-                self._spawn(obj)
-            elif obj.position != before:  # a fixed body is moved, not re-created (its id stays)
-                x, y = obj.position
-                self.bullet.resetBasePositionAndOrientation(obj.body, [x, y, obj.origin_height],
-                                                            pb.getQuaternionFromEuler([0, 0, obj.spec.yaw]))
-        self.world.steps = 0
-        for _ in range(max(1, round(self.spec.physics.reset_settle_time / self.world.dt))):  # arm at rest
+            self._spawn(obj)
+        for _ in range(max(1, round(physics.reset_settle_time / self.world.dt))):  # arm at rest
             self.world.step()
+
+    def _spawn(self, obj: SimObject) -> None:
+        collision, visual, obj.origin_height = build_shapes(self.bullet, obj.spec)
+        x, y = obj.position
+        orn = pb.getQuaternionFromEuler([0, 0, obj.spec.yaw])
+        mass = 0.0 if obj.fixed else obj.spec.mass
+        obj.body = self.bullet.createMultiBody(mass, collision, visual, [x, y, obj.origin_height], orn)
+        self.bullet.changeDynamics(obj.body, -1, lateralFriction=obj.spec.friction)
 
     def _sense(self) -> None:
         self.wrench = self.robot.wrench()

@@ -7,6 +7,7 @@ import numpy as np
 from .. import hand
 from ..spec.schema import Physics
 from .bullet import pb
+from .panda_files import panda_urdf
 
 TOOL_DOWN = np.array(pb.getQuaternionFromEuler([np.pi, 0.0, 0.0]))  # fingers close along world y
 
@@ -19,14 +20,13 @@ def home_joints(position: tuple[float, ...]) -> tuple[float, ...]:
     its own. PyBullet's IK keeps state per robot, so a robot that had solved these 30 rounds went on to
     alternate between two results from one execution to the next (measured on the assembly)."""
     if position not in _HOME_JOINTS:
-        from .bullet import BulletClient, c_output_silenced, pybullet_data
+        from .bullet import BulletClient, c_output_silenced
 
         with c_output_silenced():
             scratch = BulletClient(connection_mode=pb.DIRECT)
-        scratch.setAdditionalSearchPath(pybullet_data.getDataPath())
         solver = Panda.__new__(Panda)
         solver.bullet = scratch
-        solver.body = scratch.loadURDF("franka_panda/panda.urdf", [0, 0, 0], useFixedBase=True)
+        solver.body = scratch.loadURDF(panda_urdf(), [0, 0, 0], useFixedBase=True)
         _HOME_JOINTS[position] = solver._joints_for(position, TOOL_DOWN)
         scratch.disconnect()
     return _HOME_JOINTS[position]
@@ -46,11 +46,10 @@ class Panda:
     _RANGES = tuple(u - l for l, u in zip(_LOWER, _UPPER))
     _REST = HOME + (0.04, 0.04)
 
-    def __init__(self, bullet, physics: Physics, home_position=(0.5, 0.0, 0.25)):
+    def __init__(self, bullet, physics: Physics, home_position=(0.5, 0.0, 0.25), visual: bool = False):
         self.bullet = bullet
         self.gain = physics.arm_position_gain
-        self.body = bullet.loadURDF("franka_panda/panda.urdf", [0, 0, 0], useFixedBase=True)
-        self.gear = None
+        self.body = bullet.loadURDF(panda_urdf(visual), [0, 0, 0], useFixedBase=True)
         bullet.enableJointForceTorqueSensor(self.body, self.WRIST_JOINT, True)
         for finger in self.FINGER_JOINTS:
             bullet.changeDynamics(self.body, finger, lateralFriction=1.0)
@@ -73,10 +72,7 @@ class Panda:
 
     def _couple_fingers(self) -> None:
         """PyBullet ignores the URDF mimic joint: couple the fingers with a gear constraint, or the peg
-        slides in the hand by up to a centimetre during transport (measured). It is made anew at every
-        reset: a constraint kept across executions carried its solver impulse into the next one."""
-        if self.gear is not None:
-            self.bullet.removeConstraint(self.gear)
+        slides in the hand by up to a centimetre during transport (measured)."""
         self.gear = self.bullet.createConstraint(
             self.body, 9, self.body, 10, pb.JOINT_GEAR, [1, 0, 0], [0, 0, 0], [0, 0, 0])
         self.bullet.changeConstraint(self.gear, gearRatio=-1, erp=0.1, maxForce=50)

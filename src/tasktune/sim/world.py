@@ -13,9 +13,8 @@ from .bullet import BulletClient, c_output_silenced, pb, pybullet_data
 
 
 class World:
-    """A PyBullet client with the task's physics settings and a step counter.
-
-    Step hooks (force recorders, the video camera) run after every simulation step.
+    """A PyBullet client with the task's physics settings and a step counter, rebuilt empty for every
+    execution. Step hooks (force recorders, the video camera) run after every simulation step.
     """
 
     def __init__(self, physics: Physics, gui: bool = False):
@@ -26,18 +25,27 @@ class World:
         self.gui = gui
         with c_output_silenced(enabled=not gui):  # connecting prints argv[0]=
             self.bullet = BulletClient(connection_mode=pb.GUI if gui else pb.DIRECT)
-        self.bullet.setAdditionalSearchPath(pybullet_data.getDataPath())
         if gui:
             self.bullet.configureDebugVisualizer(pb.COV_ENABLE_GUI, 0)
-        self.bullet.setGravity(0, 0, -9.81)
-        self.bullet.setPhysicsEngineParameter(
-            fixedTimeStep=physics.time_step,
-            numSolverIterations=physics.solver_iterations,
-            deterministicOverlappingPairs=1,
-        )
         self.dt = physics.time_step
         self.steps = 0
         self.step_hooks: list[Callable[[], None]] = []
+        self.rebuild()
+
+    def rebuild(self) -> None:
+        """An empty world with the task's physics settings: bodies, contacts, the broadphase, the solver's
+        pools all new. Anything less kept state of the last execution: removing and re-creating every body
+        still left results depending on what the process had executed before (PyBullet's pair cache,
+        manifold and solver pools), and restoreState keeps contact caches."""
+        self.bullet.resetSimulation()
+        self.bullet.setAdditionalSearchPath(pybullet_data.getDataPath())
+        self.bullet.setGravity(0, 0, -9.81)
+        self.bullet.setPhysicsEngineParameter(
+            fixedTimeStep=self.physics.time_step,
+            numSolverIterations=self.physics.solver_iterations,
+            deterministicOverlappingPairs=1,
+        )
+        self.steps = 0
 
     @contextlib.contextmanager
     def drawing_paused(self):
