@@ -1,41 +1,60 @@
-"""R4, determinism: serial, process-pool and Ray evaluators give bit-identical trajectories on the real
-cell, with optimizers whose next proposal depends on what the last executions returned."""
+"""R4, determinism: serial, process-pool and Ray evaluators give bit-identical run logs on the real cell,
+with optimizers whose next proposal depends on what the last executions returned. The batch plan is the
+run's own (--batch), so how many workers run it decides its speed, never its result."""
 
-import dataclasses
+import json
 import os
 
 import pytest
 
 from tasktune.optim.evaluators import PoolEvaluator, RayEvaluator, SerialEvaluator
 from tasktune.optim.run import Optimization, Phase, RunSpec
+from tasktune.optim.runlog import RunLog
 from tasktune.scenario import Scenario
+from tools import require_command, require_module
 
-# (optimizer, mode, executions in flight): sequential methods, and batch methods with 2 at once
-OPTIMIZERS = [("hill-climb", "joint", 1), ("cma", "joint", 1), ("bobyqa", "stages", 1),
-              ("cma", "joint", 2), ("hill-climb-batch", "joint", 2), ("tpe", "stages", 2), ("gp", "stages", 2)]
+# (optimizer, mode, batch): every kind of optimizer at its natural batch, and the batch methods with 2 at once
+OPTIMIZERS = [("hill-climb", "joint", None), ("random", "joint", None), ("cma", "joint", None),
+              ("tpe", "stages", None), ("gp", "stages", None), ("bobyqa", "stages", None),
+              ("hill-climb-batch", "joint", 2), ("cma", "joint", 2), ("tpe", "stages", 2)]
+TIMING = ("elapsed_s", "wall_time_s")  # when an execution ran and how long it took: not part of a result
 
 
-def spec(optimizer, mode, parallel):
+def spec(optimizer, mode, batch, task="peg-in-hole", budget=14):
     scenario = Scenario((0.002, -0.001), {"grasp.x": 0.004, "insert.x": 0.006, "grasp.y": -0.003}).as_dict()
-    return RunSpec(task="peg-in-hole", phases=[Phase(optimizer, mode)], seed=3, budget=14, until="budget",
-                   scenario=scenario, parallel=parallel)
+    return RunSpec(task=task, phases=[Phase(optimizer, mode)], seed=3, budget=budget, until="budget",
+                   scenario=scenario, batch=batch)
 
 
-def trajectory(evaluator, task, optimizer, mode, parallel):
-    summary = Optimization(spec(optimizer, mode, parallel), evaluator, task=task).run()
-    return [(r.params, dataclasses.replace(r.task, wall_time_s=0.0)) for r in summary.records]
+def without_timing(entry):
+    if isinstance(entry, dict):
+        return {k: without_timing(v) for k, v in entry.items() if k not in TIMING}
+    return entry
+
+
+def logged(directory) -> list:
+    """The run log as written to disk (header and every execution), timing left out."""
+    header, entries = RunLog(directory).read()
+    return [without_timing(header)] + [without_timing(e) for e in entries]
+
+
+def run_log(evaluator, definition, directory, *args, **kwargs) -> list:
+    log = RunLog(directory)
+    Optimization(spec(*args, **kwargs), evaluator, log, task=definition).run()
+    return logged(directory)
 
 
 @pytest.fixture(scope="module")
-def serial(peg_task):
+def serial(peg_task, tmp_path_factory):
     evaluator = SerialEvaluator(peg_task)
-    yield {o: trajectory(evaluator, peg_task, *o) for o in OPTIMIZERS}
+    root = tmp_path_factory.mktemp("serial")
+    yield {o: run_log(evaluator, peg_task, root / "-".join(map(str, o)), *o) for o in OPTIMIZERS}
     evaluator.close()
 
 
 @pytest.fixture(scope="module")
 def ray_evaluator(peg_task, tmp_path_factory):
-    ray = pytest.importorskip("ray")
+    ray = require_module("ray", "the Ray extra: pip install 'tasktune[ray]'")
     os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"  # every Ray socket on 127.0.0.1
     os.environ.setdefault("RAY_TMPDIR", str(tmp_path_factory.mktemp("ray")))
     evaluator = RayEvaluator(peg_task, workers=2)
@@ -74,7 +93,8 @@ def test_a_local_ray_listens_on_loopback_only():
     import subprocess
     import sys
 
-    pytest.importorskip("ray")
+    require_module("ray", "the Ray extra: pip install 'tasktune[ray]'")
+    require_command("ss", "iproute2", "the local Ray's sockets are listed with it")
     import shutil
     import tempfile
 
@@ -92,16 +112,18 @@ def test_a_local_ray_listens_on_loopback_only():
 
 
 def test_the_trajectories_depend_on_the_feedback(serial):
-    """Not a test of evaluators: a check that these optimizers do move on what they are told."""
-    for optimizer in OPTIMIZERS:
-        params = [p for p, _ in serial[optimizer]]
-        assert len({tuple(sorted(p.items())) for p in params}) > 5, optimizer
+    """Not a test of evaluators: a check that these optimizers do move (so that equal logs mean something)."""
+    for optimizer, log in serial.items():
+        params = [json.dumps(e["params"], sort_keys=True) for e in log[1:]]
+        assert len(log) == 15 and len(set(params)) > 5, optimizer
 
 
-def test_a_batch_method_plans_for_the_executions_in_flight(serial):
-    """With 2 in flight, CMA-ES's population is a multiple of 2 and the batch hill climber asks 2 at once:
-    another trajectory than one at a time, the same on every evaluator."""
-    assert serial[("cma", "joint", 2)] != serial[("cma", "joint", 1)]
+def test_the_batch_is_the_plan_and_the_log_records_it(serial):
+    """--batch 2 is another plan (a CMA-ES population that is a multiple of 2, the batch hill climber asking 2
+    at once): another trajectory, and the header says which plan made it."""
+    assert serial[("cma", "joint", 2)][1:] != serial[("cma", "joint", None)][1:]
+    assert serial[("hill-climb-batch", "joint", 2)][0]["batch"] == 2
+    assert serial[("cma", "joint", None)][0]["batch"] is None and "parallel" not in serial[("cma", "joint", None)][0]
 
 
 @pytest.fixture(scope="module")
@@ -111,20 +133,39 @@ def pool(peg_task):
     evaluator.close()
 
 
-@pytest.mark.parametrize("optimizer", OPTIMIZERS, ids=lambda o: f"{o[0]}-x{o[2]}")
-def test_a_process_pool_gives_the_serial_trajectory(optimizer, peg_task, serial, pool):
-    assert trajectory(pool, peg_task, *optimizer) == serial[optimizer]
+def name(o):
+    return f"{o[0]}-{o[1]}-batch{o[2] or 'natural'}"
 
 
-@pytest.mark.parametrize("optimizer", OPTIMIZERS, ids=lambda o: f"{o[0]}-x{o[2]}")
-def test_ray_gives_the_serial_trajectory(optimizer, peg_task, serial, ray_evaluator):
-    assert trajectory(ray_evaluator, peg_task, *optimizer) == serial[optimizer]
+@pytest.mark.parametrize("optimizer", OPTIMIZERS, ids=name)
+def test_two_workers_in_a_process_pool_write_the_serial_run_log(optimizer, peg_task, serial, pool, tmp_path):
+    assert run_log(pool, peg_task, tmp_path, *optimizer) == serial[optimizer]
+
+
+@pytest.mark.parametrize("optimizer", OPTIMIZERS, ids=name)
+def test_two_ray_actors_write_the_serial_run_log(optimizer, peg_task, serial, ray_evaluator, tmp_path):
+    assert run_log(ray_evaluator, peg_task, tmp_path, *optimizer) == serial[optimizer]
+
+
+def test_the_assembly_by_actions_is_the_same_on_every_evaluator(tmp_path):
+    """Three actions, each tuned in turn (the later ones not executed): serial = pool = the same log."""
+    from tasktune.spec.loader import load_task
+
+    task = load_task("assembly")
+    logs = []
+    for kind, evaluator in (("serial", SerialEvaluator(task)), ("pool", PoolEvaluator(task, workers=2))):
+        try:
+            logs.append(run_log(evaluator, task, tmp_path / kind, "hill-climb", "actions", None, task="assembly",
+                                budget=10))
+        finally:
+            evaluator.close()
+    assert len(logs[0]) == 11 and logs[0] == logs[1]
 
 
 def test_a_local_ray_for_one_process_at_a_time_has_one_cpu():
     """`bench optimizers --ray --workers 1` runs one process at a time, as the pool does: the local
     Ray it starts has one CPU (it had all of the machine's, which made a 1-worker baseline a 2-worker one)."""
-    pytest.importorskip("ray")
+    require_module("ray", "the Ray extra: pip install 'tasktune[ray]'")
     import subprocess
     import sys
     import tempfile
@@ -142,17 +183,29 @@ def test_a_local_ray_for_one_process_at_a_time_has_one_cpu():
 def test_random_search_asked_ahead_stops_where_one_at_a_time_stops(peg_task, pool, ray_evaluator):
     """With 2 workers random search asks 16 candidates at once (its proposals need no results), yet the run
     is the one-at-a-time run: the same executions, ending at the same first success."""
-    def run(evaluator, parallel):
+    class Counting:
+        """The evaluator, with the size of every batch of jobs it is handed."""
+
+        def __init__(self, evaluator):
+            self.evaluator, self.workers, self.sizes = evaluator, evaluator.workers, []
+
+        def stream(self, jobs):
+            self.sizes.append(len(jobs))
+            return self.evaluator.stream(jobs)
+
+    def run(evaluator):
         scenario = Scenario((0.002, -0.001), {"grasp.x": 0.004}).as_dict()
         records = Optimization(RunSpec(task="peg-in-hole", phases=[Phase("random", "joint")], seed=0, budget=40,
-                                       scenario=scenario, parallel=parallel), evaluator, task=peg_task).run().records
-        return [(r.params, dataclasses.replace(r.task, wall_time_s=0.0)) for r in records]
+                                       scenario=scenario), evaluator, task=peg_task).run().records
+        return [(r.params, without_timing(r.task.as_dict())) for r in records]
 
-    one_at_a_time = run(SerialEvaluator(peg_task), 1)
-    assert 8 < len(one_at_a_time) < 40 and one_at_a_time[-1][1].success
-    assert not any(task.success for _, task in one_at_a_time[:-1])
-    assert run(pool, 2) == one_at_a_time
-    assert run(ray_evaluator, 2) == one_at_a_time
+    serial, pooled = Counting(SerialEvaluator(peg_task)), Counting(pool)
+    one_at_a_time = run(serial)
+    assert run(pooled) == one_at_a_time and run(ray_evaluator) == one_at_a_time
+    assert set(serial.sizes) == {1} and pooled.sizes[1] == 16  # after the programmed parameters
+    serial.evaluator.close()
+    assert 8 < len(one_at_a_time) < 40 and one_at_a_time[-1][1]["success"]
+    assert not any(task["success"] for _, task in one_at_a_time[:-1])
 
 
 def test_a_pool_starts_every_worker_before_the_first_execution(peg_task):
@@ -168,7 +221,7 @@ def test_a_pool_starts_every_worker_before_the_first_execution(peg_task):
 
 def test_one_worker_on_a_local_ray_is_one_actor_and_none_is_every_cpu():
     """`record --ray --workers 1` (the scaling baseline) had two actors on this 2-CPU machine."""
-    pytest.importorskip("ray")
+    require_module("ray", "the Ray extra: pip install 'tasktune[ray]'")
     import subprocess
     import sys
     import tempfile

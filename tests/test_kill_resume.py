@@ -85,10 +85,12 @@ def rows(path: Path) -> list[dict]:
 
 
 def test_a_killed_benchmark_resumes_with_every_process_once(tmp_path):
+    """Killed on 2 workers and resumed: the rows of an uninterrupted run on 1 worker (the workers decide the
+    speed of a benchmark, never a row)."""
     args = ["bench", "optimizers", "--optimizers", "hill-climb:stages,cma", "--runs", "3", "--budget", "20",
             "--workers", "2"]
     straight, killed = tmp_path / "straight", tmp_path / "killed"
-    done = tasktune(*args, "--out", str(straight))
+    done = tasktune(*args[:-1], "1", "--out", str(straight))
     assert done.returncode == 0, done.stderr
     csv_path = killed / "runs.csv"
     kill_when([*args, "--out", str(killed)], lambda: csv_path.is_file() and len(csv_path.read_text().splitlines()) >= 3)
@@ -102,3 +104,16 @@ def test_a_killed_benchmark_resumes_with_every_process_once(tmp_path):
     budgets = [r["budget"] for r in rows(csv_path)]
     assert budgets.count("20") == 6 and budgets.count("3") == 6
     assert "| cma | 3 |" in (killed / "table.md").read_text()
+
+
+def test_workers_and_a_resume_on_other_workers_leave_the_run_log_as_it_is(tmp_path):
+    """The issue's case: CMA-ES with seed 5 gave another best with --workers 2 than with --workers 1 (the
+    workers set its population). Now 1 worker, 2 workers, and 1 worker resumed on 2 write the same log."""
+    args = ["optimize", "-o", "cma", "--seed", "5", "--until", "budget", "--vision-error", "0.003,0.003", "--json"]
+    one, two, resumed = tmp_path / "one", tmp_path / "two", tmp_path / "resumed"
+    best = [json_output(tasktune(*args, "--budget", "24", "--workers", w, "--out", str(d)))["best_params"]
+            for w, d in (("1", one), ("2", two))]
+    json_output(tasktune(*args, "--budget", "12", "--workers", "1", "--out", str(resumed)))
+    json_output(tasktune("optimize", "--resume", str(resumed), "--budget", "24", "--workers", "2", "--json"))
+    assert best[0] == best[1]
+    assert len(trajectory(one)) == 24 and trajectory(one) == trajectory(two) == trajectory(resumed)

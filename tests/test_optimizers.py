@@ -7,7 +7,7 @@ import pytest
 
 from tasktune.optim import registry
 from tasktune.optim.base import Trial
-from tasktune.optim.registry import default_batch, make_optimizer
+from tasktune.optim.registry import make_optimizer, planned_batch
 from tasktune.params import Parameter, ParameterSpace
 
 SPACE = ParameterSpace([Parameter(f"p{i}", 0.0, -0.05, 0.05, 0.01) for i in range(3)])
@@ -24,7 +24,7 @@ def reward(x):
 def drive(opt, evaluations, objective=reward):
     xs = []
     while len(xs) < evaluations:
-        batch = opt.ask(default_batch(opt))
+        batch = opt.ask(planned_batch(opt, None))
         opt.tell(batch, [objective(x) for x in batch])
         xs += batch
     return xs
@@ -36,6 +36,14 @@ def test_the_registry_lists_builtins_and_the_rl_plugin_without_importing_it():
     assert registry.default_mode("rl") == "joint" and registry.default_mode("bobyqa") == "stages"
 
 
+def test_a_loaded_plugin_is_listed_once():
+    """Once a plugin's optimizer has been asked for (and so registered), the list still names it once (it
+    named `rl` twice, in `tasktune optimizers` and in every "known: ..." of an error, in a process that
+    had loaded it)."""
+    registry.factory("rl")
+    assert registry.names().count("rl") == 1
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_first_candidate_is_the_start_and_all_are_in_bounds(name):
     opt = make_optimizer(name, SPACE, START, seed=1)
@@ -44,10 +52,17 @@ def test_first_candidate_is_the_start_and_all_are_in_bounds(name):
     assert all(np.all(x >= SPACE.low) and np.all(x <= SPACE.high) for x in xs)
 
 
+# Methods whose eq. (1) step from p_best ignores the bounds: started on a corner with the optimum past
+# it, they propose beyond it (the others sample inside their own box: Optuna, Py-BOBYQA, cma, random)
+STEPS_PAST_THE_BOUNDS = [n for n in NAMES if n.startswith("hill-climb")]
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_a_proposal_outside_the_bounds_is_clipped_and_named(name):
-    """Started in a corner with the optimum outside it: whatever the optimizer proposes past a bound
-    comes back clipped, and `last_clipped` names exactly the parameters that were."""
+    """Started in a corner with the optimum outside it: every raw proposal (what the method's own `_ask`
+    returned, recorded ask by ask) comes back clipped to the bounds, and `last_clipped` names exactly
+    the parameters that were outside. The first ask is the start itself, unclipped and unnamed. A
+    method that steps past the bounds must have been clipped at least once (else this checked nothing)."""
     corner = SPACE.high.copy()
     opt = make_optimizer(name, SPACE, corner, seed=3)
     raw_proposals = []
@@ -55,19 +70,50 @@ def test_a_proposal_outside_the_bounds_is_clipped_and_named(name):
 
     def recording_ask(n):
         out = original(n)
-        raw_proposals.extend(np.asarray(x, dtype=float).copy() for x in out)
+        raw_proposals.append([np.asarray(x, dtype=float).copy() for x in out])
         return out
 
     opt._ask = recording_ask
     beyond = lambda x: Trial(float(np.sum(x)), True, False, False, False, False)  # noqa: E731 - better past the bound
-    for _ in range(30):
-        batch = opt.ask(default_batch(opt))
-        raws = raw_proposals[-len(batch):] if opt.last_clipped != [[]] else [corner]
-        for x, raw, names in zip(batch, raws, opt.last_clipped):
-            assert np.all(x >= SPACE.low) and np.all(x <= SPACE.high)
-            outside = [n for n, v, lo, hi in zip(SPACE.names, raw, SPACE.low, SPACE.high) if not lo <= v <= hi]
-            assert names == outside
+    named = 0
+    for k in range(30):
+        asked_before = len(raw_proposals)
+        batch = opt.ask(planned_batch(opt, None))
+        if k == 0:  # the programmed parameters, as given
+            assert len(raw_proposals) == asked_before and len(batch) == 1
+            assert np.array_equal(batch[0], corner) and opt.last_clipped == [[]]
+        else:
+            assert len(raw_proposals) == asked_before + 1, "ask() proposed without the method's _ask"
+            raws = raw_proposals[-1]
+            assert len(raws) == len(batch) == len(opt.last_clipped)
+            for x, raw, names in zip(batch, raws, opt.last_clipped):
+                assert np.array_equal(x, np.clip(raw, SPACE.low, SPACE.high))
+                outside = [n for n, v, lo, hi in zip(SPACE.names, raw, SPACE.low, SPACE.high) if not lo <= v <= hi]
+                assert names == outside
+                named += bool(names)
         opt.tell(batch, [beyond(x) for x in batch])
+    if name in STEPS_PAST_THE_BOUNDS:
+        assert named > 0
+
+
+def test_ask_clips_and_names_whatever_a_method_proposes():
+    """The protocol itself, on a method that only proposes out of bounds: clipped values, and the
+    names of the parameters that were clipped, per candidate, in the space's order."""
+    from tasktune.optim.base import Optimizer
+
+    class Wild(Optimizer):
+        def _ask(self, n):
+            return [np.array([0.2, 0.0, -0.3]), np.array([0.01, 0.06, 0.0])][:n]
+
+        def _tell(self, candidates, trials):
+            pass
+
+    opt = Wild(SPACE, START)
+    (start,) = opt.ask(2)
+    assert np.array_equal(start, START) and opt.last_clipped == [[]]
+    first, second = opt.ask(2)
+    assert first.tolist() == [0.05, 0.0, -0.05] and second.tolist() == [0.01, 0.05, 0.0]
+    assert opt.last_clipped == [["p0", "p2"], ["p1"]]
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -16,8 +16,9 @@ import numpy as np
 import pytest
 
 from cli_helpers import json_output, tasktune
+from tools import require_command, require_module
 
-pytest.importorskip("ray")
+require_module("ray", "the Ray extra: pip install 'tasktune[ray]'")
 RAY = Path(sys.executable).with_name("ray")
 LOOPBACK = {"RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0"}  # otherwise Ray binds the machine's address
 
@@ -43,8 +44,7 @@ def group_pids(pgid: int) -> set[int]:
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
     """`ray start --head --block` in a process group of its own: its daemons and workers are that group."""
-    if shutil.which("ss") is None:
-        pytest.skip("ss (iproute2) is needed to check the sockets")
+    require_command("ss", "iproute2", "the cluster's sockets are checked with it")
     temp = tmp_path_factory.mktemp("ray")
     port = free_port()
     env = {**os.environ, **LOOPBACK, "RAY_USAGE_STATS_ENABLED": "0", "HOME": str(temp)}
@@ -99,11 +99,52 @@ def test_an_optimization_on_the_cluster_is_the_serial_one(cluster, tmp_path, peg
                                env=cluster["env"]))
     header, entries = RunLog(run).read()
     spec = RunSpec.from_dict(header)
-    assert spec.parallel == 2 and len(entries) == out["executions"] == 20
+    assert spec.batch is None and len(entries) == out["executions"] == 20  # the plan: no trace of the workers
     serial = Optimization(spec, SerialEvaluator(peg_task), task=peg_task).run()
     assert [r.params for r in serial.records] == [e["params"] for e in entries]
     assert [r.task.reward for r in serial.records] == [e["task"]["reward"] for e in entries]
 
+
+PLANS = [("hill-climb", "joint", None), ("random", "joint", None), ("cma", "joint", None), ("tpe", "stages", None),
+         ("gp", "stages", None), ("bobyqa", "stages", None), ("hill-climb-batch", "joint", 2)]
+ON_THE_CLUSTER = """
+import json, sys
+from tasktune.optim.evaluators import RayEvaluator
+from tasktune.optim.run import Optimization, Phase, RunSpec
+from tasktune.spec.loader import load_task
+task = load_task("peg-in-hole")
+evaluator = RayEvaluator(task, workers=2, address=sys.argv[1])
+logs = {}
+for optimizer, mode, batch in json.loads(sys.argv[2]):
+    spec = RunSpec(task="peg-in-hole", phases=[Phase(optimizer, mode)], seed=4, budget=10, until="budget",
+                   scenario={"vision_error": [0.002, 0.0], "programming_error": {"insert.x": 0.005}}, batch=batch)
+    logs[optimizer] = [[r.params, {k: v for k, v in r.task.as_dict().items() if k != "wall_time_s"}]
+                       for r in Optimization(spec, evaluator, task=task).run().records]
+evaluator.close()
+print(json.dumps(logs))
+"""
+
+
+def test_every_optimizer_on_the_cluster_runs_as_it_runs_serially(cluster, peg_task):
+    """Two Ray actors of a separately started cluster against one process: the same executions, in the same
+    order, for each kind of optimizer (sequential, asked ahead, a generation, a batch of 2)."""
+    import json
+
+    from tasktune.optim.evaluators import SerialEvaluator
+    from tasktune.optim.run import Optimization, Phase, RunSpec
+
+    done = subprocess.run([sys.executable, "-c", ON_THE_CLUSTER, cluster["address"], json.dumps(PLANS)],
+                          env={**os.environ, **cluster["env"]}, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    remote = json.loads(done.stdout.strip().splitlines()[-1])
+    serial = SerialEvaluator(peg_task)
+    for optimizer, mode, batch in PLANS:
+        spec = RunSpec(task="peg-in-hole", phases=[Phase(optimizer, mode)], seed=4, budget=10, until="budget",
+                       scenario={"vision_error": [0.002, 0.0], "programming_error": {"insert.x": 0.005}}, batch=batch)
+        here = [[r.params, {k: v for k, v in r.task.as_dict().items() if k != "wall_time_s"}]
+                for r in Optimization(spec, serial, task=peg_task).run().records]
+        assert len(here) == 10 and json.loads(json.dumps(here)) == remote[optimizer], optimizer
+    serial.close()
 
 def test_a_recording_on_the_cluster_is_the_serial_one(cluster, tmp_path):
     from tasktune.forces.recording import record

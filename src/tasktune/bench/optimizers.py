@@ -109,8 +109,9 @@ def uses_action_models(entry: str) -> bool:
 
 
 def split_parallel(entry: str) -> tuple[str, int]:
-    """'cma:stages*2' -> ('cma:stages', 2): the process plans for 2 executions in flight and runs them on
-    2 workers of its own (such processes run one at a time, so their wall time is theirs)."""
+    """'cma:stages*2' -> ('cma:stages', 2): the process plans a batch of 2 candidates per ask (part of the
+    entry, so of its result) and runs them on 2 workers of its own (such processes run one at a time, so
+    their wall time is theirs)."""
     name, star, count = entry.rpartition("*")
     if not star:
         return entry, 1
@@ -133,7 +134,7 @@ def run_one(task_name: str, entry: str, run: int, scenario: dict, budget: int, p
             _evaluators[task_name] = SerialEvaluator(task)
         evaluator = _evaluators[task_name]
     spec = RunSpec(task=task_name, phases=phases, seed=run, budget=budget, scenario=scenario,
-                   action_warm_starts=warm_actions or {}, parallel=parallel)
+                   action_warm_starts=warm_actions or {}, batch=parallel if parallel > 1 else None)
     try:
         summary = Optimization(spec, evaluator, task=task).run()
     finally:

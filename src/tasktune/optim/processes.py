@@ -53,12 +53,24 @@ def connect_ray(workers: int | None = None, address: str | None = None):
         raise TaskTuneError("Ray needs the extra: pip install 'tasktune[ray]'") from exc
     if not ray.is_initialized():
         if address:
-            ray.init(address=address, log_to_driver=False)
+            _join(ray, address)
         else:  # a local Ray; RAY_TMPDIR points its session files somewhere disposable
             _keep_on_loopback()
             ray.init(num_cpus=workers or os.cpu_count(), log_to_driver=False, include_dashboard=False,
                      _temp_dir=os.environ.get("RAY_TMPDIR"))
     return ray
+
+
+def _join(ray, address: str) -> None:
+    """ray.init on a cluster, with a malformed or unreachable address as one line."""
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if address != "auto" and not (sep and host and port.isdigit()):
+        raise TaskTuneError(f"--ray-address: expected HOST:PORT (or 'auto'), got '{address}'")
+    try:
+        ray.init(address=address, log_to_driver=False)
+    except (ConnectionError, RuntimeError, ValueError) as exc:
+        raise TaskTuneError(f"--ray-address {address}: could not join the Ray cluster "
+                            f"({' '.join(str(exc).split())[:200]})") from None
 
 
 def _keep_on_loopback() -> None:

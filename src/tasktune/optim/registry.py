@@ -48,7 +48,7 @@ def _plugins() -> dict[str, Any]:
 
 def names() -> list[str]:
     """Every optimizer that can be asked for (plugins are listed, not imported)."""
-    return list(_BUILTIN) + [n for n in (*_registered, *_plugins()) if n not in _BUILTIN]
+    return list(dict.fromkeys([*_BUILTIN, *_registered, *_plugins()]))  # a loaded plugin is registered too
 
 
 def factory(name: str) -> Callable[..., Any]:
@@ -99,26 +99,38 @@ def parallel_kind(name: str) -> str:
     return _attribute(name, "parallel", "sequential")
 
 
-def make_optimizer(name: str, space, start, seed: int, parallel: int = 1, **options):
-    """The optimizer, set up for `parallel` executions in flight when it can propose that many."""
+def feedback_free(name: str) -> bool:
+    """Whether its proposals need no results (random search): asked ahead, it runs as one at a time."""
+    return bool(_attribute(name, "feedback_free", False))
+
+
+def make_optimizer(name: str, space, start, seed: int, batch: int | None = None, **options):
+    """The optimizer, set up for the run's plan of `batch` candidates per ask where it can propose that
+    many (None or 1: its natural batch). The plan comes from the run's options, never from the number of
+    workers, so that a run's result does not depend on the machine it runs on."""
     made = factory(name)
-    if parallel > 1 and parallel_kind(name) == "batch":
-        options = {**_class(name).parallel_options(parallel, space.dim), **options}
+    if (batch or 1) > 1 and parallel_kind(name) == "batch":
+        options = {**_class(name).parallel_options(batch, space.dim), **options}
     optimizer = made(space, start, seed, **options)
     optimizer.name = name
-    optimizer.in_flight = parallel if optimizer.parallel == "batch" else 1
     return optimizer
 
 
 ASK_AHEAD = 8  # batches per worker a feedback-free optimizer proposes at once
 
 
-def default_batch(optimizer) -> int:
-    """Candidates per ask: a CMA-ES generation; the executions in flight for a batch method; else
-    one (the faithful hill climber and BOBYQA are sequential)."""
+def planned_batch(optimizer, batch: int | None) -> int:
+    """Candidates per ask: the run's --batch, else the optimizer's natural one (a CMA-ES generation;
+    one for every other method)."""
+    if batch:
+        return batch
     size = getattr(optimizer, "ask_size", None)
-    if callable(size):
-        return size()
-    in_flight = getattr(optimizer, "in_flight", 1)
-    # asked ahead, the workers are never left waiting for the slowest execution of a small batch
-    return in_flight * ASK_AHEAD if optimizer.feedback_free and in_flight > 1 else in_flight
+    return size() if callable(size) else 1
+
+
+def ask_size(optimizer, batch: int, workers: int) -> int:
+    """How many candidates to ask at once: the plan's batch; a feedback-free optimizer (random search,
+    whose k-th proposal is fixed in advance) is asked ahead for its workers, which changes no result."""
+    if optimizer.feedback_free and workers > 1:
+        return max(batch, workers * ASK_AHEAD)
+    return batch

@@ -24,7 +24,7 @@ from ..spec.loader import TaskDefinition, action_stages, load_task, referenced_p
 from ..spec.schema import StageSpec
 from .base import Trial
 from .evaluators import Evaluator, stream
-from .registry import default_batch, make_optimizer
+from .registry import ask_size, make_optimizer, planned_batch
 from .runlog import RunLog
 
 
@@ -55,11 +55,10 @@ class RunSpec:
     seed: int = 0
     budget: int = 500
     until: Literal["success", "budget"] = "success"
-    batch: int | None = None  # None: the optimizer's natural batch
+    batch: int | None = None  # candidates per ask (the plan); None: the optimizer's natural batch
     overrides: list[str] = field(default_factory=list)
     scenario: dict[str, Any] = field(default_factory=dict)
     task_hash: str | None = None  # content hash of the validated task: a resume on another task is refused
-    parallel: int = 1  # executions in flight the run proposes for (--workers): part of its trajectory
     # Per action (by name): a phase that starts the tuning of its last stage (its place parameters),
     # such as that part's insertion model proposing the first executions; then the run's optimizer.
     action_warm_starts: dict[str, Phase] = field(default_factory=dict)
@@ -78,6 +77,8 @@ class RunSpec:
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "RunSpec":
         fields_ = {k: data[k] for k in cls.__dataclass_fields__ if k in data}
+        if fields_.get("batch") is None and int(data.get("parallel", 1)) > 1:  # older logs planned by workers
+            fields_["batch"] = int(data["parallel"])
         fields_["phases"] = [Phase.from_dict(p) for p in data.get("phases", [])]
         fields_["action_warm_starts"] = {k: Phase.from_dict(p) for k, p in data.get("action_warm_starts", {}).items()}
         return cls(**fields_)
@@ -252,8 +253,8 @@ class Optimization:
         space = self.task.space.subspace(names)
         start = space.to_vector(params)
         seed = self.spec.seed + (action or 0) + 100 * len(self.records)
-        optimizer = make_optimizer(phase.optimizer, space, start, seed, self.spec.parallel, **phase.options)
-        batch = self.spec.batch or default_batch(optimizer)
+        optimizer = make_optimizer(phase.optimizer, space, start, seed, self.spec.batch, **phase.options)
+        batch = ask_size(optimizer, planned_batch(optimizer, self.spec.batch), getattr(self.evaluator, "workers", 1))
         action_name = None if action is None else self.task.spec.actions[action].name
         last = self.records[-1] if self.records else None
         if last is not None and last.action == action_name and last.params == params:
