@@ -6,6 +6,7 @@ import pytest
 os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
 
 from tasktune.execution import Executor
+from tools import ON_CI, missing, require_command
 from tasktune.spec.loader import load_task
 
 
@@ -25,15 +26,13 @@ def display():
     """A virtual X display (Xvfb) for the PyBullet GUI, started and stopped by this test session.
 
     Rendering in "human" mode opens the GUI, which needs a display; this machine has none, so the
-    tests that check it run under Xvfb and are skipped, with the reason, where Xvfb is not installed
-    (.ci/run installs it)."""
+    tests that check it run under Xvfb (skipped where it is missing; failed on CI, whose .ci/run installs it)."""
     import os
     import shutil
     import subprocess
     import time
 
-    if shutil.which("Xvfb") is None:
-        pytest.skip("Xvfb is not installed (apt-get install xvfb): the PyBullet GUI needs a display")
+    require_command("Xvfb", "xvfb", "the PyBullet GUI needs a display")
     for number in range(90, 140):
         if not os.path.exists(f"/tmp/.X11-unix/X{number}") and not os.path.exists(f"/tmp/.X{number}-lock"):
             break
@@ -42,7 +41,7 @@ def display():
     deadline = time.monotonic() + 10
     while not os.path.exists(f"/tmp/.X11-unix/X{number}"):
         if server.poll() is not None or time.monotonic() > deadline:
-            pytest.skip(f"Xvfb did not start on display :{number}")
+            missing(f"Xvfb did not start on display :{number}")
         time.sleep(0.05)
     previous = os.environ.get("DISPLAY")
     os.environ["DISPLAY"] = f":{number}"
@@ -53,3 +52,19 @@ def display():
         os.environ["DISPLAY"] = previous
     server.terminate()
     server.wait(timeout=10)
+
+
+def _skipped(config) -> int:
+    reporter = config.pluginmanager.get_plugin("terminalreporter")
+    return len(reporter.stats.get("skipped", [])) if reporter is not None else 0
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    """The skip count, always; on CI (CI=true) a skip fails the run."""
+    skipped = _skipped(config)
+    terminalreporter.write_line(f"skipped tests: {skipped}" + (" (CI=true: none allowed)" if ON_CI else ""))
+
+
+def pytest_sessionfinish(session, exitstatus):
+    if ON_CI and not hasattr(session.config, "workerinput") and _skipped(session.config) and exitstatus == 0:
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
