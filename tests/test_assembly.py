@@ -195,14 +195,28 @@ def test_the_last_action_is_tuned_until_the_whole_task_succeeds():
 
 
 def test_the_fit_angular_play_keeps_half_the_clearance():
-    """A 50 mm square in a 52 mm cavity passes up to 2.34 degrees turned (50 (cos t + sin t) = 52); keeping
-    half of its 1 mm a side leaves 1.16. The hexagon (30 in 32 across flats) keeps half at 3.49."""
+    """How far a part may be turned in its cavity keeping half its clearance, from the geometry of the task
+    file's sizes, written out here. A square of width w turned by t spans w (cos t + sin t) across a flat
+    of its square cavity c; half the clearance kept is a span of (w + c) / 2. A hexagon w across flats (its
+    corners at R = w / sqrt 3) turned by t spans 2 R cos(30 deg - t) across a flat of its hexagonal cavity."""
     from tasktune.spec.schema import angular_play_deg
 
     task = load_task("assembly")
     parts = task.spec.objects
+
+    def square(w, c):
+        return np.degrees(np.arcsin((w + c) / 2 / (w * np.sqrt(2)))) - 45.0
+
+    def hexagon(w, c):
+        return 30.0 - np.degrees(np.arccos((w + c) / 2 / (2 * w / np.sqrt(3))))
+
+    holder, container, hexagon_part, lid = (parts[n] for n in ("holder", "container", "hexagon", "lid"))
+    expected = [square(container.width, 2 * holder.radius),  # the holder's cavity: its radius is half its width
+                hexagon(hexagon_part.width, container.cavity_width),
+                square(container.width, lid.cavity_width)]
     plays = [angular_play_deg(parts[a.object], parts[a.target], a.fit) for a in task.spec.actions]
-    assert plays == pytest.approx([1.158, 3.495, 1.158], abs=0.002)
+    assert plays == pytest.approx(expected, abs=1e-6)
+    assert 1.1 < expected[0] < 1.2 and 3.4 < expected[1] < 3.6  # the README's 1.2 and 3.5 degrees
     peg = load_task("peg-in-hole").spec
     assert angular_play_deg(peg.objects["peg"], peg.objects["hole"], "into") is None  # round: turning is free
 
@@ -264,16 +278,25 @@ def test_an_earlier_part_seated_after_its_skill_gave_up_is_tuned_on():
     assert len(container) == 1 + 3 + 1 and container[-1] is None  # its pick, 3 that gave up, 1 clean
 
 
-def test_a_flat_sided_part_counts_as_aligned_only_when_picked_centred(assembly):
-    """Pads closing off-centre on a flat face push the part round as they meet it; the pick stage's
-    goal for such a part is a pick within the fit's clearance of its axis, and it is told how far off it
-    closed (squared), held or not."""
-    along = assembly.execute({"container.grasp.x": 0.003}, {}, until_action=0).actions[0]
-    nominal = assembly.execute({}, {}, until_action=0).actions[0]
-    assert along.grasped and not along.aligned
-    assert nominal.grasped and nominal.aligned
-    assert nominal.grasp_reward > along.grasp_reward
-    assert along.grasp_reward == pytest.approx(1 - 0.003 ** 2 / 0.3, abs=1e-6)
+@pytest.mark.parametrize("grasp, vision, held", [
+    ((0.0, 0.0), (0.0, 0.0), True),  # the nominal pick
+    ((-0.002, 0.0), (0.002, 0.0), True),  # a 2 mm localization error, corrected by the grasp: centred
+    ((0.003, 0.0), (0.0, 0.0), True),  # 3 mm along the pads: held, turned past the fit's play
+    ((0.001, -0.002), (0.002, 0.0015), True),  # 3 mm off the true axis, partly from the vision error
+    ((0.0, 0.006), (0.0, 0.0), True),  # 6 mm across the pads: held, turned as they meet it
+    ((0.04, 0.0), (0.0, 0.0), False),  # pads 4 cm along: beside the 5 cm container, the stage still told how far
+], ids=["nominal", "corrected", "along", "partly-vision", "across", "beside"])
+def test_a_flat_sided_part_counts_as_aligned_only_when_picked_centred(assembly, grasp, vision, held):
+    """Pads closing off-centre on a flat face push the part round as they meet it; the pick stage's goal
+    for such a part is a pick within the fit's clearance (1 mm) of its true axis, and it is told how far
+    from that axis the pads closed, squared, held or not: d the horizontal distance from the commanded
+    grasp (detected container = true + localization error, plus the grasp offsets) to the true container,
+    computed here, the reward 1 - d^2 / 0.3 (eq. (6)'s saturation of d_hgo, 0.3 m: a range of [0.7, 1])."""
+    values = {"container.grasp.x": grasp[0], "container.grasp.y": grasp[1]}
+    pick = assembly.execute(values, {"container": vision}, until_action=0).actions[0]
+    d = float(np.hypot(grasp[0] + vision[0], grasp[1] + vision[1]))
+    assert pick.grasped == held and pick.aligned == (held and d <= 0.001)
+    assert pick.grasp_reward == pytest.approx(1 - d ** 2 / 0.3, abs=1e-9)
 
 
 def test_a_pick_stage_is_told_the_grasp_and_a_place_stage_eq6():

@@ -57,15 +57,19 @@ def test_same_seed_same_episode(env_id):
 
 
 def test_the_reward_is_eq6_plus_the_offset_and_eq6_stays_in_info():
+    """Eq. (6) written out for two end states of the fictitious cell, from the task's geometry: a peg
+    seated on the hole's floor (grasped: 1 - d_ot = 1) and one held 1 cm off the axis on the rim of the
+    7 cm deep hole (d_ot = 0.01 across + 0.07 down)."""
     env = gym.make("tasktune/Position-v0")
     env.reset(seed=0, options={"params": env.unwrapped.space.defaults})
     _, reward, terminated, truncated, info = env.step(np.zeros(6))
     assert terminated and not truncated and info["is_success"]
-    assert info["eq6"] > 0.99 and reward == pytest.approx(info["eq6"] + REWARD_OFFSET)
+    assert info["eq6"] == pytest.approx(1.0) and reward == pytest.approx(info["eq6"] + REWARD_OFFSET)
     raw = gym.make("tasktune/Position-v0", reward_offset=0.0)
     raw.reset(seed=0, options={"params": {**raw.unwrapped.space.defaults, "insert.x": 0.01}})
     _, reward, terminated, _, info = raw.step(np.zeros(6))
-    assert not terminated and reward == info["eq6"] and 0.3 <= reward < 0.99  # grasped, jammed on the rim
+    assert not terminated and info["grasped"] and not info["inserted"]
+    assert reward == info["eq6"] == pytest.approx(1 - (0.01 + 0.07))
 
 
 def test_terminates_on_success_and_the_registration_truncates_at_the_step_limit():
@@ -97,18 +101,27 @@ def test_actions_are_scaled_by_delta_max_and_clipped_to_bounds():
 
 
 def test_record_video_films_an_episode(tmp_path):
+    """RecordVideo films an episode: one MP4 with a frame for the reset and one per step, each the
+    camera's 320 x 240 picture of the scene (not blank), the gripper moving between them."""
     from gymnasium.wrappers import RecordVideo
+    from moviepy import VideoFileClip
 
     env = RecordVideo(gym.make("tasktune/Position-v0", render_mode="rgb_array", max_episode_steps=3),
                       str(tmp_path), episode_trigger=lambda e: True, disable_logger=True)
     env.reset(seed=1)
-    done = False
+    env.action_space.seed(1)
+    steps, done = 0, False
     while not done:
         _, _, terminated, truncated, _ = env.step(env.action_space.sample())
-        done = terminated or truncated
+        steps, done = steps + 1, terminated or truncated
     env.close()
     videos = list(tmp_path.glob("*.mp4"))
-    assert len(videos) == 1 and videos[0].stat().st_size > 1000
+    assert len(videos) == 1
+    with VideoFileClip(str(videos[0])) as clip:
+        frames = [np.asarray(f, dtype=float) for f in clip.iter_frames()]
+    assert len(frames) == steps + 1 and frames[0].shape == (240, 320, 3)
+    assert all(f.std() > 10 for f in frames)
+    assert np.abs(frames[0] - frames[-1]).mean() > 0.5
 
 
 def test_a_vector_env_of_pybullet_cells_runs_in_subprocesses_deterministically():

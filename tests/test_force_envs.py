@@ -4,6 +4,7 @@ fictitious env equal to its PyBullet twin where it was recorded, and eq. (7)'s t
 from pathlib import Path
 
 import gymnasium as gym
+import h5py
 import numpy as np
 import pytest
 
@@ -57,37 +58,62 @@ def test_the_fictitious_env_is_its_twin_at_recorded_offsets(error):
     twin.close()
 
 
+def correct_position(recording: Path) -> np.ndarray:
+    """Where the insertion truly succeeds, read from the recording itself: the mean offset of the grid
+    points whose execution succeeded (the README: the correct position is the centre of the recorded
+    successes), independent of the environment's own fields."""
+    with h5py.File(recording, "r") as f:
+        return f["offsets"][...][f["outcome/success"][...]].mean(axis=0)
+
+
+def eq7(in_known_range: bool, d_correct: float, d_theoretical: float) -> float:
+    """Eq. (7) of the paper, distances saturated to [0, 1] m."""
+    return 1 - min(d_correct, 1.0) if in_known_range else 0.0 - min(d_theoretical, 1.0)
+
+
 def test_eq7_inside_and_outside_the_known_range():
+    """Inside the recorded area: 1 - d(current, correct), the current position being the hole's given
+    error (detected minus true: the nominal parameters land that far off the true hole); outside: 0 -
+    d(current, theoretical), the theoretical position the correct one were the hole where detected."""
+    correct = correct_position(shipped_recording("peg-in-hole", "insertion"))
+    assert np.linalg.norm(correct) < 0.001  # a round peg held centred succeeds about the nominal insertion
     env = gym.make("tasktune/InsertionForces-v0")
-    env.reset(seed=0, options={"params": AT_NOMINAL, "errors": {"hole": (0.0005, 0.0005)}})
+    error = np.array([0.0005, 0.0005])
+    env.reset(seed=0, options={"params": AT_NOMINAL, "errors": {"hole": tuple(error)}})
     _, reward, terminated, _, info = env.step(np.zeros(2))
+    assert info["offset"] == pytest.approx(error.tolist())
     assert info["in_known_range"] and terminated and info["is_success"]
-    correct = env.unwrapped.correct  # the centre of the recorded successes
-    assert np.linalg.norm(correct) < 0.001
-    assert info["eq7"] == pytest.approx(1 - np.linalg.norm(np.asarray(info["offset"]) - correct))
+    assert info["eq7"] == pytest.approx(eq7(True, np.linalg.norm(error - correct), 0.0))
     assert reward == pytest.approx(info["eq7"] + REWARD_OFFSET)
     env.reset(seed=0, options={"params": {"insert.x": 0.03, "insert.y": 0.0}, "errors": {"hole": (0.0, 0.0)}})
     _, reward, terminated, _, info = env.step(np.zeros(2))
-    assert not info["in_known_range"] and not terminated
-    # the distance to the theoretical position: the correct one were the hole where it was detected
-    assert info["eq7"] == pytest.approx(-np.linalg.norm(np.array([0.03, 0.0]) - correct))
+    assert not info["in_known_range"] and not terminated  # 3 cm off: beyond the +-2 cm grid
+    assert info["eq7"] == pytest.approx(eq7(False, 0.0, np.linalg.norm(np.array([0.03, 0.0]) - correct)))
+    assert reward == pytest.approx(info["eq7"] + REWARD_OFFSET)
     observation = env.unwrapped.observe()
     assert not np.any(observation[5:])  # no history outside the recorded area
+    # the true hole 4 cm to -x: the parameters land (0, 4 cm) off it, outside; the theoretical position
+    # ignores where the hole truly is, so the distance is from the nominal: 4 cm on each axis
+    env.reset(seed=0, options={"params": {"insert.x": 0.04, "insert.y": 0.04}, "errors": {"hole": (-0.04, 0.0)}})
+    _, _, _, _, info = env.step(np.zeros(2))
+    assert info["offset"] == pytest.approx([0.0, 0.04]) and info["in_known_range"] is False
+    assert info["eq7"] == pytest.approx(eq7(False, 0.0, np.linalg.norm(np.array([0.04, 0.04]) - correct)))
 
 
 def test_distance_unit_scales_the_trained_reward_and_keeps_the_paper_s_in_info():
     """In centimetres, 3 mm from success costs 0.3 of the reward instead of 0.003."""
+    correct = correct_position(shipped_recording("peg-in-hole", "insertion"))
     options = {"params": AT_NOMINAL, "errors": {"hole": (0.003, 0.0)}}
     steps = {}
     for unit in (1.0, 0.01):
         env = gym.make("tasktune/InsertionForces-v0", distance_unit=unit)
         env.reset(seed=0, options=options)
         steps[unit] = env.step(np.zeros(2))
-    distance = np.linalg.norm(np.asarray(steps[1.0][4]["offset"]) - env.unwrapped.correct)
+    distance = np.linalg.norm(np.array([0.003, 0.0]) - correct)
     assert 0.002 < distance < 0.004 and steps[1.0][4]["in_known_range"]
     assert steps[1.0][4]["eq7"] == steps[0.01][4]["eq7"] == pytest.approx(1 - distance)
+    assert steps[1.0][1] == pytest.approx(1 - distance + REWARD_OFFSET)
     assert steps[0.01][1] == pytest.approx(1 - distance / 0.01 + REWARD_OFFSET)
-    assert steps[1.0][1] - steps[0.01][1] == pytest.approx(distance / 0.01 - distance)
     with pytest.raises(ValueError, match="distance_unit"):
         gym.make("tasktune/InsertionForces-v0", distance_unit=0)
 
@@ -111,12 +137,16 @@ def test_success_level_judges_success_only_well_inside_the_recorded_region():
 
 
 def test_episodes_start_inside_the_recorded_area_and_depend_on_the_seed():
+    """Every episode's first offset lies within the grid the recording covers (read from the file: its
+    outermost recorded offsets), and the seed decides it."""
+    with h5py.File(shipped_recording("peg-in-hole", "peg-in-hole"), "r") as f:
+        recorded = np.abs(f["offsets"][...]).max(axis=0)
     env = gym.make("tasktune/PegInHoleForces-v0")
     offsets = []
     for seed in range(30):
         _, info = env.reset(seed=seed)
         offsets.append(info["offset"])
-        assert env.unwrapped.field.in_known_range(info["offset"])
+        assert np.all(np.abs(info["offset"]) <= recorded + 1e-12), info["offset"]
     assert len({tuple(np.round(o, 6)) for o in offsets}) == 30
     assert np.max(np.abs(offsets)) > 0.01  # programming plus vision errors, not a point
 

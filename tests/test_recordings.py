@@ -1,6 +1,7 @@
 """Force recordings: the grid, the HDF5 file (resumable after SIGKILL, identical serially and with two
 workers), the interpolation over offsets, and the physics behind it (the offset is the contact's)."""
 
+import json
 import os
 import signal
 import subprocess
@@ -11,6 +12,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
+from PIL import Image
 
 from cli_helpers import assert_one_line_error, json_output, tasktune
 from tasktune.execution import Executor
@@ -110,6 +112,20 @@ def test_a_recording_killed_with_sigkill_resumes_to_the_same_file(serial, tmp_pa
     assert_same_recording(serial, killed)
 
 
+def test_an_interrupted_recording_resumed_on_two_workers_is_the_serial_file(serial, tmp_path):
+    """A recording whose points 10 to 24 never finished (their rows scribbled over, as a killed writer may
+    leave them), resumed with `--workers 2`: only those 15 points are executed, on two workers (which
+    finish them in any order), and the file is the uninterrupted serial recording's."""
+    partial = tmp_path / "partial.h5"
+    partial.write_bytes(serial.read_bytes())
+    with h5py.File(partial, "r+") as f:
+        f["done"][10:] = False
+        f["forces/insertion"][10:] = 999.0
+    resumed = json_output(tasktune("record", "--resume", str(partial), "--workers", "2", "--json"))
+    assert resumed["complete"] and resumed["executed"] == 15 and resumed["workers"] == 2
+    assert_same_recording(serial, partial)
+
+
 def test_interpolation_is_exact_at_grid_points_between_them_in_between_and_zero_outside(serial):
     field = ForceField(serial)
     with h5py.File(serial, "r") as f:
@@ -156,8 +172,10 @@ def test_plot_of_the_shipped_grasp_recording_answers_the_flat_finger_question(tm
     shutil.copyfile(shipped_recording("peg-in-hole", "grasp"), grasp)
     proc = tasktune("plot", str(grasp))
     assert proc.returncode == 0, proc.stderr
-    assert (tmp_path / "grasp.png").stat().st_size > 10_000
-    assert (tmp_path / "grasp-observability.png").stat().st_size > 10_000
+    for picture in ("grasp.png", "grasp-observability.png"):  # beside the recording, with something drawn
+        with Image.open(tmp_path / picture) as image:
+            assert image.size[0] >= 600 and np.asarray(image.convert("L"), dtype=float).std() > 10
+    assert str(tmp_path / "grasp.png") in "".join(proc.stdout.split())  # the console wraps a long path
     held = {line.split(":")[0]: float(line.split("R² ")[1].split(",")[0])
             for line in proc.stdout.splitlines() if "where the part is held" in line}
     assert held["grasp.x"] > 0.8
@@ -166,3 +184,22 @@ def test_plot_of_the_shipped_grasp_recording_answers_the_flat_finger_question(tm
     proc = tasktune("plot", str(insertion))
     assert proc.returncode == 0 and "where the part is held" not in proc.stdout
     assert not (tmp_path / "insertion-observability.png").exists()
+
+
+def test_bench_record_times_a_small_recording(tmp_path):
+    """`bench record` with a 3 x 3 insertion grid (--set): one row per recording with its points, workers
+    and wall time, the rate the points and time give, the paper's minutes beside it; the JSON written
+    to --out, and nothing else left behind (the recording goes to a temporary directory)."""
+    cwd = tmp_path / "cwd"
+    cwd.mkdir()
+    out = json_output(tasktune("bench", "record", "--kinds", "insertion", "--workers", "1",
+                               "--set", "forces.recordings.insertion.points=3", "--out", str(tmp_path / "rec.json"),
+                               "--json", cwd=cwd))
+    assert json.loads((tmp_path / "rec.json").read_text()) == out
+    (row,) = out["recordings"]
+    assert (out["task"], row["kind"], row["points"], row["workers"], row["paper_minutes"]) == \
+        ("peg-in-hole", "insertion", 9, 1, 300)
+    assert 0 < row["executions_time_s"] <= row["wall_time_s"] + 0.1  # one worker: executions within the wall time
+    assert row["points_per_s"] == pytest.approx(9 / row["wall_time_s"], rel=0.05)
+    assert "| insertion | 9 |" in out["markdown"]
+    assert list(cwd.iterdir()) == []

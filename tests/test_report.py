@@ -5,14 +5,18 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 import shutil
 import statistics
 from html.parser import HTMLParser
 from pathlib import Path
 
+import numpy as np
 import pytest
+from PIL import Image
 
 from tasktune.report import build_report, paper
+from tools import missing, require_module
 
 ROOT = Path(__file__).resolve().parents[1]
 OPTIMIZERS = ROOT / "benchmarks" / "results" / "optimizers"
@@ -23,14 +27,11 @@ WIDTH = 1280
 
 def chromium() -> str:
     """The system Chromium (Playwright's own browser download is not available here), or a skip."""
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        pytest.skip("playwright is not installed (pip install playwright): the report's browser test needs it")
+    require_module("playwright.sync_api", "pip install playwright: the report's browser test needs it")
     for candidate in ("/usr/bin/chromium", shutil.which("chromium"), shutil.which("chromium-browser")):
         if candidate and Path(candidate).is_file():
             return candidate
-    pytest.skip("Chromium is not installed (apt-get install chromium): the report's browser test needs it")
+    missing("Chromium is not installed (apt-get install chromium): the report's browser test needs it")
 
 
 class Tables(HTMLParser):
@@ -71,6 +72,34 @@ def csv_entries(directory: Path) -> set[str]:
         return {r["optimizer"] for r in csv.DictReader(f)}
 
 
+def is_rl_entry(entry: str) -> bool:
+    """An RL or hybrid entry of Table 3 (section IV-C compares these with the TOF hill climber)."""
+    return entry.startswith(("rl", "parts+")) or "rl+" in entry
+
+
+def pct(value: float) -> str:
+    return f"{100 * value:.0f} %"
+
+
+def section_iv_c(directory: Path, reference: str = "hill-climb") -> dict:
+    """Section IV-C recomputed here from the benchmark's runs.csv: executions to success per process (the
+    budget for a process that never succeeded); the RL or hybrid entries with the lowest median; and per
+    entry, efficiency = 1 - ours / hill climber, by medians and by means."""
+    with open(directory / "runs.csv") as f:
+        rows = list(csv.DictReader(f))
+
+    def executions(entry: str) -> list[float]:
+        return [float(r["executions_to_success"]) if r["executions_to_success"] not in ("", "None")
+                else float(r["budget"]) for r in rows if r["optimizer"] == entry]
+
+    tof = executions(reference)
+    medians = {e: statistics.median(executions(e)) for e in {r["optimizer"] for r in rows} if is_rl_entry(e)}
+    lowest = min(medians.values())
+    return {"best": {e for e, m in medians.items() if m == lowest},
+            "median": {e: 1 - m / statistics.median(tof) for e, m in medians.items()},
+            "mean": {e: 1 - statistics.fmean(executions(e)) / statistics.fmean(tof) for e in medians}}
+
+
 def rl_models() -> list[str]:
     path = ROOT / "benchmarks" / "results" / "rl.json"
     if not path.is_file():
@@ -88,6 +117,8 @@ def test_report_in_a_browser(tmp_path):
     assert summary["index"] == out / "index.html" and (out / "report.md").is_file()
     assert all(Path(p).is_file() for p in summary["images"])
     assert any(p.endswith("demo.gif") for p in summary["images"]) and (out / "img" / "demo.gif").stat().st_size < 1e6
+    with Image.open(out / "img" / "demo.gif") as gif:  # an animation of the execution, small enough to embed
+        assert gif.n_frames > 1
 
     problems: list[str] = []
     with sync_playwright() as p:
@@ -114,7 +145,14 @@ def test_report_in_a_browser(tmp_path):
             assert set(rows("#table3-optimizers-table", "data-entry")) == csv_entries(OPTIMIZERS)
             rl_entries = {e for e in csv_entries(OPTIMIZERS) if e.startswith(("rl", "parts+")) or "rl+" in e}
             assert set(rows("#efficiency-optimizers-table", "data-entry")) == rl_entries
-            assert "95 %" in page.inner_text("#efficiency-optimizers ~ .headline")
+            # section IV-C's headline: ours (not the paper's 95 %, which the template always prints), as
+            # recomputed from the CSV
+            expected = section_iv_c(OPTIMIZERS)
+            ours = "#efficiency-optimizers ~ .headline > div:nth-child({}) strong"
+            best = page.inner_text("#efficiency-optimizers ~ .headline > div:nth-child(2) code")
+            assert best in expected["best"]
+            assert page.inner_text(ours.format(2)) == pct(expected["median"][best])
+            assert page.inner_text(ours.format(3)) == pct(expected["mean"][best])
             # every image loaded
             images = page.eval_on_selector_all("img", "is => is.map(i => [i.getAttribute('src'), i.complete, i.naturalWidth])")
             assert len(images) >= 5  # box plot, Figures 3 and 4, the demo GIF, at least one learning curve
@@ -128,7 +166,9 @@ def test_report_in_a_browser(tmp_path):
         finally:
             browser.close()
     assert problems == []
-    assert (out / "screenshot.png").stat().st_size > 10_000
+    with Image.open(out / "screenshot.png") as shot:  # the whole page, 1280 px wide, with something on it
+        assert shot.size[0] == WIDTH and shot.size[1] > 3000
+        assert np.asarray(shot.convert("L"), dtype=float).std() > 10
 
 
 def test_missing_artefacts_say_what_produces_them(tmp_path):
@@ -177,10 +217,53 @@ def test_missing_artefacts_say_what_produces_them(tmp_path):
                 else float(r["budget"]) for r in rows if r["optimizer"] == entry]
 
     best = summary["efficiency"][0]
-    assert best["entry"].startswith(("rl", "parts+")) or "rl+" in best["entry"]
+    assert is_rl_entry(best["entry"])
     tof, ours = executions("hill-climb"), executions(best["entry"])
     assert best["efficiency_median"] == pytest.approx(1 - statistics.median(ours) / statistics.median(tof))
     assert best["efficiency_mean"] == pytest.approx(1 - statistics.fmean(ours) / statistics.fmean(tof))
-    others = {r["optimizer"] for r in rows if r["optimizer"].startswith(("rl", "parts+")) or "rl+" in r["optimizer"]}
+    others = {r["optimizer"] for r in rows if is_rl_entry(r["optimizer"])}
     assert all(statistics.median(executions(e)) >= statistics.median(ours) for e in others)
-    assert f"{100 * best['efficiency_median']:.0f} %" in html and "95 %" in html
+    # the page and the Markdown print those numbers where they belong (the paper's 95 % is always there)
+    expected = section_iv_c(OPTIMIZERS)
+    assert best["entry"] in expected["best"]
+    shown = re.search(r'<span class="ours">ours, by medians</span><strong>([^<]*)</strong><code>([^<]*)</code>', html)
+    assert shown and shown.groups() == (pct(expected["median"][best["entry"]]), best["entry"])
+    assert re.search(rf"\| ours, by medians: `{re.escape(best['entry'])}` [0-9.]+ vs `hill-climb` [0-9.]+ executions "
+                     rf"\| {pct(expected['median'][best['entry']])} \|", markdown)
+    assert re.search(rf"\| ours, by means: .* \| {pct(expected['mean'][best['entry']])} \|", markdown)
+
+
+def test_the_report_command_builds_the_page_from_the_artefacts_it_finds(tmp_path):
+    """`tasktune report` on a root holding only the optimizer benchmark: the page and its Markdown,
+    Table 3's rows from that CSV, its box plot drawn, section IV-C's line recomputed here, and one
+    `missing` line, with the command that makes it, per artefact absent from the root."""
+    from cli_helpers import tasktune
+
+    root = tmp_path / "root"
+    shutil.copytree(OPTIMIZERS, root / "benchmarks" / "results" / "optimizers")
+    out = tmp_path / "report"
+    done = tasktune("report", "--out", str(out), "--root", str(root), "--no-sim")
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    pictures = sorted(p.name for p in (out / "img").iterdir())
+    assert lines[0] == (f"report: {out / 'index.html'} (Markdown: {out / 'report.md'}, {len(pictures)} pictures)")
+    assert pictures == ["optimizers-executions.png"]
+    with Image.open(out / "img" / pictures[0]) as plot:
+        assert plot.size[0] >= 800 and np.asarray(plot.convert("L"), dtype=float).std() > 10
+    assert {r["data-entry"] for r in parsed((out / "index.html").read_text()).rows("table3")} == csv_entries(OPTIMIZERS)
+    assert all(f"| {entry} | " in (out / "report.md").read_text() for entry in csv_entries(OPTIMIZERS))
+
+    expected = section_iv_c(OPTIMIZERS)
+    efficiency = [line for line in lines if line.startswith("section IV-C")]
+    assert len(efficiency) == 1
+    shown = re.fullmatch(r"section IV-C, benchmarks/results/optimizers: (\S+) against hill-climb, (\d+ %) by medians, "
+                         r"(\d+ %) by means \(paper: 95 %\)", efficiency[0])
+    assert shown and shown[1] in expected["best"]
+    assert (shown[2], shown[3]) == (pct(expected["median"][shown[1]]), pct(expected["mean"][shown[1]]))
+
+    missing = {line.split(": ", 1)[0].removeprefix("missing "): line.split(": ", 1)[1]
+               for line in lines if line.startswith("missing ")}
+    assert missing["benchmarks/results/sim.json"] == "tasktune bench sim"
+    assert missing["benchmarks/results/recordings.json"] == "tasktune bench record"
+    assert missing["models/position"] == "tasktune train position --out models/position"
+    assert not any(what.startswith("benchmarks/results/optimizers") for what in missing)  # it is there

@@ -33,8 +33,31 @@ def test_distances_saturate_at_the_papers_limits():
     assert Distances.saturated(np.inf, np.inf, -1, 0).d_go == 0.7
 
 
-def test_eq7_regions():
-    assert eq7_reward(True, 0.0, 0.5) == 1.0
-    assert 0.0 <= eq7_reward(True, 3.0, 0.0) <= 1.0
-    assert -1.0 <= eq7_reward(False, 0.0, 3.0) <= 0.0
-    assert eq7_reward(False, 0.0, 0.2) > eq7_reward(False, 0.0, 0.4)
+@pytest.mark.parametrize("grasped, collided, distances, expected", [
+    # the paper's eq. (6): 1 - d_ot grasped; 0 - d_hgo + d_fo on a collision; -0.3 - d_go otherwise
+    (True, False, dict(d_ot=0.08), 0.92),
+    (True, True, dict(d_ot=0.02, d_hgo=0.1), 0.98),
+    (False, True, dict(d_hgo=0.02, d_fo=0.085), 0.065),
+    (False, False, dict(d_go=0.05), -0.35),
+    (True, False, dict(d_ot=2.0), 0.3),  # saturated at 0.7
+    (False, True, dict(d_hgo=1.0, d_fo=0.0), -0.3),  # saturated at 0.3
+    (False, False, dict(d_go=5.0), -1.0),  # saturated at 0.7
+])
+def test_eq6_is_the_paper_s_equation(grasped, collided, distances, expected):
+    """Eq. (6) in each of its three regions, and its saturations, as the paper writes it."""
+    assert eq6_reward(grasped, collided, d(**distances)) == pytest.approx(expected)
+
+
+@pytest.mark.parametrize("known, d_correct, d_theoretical, expected", [
+    # the paper's eq. (7): 1 - d(correct, current) in the known range, 0 - d(current, theoretical)
+    # outside, both distances saturated to [0, 1]
+    (True, 0.0, 0.5, 1.0),
+    (True, 0.003, 0.5, 0.997),
+    (True, 3.0, 0.0, 0.0),
+    (False, 0.0, 0.2, -0.2),
+    (False, 0.5, 0.4, -0.4),
+    (False, 0.0, 3.0, -1.0),
+])
+def test_eq7_is_the_paper_s_equation(known, d_correct, d_theoretical, expected):
+    """Eq. (7) inside and outside the known range, and its saturations, as the paper writes it."""
+    assert eq7_reward(known, d_correct, d_theoretical) == pytest.approx(expected)

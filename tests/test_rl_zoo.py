@@ -1,12 +1,15 @@
-"""A standard client trains the environments: RL Zoo with the shipped hyperparameter file (the full
-30,000-step training is `tasktune bench zoo`)."""
+"""A standard client trains the environments: RL Zoo with the shipped hyperparameter file, as `tasktune
+bench zoo` runs it (in full: 30,000 steps, three seeds; here a small run)."""
 
-import pytest
+import json
+from pathlib import Path
+
 import yaml
 
-from tasktune.bench.rl_zoo import train_with_zoo, zoo_file, zoo_hyperparameters
+from tasktune.bench.rl_zoo import zoo_file, zoo_hyperparameters
+from tools import require_module
 
-pytest.importorskip("rl_zoo3")
+require_module("rl_zoo3", "the test extra: pip install 'tasktune[test]'")
 
 
 def test_the_shipped_rl_zoo_file_is_the_training_hyperparameters():
@@ -15,13 +18,39 @@ def test_the_shipped_rl_zoo_file_is_the_training_hyperparameters():
     assert shipped["tasktune/Position-v0"]["env_kwargs"] == {"vision_error": False}
 
 
-def test_rl_zoo_trains_a_position_model_that_our_evaluation_reads(tmp_path):
+def assert_trained_from_the_shipped_file(agent, steps: int, learning_starts: int) -> None:
+    """A model RL Zoo trained with our file: its TD3 settings are the file's (learning_starts as given)."""
+    block = yaml.safe_load(zoo_file().read_text())["tasktune/Position-v0"]
+    assert agent.num_timesteps == steps and agent.learning_starts == learning_starts
+    settings = (agent.lr_schedule(1.0), agent.gamma, agent.batch_size, agent.tau, agent.policy_delay, agent.buffer_size)
+    assert settings == tuple(block[k] for k in ("learning_rate", "gamma", "batch_size", "tau", "policy_delay",
+                                                "buffer_size"))
+    assert f"dict(net_arch={agent.policy.net_arch})" == block["policy_kwargs"]
+    assert agent.action_noise._sigma.tolist() == [block["noise_std"]] * 6
+
+
+def test_bench_zoo_trains_and_evaluates_each_seed(tmp_path):
+    """`bench zoo`, small: RL Zoo's own training script on the shipped file, 1,100 steps (its first 1,000
+    explore, then it learns), the model under --out a TD3 with our settings, which our evaluation reads
+    and reports on fresh episodes (seeded 100000 + 1000 x the training seed) as rolled out here."""
     from stable_baselines3 import TD3
 
-    from tasktune.rl.evaluate import evaluate_agent
+    from agents import assert_report_of, rollouts
+    from cli_helpers import json_output, tasktune
 
-    model = train_with_zoo("tasktune/Position-v0", 400, 0, tmp_path, ["--hyperparams", "learning_starts:100"])
+    out = tmp_path / "zoo"
+    report = json_output(tasktune("bench", "zoo", "--steps", "1100", "--seeds", "1", "--episodes", "3",
+                                  "--out", str(out), "--json"))
+    assert json.loads((out / "report.json").read_text()) == report
+    assert (report["env_id"], report["steps"], report["episodes"]) == ("tasktune/Position-v0", 1100, 3)
+    (run,) = report["runs"]
+    assert run["training_seed"] == 1 and run["evaluation_seed"] == 101_000
+    model = Path(run["model"])
+    assert model.is_file() and out / "logs" in model.parents
     agent = TD3.load(model, device="cpu")
-    assert agent.num_timesteps == 400
-    report = evaluate_agent(agent, "tasktune/Position-v0", {}, 20, episodes=3, seed=5)
-    assert report["episodes"] == 3 and 0 <= report["success_rate_within_5"] <= report["success_rate"]
+    block = yaml.safe_load(zoo_file().read_text())["tasktune/Position-v0"]
+    assert_trained_from_the_shipped_file(agent, 1100, block["learning_starts"])
+    assert agent._n_updates > 0  # past learning_starts: it learned
+    assert_report_of(run, rollouts(agent, "tasktune/Position-v0", {"vision_error": False}, 20, 3, 101_000))
+    assert report["success_rate_mean"] == report["success_rate_min"] == run["success_rate"]
+    assert report["markdown"].splitlines()[2].startswith(f"| 1 | {100 * run['success_rate']:.1f} % of 3 |")

@@ -10,6 +10,9 @@ from tasktune.spec.loader import load_task
 
 EXPLODING = ["physics.time_step=0.05", "physics.arm_position_gain=1.0", "objects.peg.mass=0.001"]
 SINKING = ["physics.time_step=0.05", "physics.solver_iterations=1"]
+# What an execution may end with (the failure reasons the skills and the simulator guard give)
+FAILURE_KINDS = {"gripper closed on nothing", "collision", "target unreachable", "jammed", "timeout",
+                 "no contact within 0.15 m", "simulation diverged"}
 
 
 def test_an_exploding_simulation_is_a_failed_result_with_its_reason():
@@ -32,3 +35,21 @@ def test_a_soak_of_random_variants_and_parameters_never_crashes():
     assert report["crashes"] == []
     assert report["executions"] == 200 and report["variants"] >= 20
     assert sum(report["failures"].values()) + report["succeeded"] >= 200  # every one ended, with a reason
+    assert set(report["failures"]) <= FAILURE_KINDS, report["failures"]  # ... one a skill or the guard gives
+
+
+
+def test_bench_soak_reports_every_execution(tmp_path):
+    """`bench soak`, small: 12 executions are two variants (ten executions a variant); none crashes,
+    each ends in a success or a known failure reason, and the report is written to --out and printed."""
+    from cli_helpers import json_output, tasktune
+
+    report = json_output(tasktune("bench", "soak", "--executions", "12", "--workers", "1", "--seed", "3",
+                                  "--out", str(tmp_path / "soak.json"), "--json"))
+    assert json.loads((tmp_path / "soak.json").read_text()) == report
+    assert report["executions"] == 12 and report["variants"] == 2 and report["crashes"] == []
+    assert set(report["failures"]) <= FAILURE_KINDS, report["failures"]
+    assert sum(report["failures"].values()) + report["succeeded"] >= 12
+    refused = report["refused_variants"]
+    assert f"| executions | 12 on 2 random task variants ({refused} more refused" in report["markdown"]
+    assert f"| successful executions | {report['succeeded']} |" in report["markdown"]

@@ -108,3 +108,11 @@ def test_a_task_files_optimizer_options_reach_its_runs_but_not_its_recordings():
     assert own.phases[0].options == {"rhobeg": 0.3}
     retuned = load_task("assembly", ["optimizers.bobyqa.rhobeg=0.7"])
     assert retuned.execution_hash == task.execution_hash and retuned.content_hash != task.content_hash
+
+
+@pytest.mark.parametrize("value", ["1e-3", "5e-05", "-2E-3"])
+def test_a_parameter_set_in_exponent_notation_is_a_number(value):
+    """`--set grasp.x=1e-3` is a number as `--set objects.hole.radius=32e-3` is (found by the fuzzer: YAML
+    1.1 reads '1e-3' as a string, and the parameter was refused with "expected a number, got '1e-3'")."""
+    assert load_task("peg-in-hole", [f"grasp.x={value}"]).space["grasp.x"].default == pytest.approx(float(value))
+    assert load_task("peg-in-hole", ["objects.hole.radius=32e-3"]).spec.objects["hole"].radius == pytest.approx(0.032)

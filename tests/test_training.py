@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 import yaml
 
+from agents import assert_report_of, rollouts
 from cli_helpers import assert_one_line_error, json_output, tasktune
 from tasktune.errors import TaskTuneError
 from tasktune.rl.evaluate import evaluate, load_run
@@ -41,6 +42,21 @@ def assert_same_policy(a: dict, b: dict) -> None:
     assert a.keys() == b.keys()
     for key in a:
         assert np.array_equal(a[key], b[key]), key
+
+
+def model_moves(agent, records: list[dict]) -> None:
+    """Each execution after the first is the last one moved by the model's action on what it observes
+    there (a position model: the parameters and the TCP positions), scaled by delta_max and clipped."""
+    from tasktune.rl.envs import PositionEnv
+
+    env = PositionEnv()
+    names = env.space.names
+    current = np.array([records[0]["params"][n] for n in names])
+    for record in records[1:]:
+        env.params = current
+        action, _ = agent.predict(env.observe(), deterministic=True)
+        current = np.clip(current + np.clip(action, -1, 1) * env.space.delta_max, env.space.low, env.space.high)
+        assert np.allclose([record["params"][n] for n in names], current, atol=1e-12)
 
 
 def test_training_writes_model_config_logs_and_a_checkpoint(run_dir):
@@ -120,11 +136,13 @@ def test_a_resume_refuses_other_hyperparameters(run_dir, tmp_path):
 
 
 def test_evaluation_is_seeded_and_consistent(run_dir):
+    """Seeded episodes and a deterministic policy: the same report twice, and the one episodes rolled out
+    here give (episode k seeded 3 + k, within the model's 20-step limit)."""
     report = evaluate(run_dir, episodes=6, seed=3)
-    assert report == evaluate(run_dir, episodes=6, seed=3)  # seeded episodes, deterministic policy
-    assert report["success_rate_within_5"] <= report["success_rate"]
-    if report["required_steps_max"] is not None:
-        assert 1 <= report["required_steps_median"] <= report["required_steps_max"] <= 20
+    assert report == evaluate(run_dir, episodes=6, seed=3)
+    agent, config = load_run(run_dir)
+    assert_report_of(report, rollouts(agent, config.env_id, dict(config.env_kwargs), config.max_steps, 6, 3))
+    assert report["env_id"] == "tasktune/Position-v0" and report["seed"] == 3
 
 
 def test_the_shipped_position_model_solves_fresh_episodes():
@@ -134,17 +152,67 @@ def test_the_shipped_position_model_solves_fresh_episodes():
 
 
 def test_cli_evaluate_plot_and_rl_optimizer(run_dir, tmp_path):
+    """`evaluate --json` reports the episodes rolled out here (its default seed 12345); `plot` draws the
+    learning curves; `optimize -o rl` executes the programmed parameters, then the model's moves."""
+    from PIL import Image
+
     out = json_output(tasktune("evaluate", str(run_dir), "--episodes", "3", "--json"))
-    for key in ("success_rate", "required_steps_mean", "required_steps_median", "required_steps_max", "episodes"):
-        assert key in out
+    agent, config = load_run(run_dir)
+    assert_report_of(out, rollouts(agent, config.env_id, dict(config.env_kwargs), config.max_steps, 3, 12345))
     proc = tasktune("plot", str(run_dir))
     assert proc.returncode == 0, proc.stderr
-    assert (run_dir / "learning.png").stat().st_size > 5000
+    assert "".join(proc.stdout.split()) == str(run_dir / "learning.png")  # the console wraps a long path
+    with Image.open(run_dir / "learning.png") as picture:  # panels side by side, something drawn
+        assert picture.size[0] > picture.size[1] >= 200
+        assert np.asarray(picture.convert("L"), dtype=float).std() > 10
     opt = json_output(tasktune("optimize", "--optimizer", "rl", "--model", str(run_dir), "--budget", "3",
-                               "--vision-error", "none", "--out", str(tmp_path / "rl"), "--json"))
-    assert opt["optimizer"] == "rl" and opt["executions"] >= 1
-    first = json.loads((tmp_path / "rl" / "runlog.jsonl").read_text().splitlines()[1])
-    assert first["i"] == 1 and first["optimizer"] == "rl"
+                               "--until", "budget", "--vision-error", "none", "--out", str(tmp_path / "rl"), "--json"))
+    records = [json.loads(line) for line in (tmp_path / "rl" / "runlog.jsonl").read_text().splitlines()[1:]]
+    assert opt["optimizer"] == "rl" and opt["executions"] == len(records) == 3
+    assert [r["i"] for r in records] == [1, 2, 3] and {r["optimizer"] for r in records} == {"rl"}
+    model_moves(agent, records)
+
+
+@pytest.fixture(scope="module")
+def shipped_in_pybullet():
+    """The shipped position model's first two episodes in its PyBullet twin (seeds 12345, 12346: the
+    evaluation's default), rolled out here once for the tests of the commands that measure them."""
+    agent, config = load_run(SHIPPED)
+    return rollouts(agent, "tasktune/PositionSim-v0", dict(config.env_kwargs), config.max_steps, 2, 12345)
+
+
+def test_evaluate_sim_runs_the_model_in_pybullet(shipped_in_pybullet):
+    """`evaluate --sim`: the episodes execute in the PyBullet twin, and the report is theirs."""
+    out = json_output(tasktune("evaluate", str(SHIPPED), "--sim", "--episodes", "2", "--json"))
+    assert out["env_id"] == "tasktune/PositionSim-v0" and out["vision_error"] is False
+    assert_report_of(out, shipped_in_pybullet)
+    assert out["model"] == str(SHIPPED / "best_model.zip")
+
+
+def test_bench_rl_reports_table_2_for_a_model(shipped_in_pybullet, tmp_path):
+    """`bench rl` on the shipped position model: its learning steps and time from its training summary,
+    the simulation time behind it, success with and without vision errors (rolled out here), the goals
+    as success >= 95 %, the PyBullet episodes; the JSON and its Markdown table written to --out."""
+    agent, config = load_run(SHIPPED)
+    out = json_output(tasktune("bench", "rl", str(SHIPPED), "--episodes", "4", "--sim-episodes", "2",
+                               "--out", str(tmp_path / "rl.json"), "--json"))
+    (row,) = out["models"]
+    assert json.loads((tmp_path / "rl.json").read_text()) == out
+    summary = json.loads((SHIPPED / "training_summary.json").read_text())
+    assert row["model"] == "position"
+    assert (row["learning_steps"], row["learning_time_s"]) == (summary["learning_steps"], summary["learning_time_s"])
+    assert row["simulation_time_s"] == json.loads((SHIPPED / "data.json").read_text())["simulation_time_s"]
+    for vision, key in ((False, "success_rate"), (True, "success_rate_with_vision_error")):
+        episodes = rollouts(agent, config.env_id, {**config.env_kwargs, "vision_error": vision}, config.max_steps, 4,
+                            12345)
+        assert row[key] == pytest.approx(sum(ok for ok, _ in episodes) / 4)
+    assert row["programming_error_goal"] == (row["success_rate"] >= 0.95)
+    assert row["vision_error_goal"] == (row["success_rate_with_vision_error"] >= 0.95)
+    solved = [steps for ok, steps in shipped_in_pybullet if ok]
+    assert row["sim_success_rate"] == pytest.approx(len(solved) / 2)
+    assert row["sim_required_steps_max"] == (max(solved) if solved else None)
+    table = (tmp_path / "rl.md").read_text()
+    assert table == out["table"] + "\n" and table.splitlines()[2].startswith("| position | ")
 
 
 def test_a_shipped_model_is_small_and_acts_as_the_trained_one(run_dir, tmp_path):
@@ -168,8 +236,6 @@ def test_a_shipped_model_is_small_and_acts_as_the_trained_one(run_dir, tmp_path)
 
 
 def test_the_warm_start_executes_what_the_model_proposes_then_refines_its_best(tmp_path):
-    from tasktune.rl.envs import PositionEnv
-
     out = json_output(tasktune("optimize", "--warm-start", str(SHIPPED), "--seed", "1", "--budget", "8",
                                "--until", "budget", "--out", str(tmp_path / "warm"), "--json"))
     lines = (tmp_path / "warm" / "runlog.jsonl").read_text().splitlines()
@@ -179,14 +245,7 @@ def test_the_warm_start_executes_what_the_model_proposes_then_refines_its_best(t
     assert [r["optimizer"] for r in records] == ["rl"] * 3 + ["bobyqa"] * 5
     # the first three are the programmed parameters, then the model's own moves from them
     agent, _ = load_run(SHIPPED)
-    env = PositionEnv()
-    names = env.space.names
-    current = np.array([records[0]["params"][n] for n in names])
-    for record in records[1:3]:
-        env.params = current
-        action, _ = agent.predict(env.observe(), deterministic=True)
-        current = np.clip(current + np.clip(action, -1, 1) * env.space.delta_max, env.space.low, env.space.high)
-        assert np.allclose([record["params"][n] for n in names], current, atol=1e-12)
+    model_moves(agent, records[:3])
     # BOBYQA's first execution is the best of the model's three
     best = max(records[:3], key=lambda r: (r["task"]["success"], r["task"]["reward"]))
     assert records[3]["params"] == best["params"]

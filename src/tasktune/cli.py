@@ -46,6 +46,30 @@ def publish_report(report: dict, out: Path, json_out: bool) -> None:
         console().print(report["markdown"])
 
 
+def _blocking_file(path: Path, itself: bool) -> Path | None:
+    """The existing file that keeps `path` from being written (a file where a directory must be)."""
+    for part in ([path] if itself else []) + list(path.parents):
+        if part.exists() and not part.is_dir():
+            return part
+    return None
+
+
+def output_directory(path: Optional[Path]) -> Optional[Path]:
+    """An --out directory: checked before anything runs, so a long run cannot fail at its end."""
+    if path is not None and (blocking := _blocking_file(path, itself=True)) is not None:
+        raise typer.BadParameter(f"{blocking} is a file, not a directory")
+    return path
+
+
+def output_file(path: Optional[Path]) -> Optional[Path]:
+    """An --out file: its directory must be one (or creatable)."""
+    if path is not None and (blocking := _blocking_file(path, itself=False)) is not None:
+        raise typer.BadParameter(f"{blocking} is a file, not a directory")
+    if path is not None and path.is_dir():
+        raise typer.BadParameter(f"{path} is a directory, not a file")
+    return path
+
+
 def parse_pair(text: str, option: str) -> tuple[float, float]:
     parts = text.split(",")
     try:
@@ -189,13 +213,14 @@ def optimize(
         None, "--mode", help="'joint': all parameters at once; 'actions': action by action; 'stages': "
         "each action stage by stage (pick until held as the fit allows, then place). Default: the "
         "optimizer's (stages)."),
-    batch: Optional[int] = typer.Option(None, "--batch", min=1, help="Candidates per ask (default: the optimizer's)."),
-    workers: int = typer.Option(1, "--workers", min=1, help="Executions in flight, on a local process pool (or on "
-                                "Ray): a batch method proposes that many at once."),
+    batch: Optional[int] = typer.Option(None, "--batch", min=1, help="Candidates per ask, the run's plan (default: "
+                                        "the optimizer's: a CMA-ES generation, one for the others)."),
+    workers: int = typer.Option(1, "--workers", min=1, help="Executions at once, on a local process pool (or on Ray): "
+                                "speed only, the same result whatever it is."),
     ray: bool = typer.Option(False, "--ray", help="Evaluate on Ray (local, or RAY_ADDRESS)."),
     ray_address: Optional[str] = typer.Option(None, "--ray-address", help="Join this Ray cluster."),
     set_: list[str] = typer.Option([], "--set", help=SET_HELP),
-    out: Optional[Path] = typer.Option(None, "--out", help="Run directory (default runs/<task>-<optimizer>-s<seed>)."),
+    out: Optional[Path] = typer.Option(None, "--out", callback=output_directory, help="Run directory (default runs/<task>-<optimizer>-s<seed>)."),
     resume: Optional[Path] = typer.Option(None, "--resume", help="Continue the run in this directory."),
     model: Optional[Path] = typer.Option(None, "--model", help="A trained model's directory (for -o rl)."),
     warm_start: Optional[Path] = typer.Option(
@@ -231,11 +256,14 @@ def optimize(
         definition = load_task(task, set_)
         scenario = resolve_scenario(definition, vision_choice(vision_error, definition),
                                     parse_programming_error(programming_error, definition.space), seed)
-        if workers > 1 and registry.parallel_kind(optimizer) == "sequential":
+        if workers > 1 and not batch and registry.parallel_kind(optimizer) == "sequential":
             typer.echo(f"note: {optimizer} is sequential (each proposal needs the last result): it runs one "
                        f"execution at a time whatever --workers says", err=True)
+        elif workers > 1 and not batch and optimizer != "cma" and not registry.feedback_free(optimizer):
+            typer.echo(f"note: {optimizer} asks one candidate at a time unless --batch N says otherwise; "
+                       "--workers only decides how many run at once, never the result", err=True)
         spec = RunSpec(task=task, phases=phases, seed=seed, budget=budget or 500, until=until, batch=batch,
-                       overrides=list(set_), scenario=scenario.as_dict(), parallel=workers,
+                       overrides=list(set_), scenario=scenario.as_dict(),
                        action_warm_starts=action_warm_starts(action_models(action_model, definition,
                                                                            "--action-model")))
         log, definition = new_run(spec, out)
@@ -269,7 +297,7 @@ def train(
     model: str = typer.Argument(..., help="A model of rl/hyperparams.yaml, e.g. position, insertion-forces (an unknown name lists them all)."),
     steps: Optional[int] = typer.Option(None, "--steps", min=1, help="Learning steps (default: the YAML's)."),
     seed: Optional[int] = typer.Option(None, "--seed", min=0, help="Seed of a new run (default 0; a resume keeps its own)."),
-    out: Optional[Path] = typer.Option(None, "--out", help="Run directory (default runs/train/<model>-s<seed>)."),
+    out: Optional[Path] = typer.Option(None, "--out", callback=output_directory, help="Run directory (default runs/train/<model>-s<seed>)."),
     set_: list[str] = typer.Option([], "--set", help="Override a hyperparameter, e.g. learning_rate=0.0005."),
 ) -> None:
     """Train a TD3 model; an interrupted run resumes from its last checkpoint in the same --out."""
@@ -308,7 +336,7 @@ def evaluate(
 @app.command()
 def plot(
     path: Path = typer.Argument(..., help="A training run directory, or a recording (.h5)."),
-    out: Optional[Path] = typer.Option(None, "--out", help="Directory for the pictures (default: beside PATH; "
+    out: Optional[Path] = typer.Option(None, "--out", callback=output_directory, help="Directory for the pictures (default: beside PATH; "
                                        "for a run, RUN-learning.png)."),
 ) -> None:
     """A training run: success rate, episode length and reward against learning steps (Figures 5-12).
@@ -338,7 +366,7 @@ def plot(
 @app.command()
 def ship(
     run_dir: Path = typer.Argument(..., help="A training run directory (tasktune train --out)."),
-    out: Path = typer.Option(..., "--out", help="Where the model ships (models/NAME); may be RUN_DIR itself."),
+    out: Path = typer.Option(..., "--out", callback=output_directory, help="Where the model ships (models/NAME); may be RUN_DIR itself."),
 ) -> None:
     """Ship a trained model: its best model made small for inference (actor kept, critics zeroed,
     optimizer moments dropped, deflated; predictions checked identical), with its config,
@@ -353,7 +381,11 @@ def ship(
 def calibrate(
     cases: int = typer.Option(600, "--cases", min=50, help="PyBullet executions to fit on, and as many to check."),
     seed: int = typer.Option(0, "--seed", min=0),
-    write: bool = typer.Option(False, "--write", help="Save the fitted constants as the package's calibration."),
+    write: bool = typer.Option(False, "--write", help="Save the fitted constants as the package's calibration "
+                               "(or to --calibration)."),
+    calibration: Optional[Path] = typer.Option(
+        None, "--calibration", help="The file --write saves the constants to (default: the package's "
+        "rl/calibration.yaml, the one the fictitious cell loads); another file leaves the package's untouched."),
     from_cases: Optional[Path] = typer.Option(None, "--from-cases", help="Refit on saved PyBullet outcomes."),
     json_out: bool = typer.Option(False, "--json"),
 ) -> None:
@@ -362,8 +394,12 @@ def calibrate(
     from .rl.calibrate import calibrate as run_calibration
     from .rl.calibrate import default_calibration_path
 
+    if calibration is not None and not write:
+        raise TaskTuneError("--calibration: only with --write")
+    if calibration is not None and not calibration.parent.is_dir():
+        raise TaskTuneError(f"--calibration: {calibration.parent}: no such directory")
     report = run_calibration(cases, cases, seed, progress=not json_out,
-                             out=default_calibration_path() if write else None,
+                             out=(calibration or default_calibration_path()) if write else None,
                              cases_out=Path("benchmarks/results/calibration_cases.json"), cases_in=from_cases)
     if json_out:
         print_json(report)
@@ -376,14 +412,18 @@ def calibrate(
 def bench_sim(
     runs: int = typer.Option(20, min=3, help="Executions timed per kind."),
     offsets: int = typer.Option(120, min=10, help="Boundary offsets compared against the fine reference."),
+    cases: Optional[int] = typer.Option(None, "--cases", min=1, help="Sampled scenarios, and as many training-like "
+                                        "cases, compared against the reference (default: offsets/2 and offsets, "
+                                        "at least 50 each); fewer for a quick check."),
     seed: int = typer.Option(0, min=0),
-    out: Path = typer.Option(Path("benchmarks/results/sim.json"), "--out", help="Where the report is written."),
+    out: Path = typer.Option(Path("benchmarks/results/sim.json"), "--out", callback=output_file, help="Where the report is written."),
     json_out: bool = typer.Option(False, "--json"),
 ) -> None:
     """Median wall time of a full and a grasp-only execution, and agreement with a fine reference."""
     from .bench.sim_speed import run_sim_benchmark
 
-    publish_report(run_sim_benchmark(runs=runs, offsets=offsets, seed=seed, progress=not json_out), out, json_out)
+    publish_report(run_sim_benchmark(runs=runs, offsets=offsets, seed=seed, progress=not json_out, cases=cases),
+                   out, json_out)
 
 
 @bench_app.command("optimizers")
@@ -397,7 +437,7 @@ def bench_optimizers(
                                                    "--model (default: the task's list, bench/optimizers.py)."),
     seed: int = typer.Option(2024, "--seed", min=0, help="Seed of the scenario list (the same for every optimizer)."),
     workers: int = typer.Option(2, "--workers", min=1, help="Optimization processes run in parallel."),
-    out: Optional[Path] = typer.Option(None, "--out", help="Where the CSV, table and plot go (default "
+    out: Optional[Path] = typer.Option(None, "--out", callback=output_directory, help="Where the CSV, table and plot go (default "
                                        "benchmarks/results/optimizers, for another task optimizers-TASK)."),
     model: Optional[Path] = typer.Option(None, "--model", help="The trained model the entries that need one use."),
     action_models_: list[str] = typer.Option([], "--action-models", help="ACTION=DIR,...: per-action models for "
@@ -429,7 +469,7 @@ def bench_rl(
     run_dirs: list[Path] = typer.Argument(..., help="Training run directories."),
     episodes: int = typer.Option(200, "--episodes", min=1, help="Fictitious episodes per evaluation."),
     sim_episodes: int = typer.Option(0, "--sim-episodes", min=0, help="Also evaluate in PyBullet."),
-    out: Optional[Path] = typer.Option(None, "--out", help="A JSON report to update: these models' rows are "
+    out: Optional[Path] = typer.Option(None, "--out", callback=output_file, help="A JSON report to update: these models' rows are "
                                        "replaced, the others kept; its Markdown table goes beside it (.md)."),
     json_out: bool = typer.Option(False, "--json"),
 ) -> None:
@@ -451,7 +491,7 @@ def bench_soak(
     executions: int = typer.Option(10_000, "--executions", min=1, help="Random parameter sets to execute."),
     seed: int = typer.Option(0, "--seed", min=0),
     workers: int = typer.Option(2, "--workers", min=1, help="Processes executing variants in parallel."),
-    out: Path = typer.Option(Path("benchmarks/results/soak.json"), "--out", help="Where the report is written."),
+    out: Path = typer.Option(Path("benchmarks/results/soak.json"), "--out", callback=output_file, help="Where the report is written."),
     json_out: bool = typer.Option(False, "--json"),
 ) -> None:
     """Simulator faults: random parameters over the whole bounds on random task variants; 0 crashes."""
@@ -468,7 +508,7 @@ def bench_zoo(
     steps: int = typer.Option(30_000, "--steps", min=1, help="Learning steps per RL Zoo training."),
     seeds: str = typer.Option("0,1,2", "--seeds", help="Comma-separated training seeds."),
     episodes: int = typer.Option(200, "--episodes", min=1, help="Fresh episodes per evaluation."),
-    out: Path = typer.Option(Path("benchmarks/results/rl_zoo"), "--out", help="Logs and report (report.json)."),
+    out: Path = typer.Option(Path("benchmarks/results/rl_zoo"), "--out", callback=output_directory, help="Logs and report (report.json)."),
     json_out: bool = typer.Option(False, "--json"),
 ) -> None:
     """A standard client: RL Zoo trains tasktune/Position-v0 from the shipped file; success on fresh seeds."""
@@ -487,7 +527,7 @@ def bench_zoo(
 def record(
     kind: Optional[str] = typer.Argument(None, help="The recording: grasp, insertion or peg-in-hole (the task's forces section)."),
     task: str = typer.Option("peg-in-hole", "--task", help=TASK_HELP),
-    out: Optional[Path] = typer.Option(None, "--out", help="The HDF5 file (default recordings/<task>-<kind>.h5)."),
+    out: Optional[Path] = typer.Option(None, "--out", callback=output_file, help="The HDF5 file (default recordings/<task>-<kind>.h5)."),
     resume: Optional[Path] = typer.Option(None, "--resume", help="Continue this interrupted recording."),
     workers: Optional[int] = typer.Option(None, "--workers", min=1, help="Parallel executions: a local process "
                                           "pool (default 1), or Ray actors (default one per CPU of the cluster)."),
@@ -522,7 +562,9 @@ def bench_record(
     task: str = typer.Option("peg-in-hole", "--task", help=TASK_HELP),
     kinds: str = typer.Option("grasp,insertion,peg-in-hole", "--kinds", help="Comma-separated recordings."),
     workers: int = typer.Option(2, "--workers", min=1),
-    out: Path = typer.Option(Path("benchmarks/results/recordings.json"), "--out"),
+    set_: list[str] = typer.Option([], "--set", help=SET_HELP + " A smaller grid times a quick recording: "
+                                   "forces.recordings.insertion.points=10."),
+    out: Path = typer.Option(Path("benchmarks/results/recordings.json"), "--out", callback=output_file),
     json_out: bool = typer.Option(False, "--json"),
 ) -> None:
     """Wall time of each force recording (into a temporary directory)."""
@@ -531,12 +573,13 @@ def bench_record(
     chosen = tuple(k.strip() for k in kinds.split(",") if k.strip())
     if not chosen:
         raise TaskTuneError("--kinds: give at least one recording")
-    publish_report(run_recording_benchmark(chosen, task, workers, progress=not json_out), out, json_out)
+    publish_report(run_recording_benchmark(chosen, task, workers, progress=not json_out, overrides=list(set_)),
+                   out, json_out)
 
 
 @app.command()
 def report(
-    out: Path = typer.Option(Path("report"), "--out", help="Directory of the page: index.html, report.md, img/."),
+    out: Path = typer.Option(Path("report"), "--out", callback=output_directory, help="Directory of the page: index.html, report.md, img/."),
     root: Path = typer.Option(Path("."), "--root", help="Where the artefacts are read from (benchmarks/, models/, ...)."),
     benchmark: list[Path] = typer.Option(
         [], "--benchmark", help="An optimizer benchmark directory (repeatable; default: "
@@ -561,13 +604,24 @@ def report(
 @bench_app.command("scaling")
 def bench_scaling(
     backends: str = typer.Option("pool,ray", "--backends", help="Comma-separated: pool, ray."),
-    out: Path = typer.Option(Path("benchmarks/results/scaling.json"), "--out"),
+    executions: int = typer.Option(500, "--executions", min=1, help="Executions of the batched optimization "
+                                   "workload (random search, a whole default budget)."),
+    runs: int = typer.Option(20, "--runs", min=1, help="Processes of the optimizer benchmark workload "
+                             "(hill-climb:stages)."),
+    budget: int = typer.Option(30, "--budget", min=1, help="Executions at most per process of the optimizer "
+                               "benchmark workload."),
+    points: int = typer.Option(5, "--points", min=1, help="Grid points per axis of the recording workload (the "
+                               "peg-in-hole recording's 4 axes: points^4 whole executions)."),
+    out: Path = typer.Option(Path("benchmarks/results/scaling.json"), "--out", callback=output_file),
     json_out: bool = typer.Option(False, "--json"),
 ) -> None:
-    """Executions per second with 1 and 2 workers on the process pool and on Ray, and the efficiency."""
+    """Executions per second with 1 and 2 workers on the process pool and on Ray, and the efficiency
+    (smaller workloads with --executions, --runs, --budget and --points: a quick check of a machine or cluster)."""
     from .bench.scaling import run_scaling
 
     chosen = tuple(b.strip() for b in backends.split(",") if b.strip())
     if not chosen or any(b not in ("pool", "ray") for b in chosen):
         raise TaskTuneError(f"--backends: expected pool and/or ray, got '{backends}'")
-    publish_report(run_scaling(chosen, progress=not json_out), out, json_out)
+    publish_report(run_scaling(chosen, progress=not json_out, executions=executions, runs=runs, budget=budget,
+                               points=points),
+                   out, json_out)

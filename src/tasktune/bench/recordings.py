@@ -12,12 +12,15 @@ PAPER_MINUTES = {"grasp": 250, "insertion": 300, "peg-in-hole": 1400}
 
 
 def run_recording_benchmark(kinds=("grasp", "insertion", "peg-in-hole"), task: str = "peg-in-hole",
-                            workers: int = 2, progress: bool = True) -> dict:
+                            workers: int = 2, progress: bool = True, overrides: list[str] | None = None) -> dict:
+    """Each recording made once into a temporary directory, timed; `overrides` (--set) change the task
+    first, a smaller grid for a quick measurement."""
     rows = []
     with tempfile.TemporaryDirectory() as scratch:
         for kind in kinds:
             started = time.perf_counter()
-            summary = record(kind, task, Path(scratch) / f"{kind}.h5", workers=workers, progress=progress)
+            summary = record(kind, task, Path(scratch) / f"{kind}.h5", workers=workers, progress=progress,
+                             overrides=list(overrides or []))
             wall = time.perf_counter() - started
             rows.append({"kind": kind, "points": summary["points"], "workers": workers, "wall_time_s": round(wall, 1),
                          "executions_time_s": summary["simulation_time_s"],

@@ -44,9 +44,9 @@ def startup(task, backend: str, workers: int) -> float:
     return elapsed
 
 
-def optimization(task, backend: str, workers: int) -> dict:
-    spec = RunSpec(task="peg-in-hole", phases=[Phase("random", "joint")], seed=1, budget=OPTIMIZATION_EXECUTIONS,
-                   until="budget", scenario=Scenario((0.002, -0.001), {"grasp.x": 0.004}).as_dict(), parallel=workers)
+def optimization(task, backend: str, workers: int, executions: int = OPTIMIZATION_EXECUTIONS) -> dict:
+    spec = RunSpec(task="peg-in-hole", phases=[Phase("random", "joint")], seed=1, budget=executions,
+                   until="budget", scenario=Scenario((0.002, -0.001), {"grasp.x": 0.004}).as_dict())
     started = time.perf_counter()
     evaluator = _evaluator(task, backend, workers)
     try:
@@ -57,12 +57,12 @@ def optimization(task, backend: str, workers: int) -> dict:
     return {"executions": summary.executions, "wall_time_s": time.perf_counter() - started}
 
 
-def benchmark(backend: str, workers: int) -> dict:
+def benchmark(backend: str, workers: int, runs: int = BENCHMARK["runs"], budget: int = BENCHMARK["budget"]) -> dict:
     from .optimizers import read_rows, run_benchmark
 
     with tempfile.TemporaryDirectory() as scratch:
         started = time.perf_counter()
-        run_benchmark(BENCHMARK["entries"], runs=BENCHMARK["runs"], budget=BENCHMARK["budget"], workers=workers,
+        run_benchmark(BENCHMARK["entries"], runs=runs, budget=budget, workers=workers,
                       out=Path(scratch), progress=False, ray=backend == "ray")
         wall = time.perf_counter() - started
         executions = sum(int(r["executions"]) for r in read_rows(Path(scratch) / "runs.csv"))
@@ -70,25 +70,32 @@ def benchmark(backend: str, workers: int) -> dict:
     return {"executions": executions, "wall_time_s": wall}
 
 
-def recording(backend: str, workers: int) -> dict:
+def recording(backend: str, workers: int, points: int = RECORDING_POINTS) -> dict:
     from ..forces.recording import record
 
     with tempfile.TemporaryDirectory() as scratch:
         started = time.perf_counter()
         summary = record("peg-in-hole", "peg-in-hole", Path(scratch) / "r.h5", workers=workers, ray=backend == "ray",
-                         progress=False, overrides=[f"forces.recordings.peg-in-hole.points={RECORDING_POINTS}"])
+                         progress=False, overrides=[f"forces.recordings.peg-in-hole.points={points}"])
         wall = time.perf_counter() - started
     _shutdown(backend)
     return {"executions": summary["points"], "wall_time_s": wall}
 
 
-def run_scaling(backends=("pool", "ray"), workers=(1, 2), progress: bool = True) -> dict:
+def run_scaling(backends=("pool", "ray"), workers=(1, 2), progress: bool = True,
+                executions: int = OPTIMIZATION_EXECUTIONS, runs: int = BENCHMARK["runs"],
+                budget: int = BENCHMARK["budget"], points: int = RECORDING_POINTS) -> dict:
+    """Each workload on each backend with each number of workers. `executions` (the optimization's budget),
+    `runs` and `budget` (the benchmark's processes and their budget) and `points` (the recording's grid
+    points per axis) size them: the defaults are the measured workloads, smaller ones a quick check of a
+    machine or a cluster."""
     os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"  # a local Ray stays on loopback
     task = load_task("peg-in-hole")
-    workloads = {f"one batched optimization (random, {OPTIMIZATION_EXECUTIONS} executions)":
-                 lambda b, w: optimization(task, b, w),
-                 "optimizer benchmark (hill-climb:stages, 20 processes)": benchmark,
-                 f"recording (peg-in-hole, {RECORDING_POINTS ** 4} whole executions)": recording}
+    workloads = {f"one batched optimization (random, {executions} executions)":
+                 lambda b, w: optimization(task, b, w, executions),
+                 f"optimizer benchmark (hill-climb:stages, {runs} processes)":
+                 lambda b, w: benchmark(b, w, runs, budget),
+                 f"recording (peg-in-hole, {points ** 4} whole executions)": lambda b, w: recording(b, w, points)}
     rows, startups = [], {}
     for backend in backends:
         for n in workers:

@@ -135,6 +135,11 @@ def apply_overrides(raw: dict[str, Any], overrides: Iterable[str], source: str) 
 
 
 def _set_parameter_value(param: dict[str, Any], name: str, value: Any) -> None:
+    if isinstance(value, str):  # YAML 1.1 reads 1e-3 (no dot) as a string
+        try:
+            value = float(value)
+        except ValueError:
+            pass
     if not isinstance(value, (int, float)) or isinstance(value, bool):
         raise TaskFileError("--set", name, f"expected a number, got {value!r}")
     low, high = param.get("low"), param.get("high")
