@@ -5,7 +5,7 @@ import pytest
 # Network tests stay on loopback: Ray reads this when it is first imported, by any test
 os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
 
-from tasktune.execution import Executor
+from tasktune.task.execution import Executor
 from tools import ON_CI, missing, require_command
 from tasktune.spec.loader import load_task
 

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from cli_helpers import json_output, tasktune
-from tasktune.execution import Executor
+from tasktune.task.execution import Executor
 from tasktune.spec.loader import action_stages, load_task
-from tasktune.task.outcome import judge_action
+from tasktune.judge.truth import judge_action
 
 
 @pytest.fixture(scope="module")
@@ -181,7 +181,7 @@ class _KnockingLid(_ScriptedCell):
 
 def test_the_last_action_is_tuned_until_the_whole_task_succeeds():
     from tasktune.optim.run import Optimization, Phase, RunSpec
-    from tasktune.scenario import Scenario
+    from tasktune.spec.scenario import Scenario
 
     task = load_task("assembly")
     spec = RunSpec(task="assembly", phases=[Phase("random", "stages")], seed=0, budget=40,
@@ -267,7 +267,7 @@ def test_an_earlier_part_seated_after_its_skill_gave_up_is_tuned_on():
     """A seated container whose insertion skill failed ends the task there: the hexagon is never placed,
     so the container's place stage goes on until an insertion that runs clean (it moved on at once)."""
     from tasktune.optim.run import Optimization, Phase, RunSpec
-    from tasktune.scenario import Scenario
+    from tasktune.spec.scenario import Scenario
 
     task = load_task("assembly")
     spec = RunSpec(task="assembly", phases=[Phase("random", "stages")], seed=0, budget=40,
@@ -347,7 +347,7 @@ def test_the_lowest_approach_with_the_highest_grasp_does_not_press_the_part_into
 def test_the_pick_stage_locates_a_flat_sided_part_in_few_picks():
     """BOBYQA's quadratic model fits the squared grasp distance: from a 15 mm programming error and a
     vision error, the container's pick stage reaches a centred hold within 10 executions."""
-    from tasktune.bench.optimizers import scenarios
+    from tasktune.spec.scenario import scenarios
     from tasktune.optim.evaluators import SerialEvaluator
     from tasktune.optim.run import Optimization, Phase, RunSpec
 

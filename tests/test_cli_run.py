@@ -119,7 +119,7 @@ def test_stills_show_the_scene_changing_at_each_chosen_skill(tmp_path):
     import numpy as np
 
     from tasktune.spec.loader import load_task
-    from tasktune.stills import film_stills, still_moments
+    from tasktune.task.stills import film_stills, still_moments
 
     task = load_task("peg-in-hole")
     assert still_moments(task, []) == ["retreat"]  # by default: the end of each action

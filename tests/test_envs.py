@@ -10,8 +10,8 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import tasktune
 from tasktune.rl.cell_model import SHAPES, Layout, ObjectGeometry
-from tasktune.rl.envs import (REWARD_OFFSET, GenericPositionEnv, PositionEnv, generic_clearance, hole_depth_for,
-                              nominal_parameters)
+from tasktune.rl.envs import REWARD_OFFSET, PositionEnv
+from tasktune.rl.generic_tasks import generic_clearance, hole_depth_for, nominal_parameters
 
 FICTITIOUS = ["tasktune/Position-v0", "tasktune/GenericPosition-v0"]
 
@@ -168,15 +168,16 @@ def test_fictitious_cell_agrees_with_pybullet_on_canonical_cases(params, executo
 @pytest.mark.parametrize("shape", SHAPES)
 def test_generic_nominal_parameters_succeed_for_every_shape(shape):
     obj = ObjectGeometry(shape, 0.025, 0.05 if shape == "sphere" else 0.09)
-    env = GenericPositionEnv()
+    env = PositionEnv(generic=True)
     env.reset(seed=0)
-    env.geometry = obj
-    env.layout = Layout(env.layout.object_frame, env.layout.hole_frame, hole_depth_for(obj), generic_clearance(obj))
+    env.variant.geometry = obj
+    env.variant.layout = Layout(env.layout.object_frame, env.layout.hole_frame, hole_depth_for(obj),
+                                generic_clearance(obj))
     assert env.execute(nominal_parameters(obj)).inserted
 
 
 def test_generic_observation_carries_the_object():
-    env = GenericPositionEnv()
+    env = PositionEnv(generic=True)
     seen = set()
     for seed in range(40):
         obs, _ = env.reset(seed=seed)

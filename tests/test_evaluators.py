@@ -10,7 +10,7 @@ import pytest
 from tasktune.optim.evaluators import PoolEvaluator, RayEvaluator, SerialEvaluator
 from tasktune.optim.run import Optimization, Phase, RunSpec
 from tasktune.optim.runlog import RunLog
-from tasktune.scenario import Scenario
+from tasktune.spec.scenario import Scenario
 from tools import require_command, require_module
 
 # (optimizer, mode, batch): every kind of optimizer at its natural batch, and the batch methods with 2 at once
@@ -66,7 +66,7 @@ def ray_evaluator(peg_task, tmp_path_factory):
 LISTENING = """
 import json, os, subprocess
 import ray  # imported before tasktune sets the variable, as a caller's script may
-from tasktune.optim.processes import connect_ray
+from tasktune.optim.pools import connect_ray
 connect_ray(1)
 parents = {}
 for entry in os.listdir("/proc"):
@@ -170,7 +170,7 @@ def test_a_local_ray_for_one_process_at_a_time_has_one_cpu():
     import sys
     import tempfile
 
-    code = ("import os; from tasktune.optim.processes import processes; p = processes(1, ray=True); "
+    code = ("import os; from tasktune.optim.pools import processes; p = processes(1, ray=True); "
             "print(p.workers); p.ray.shutdown()")
     with tempfile.TemporaryDirectory(prefix="ray", dir="/tmp") as scratch:  # Ray's socket paths must be short
         env = {**os.environ, "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0", "RAY_TMPDIR": scratch}

@@ -24,7 +24,7 @@ def test_the_force_ids_and_their_twins_are_registered_and_use_the_shipped_record
         twin = env_id.replace("Forces-v0", "ForcesSim-v0")
         assert twin in tasktune.ENV_IDS
         env = gym.make(env_id)
-        assert env.unwrapped.recording == shipped_recording("peg-in-hole", env.unwrapped.KIND)
+        assert env.unwrapped.recording == shipped_recording("peg-in-hole", env.unwrapped.kind)
         assert gym.make(twin).observation_space == env.observation_space
         env.close()
 

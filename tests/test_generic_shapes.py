@@ -2,7 +2,7 @@
 
 import pytest
 
-from tasktune.execution import Executor
+from tasktune.task.execution import Executor
 from tasktune.rl.cell_model import ObjectGeometry
 from tasktune.rl.generic_tasks import generic_task
 

@@ -7,7 +7,7 @@ from tasktune.optim.base import Trial
 from tasktune.optim.hill_climb import (
     DECREASE, INCREASE, KEEP, HillClimber, modify_parameters, select_actions, update_probabilities,
 )
-from tasktune.params import Parameter, ParameterSpace
+from tasktune.spec.params import Parameter, ParameterSpace
 
 
 def trial(reward):

@@ -19,7 +19,7 @@ import sys
 import numpy as np
 import pytest
 
-from tasktune.execution import Executor
+from tasktune.task.execution import Executor
 from tasktune.rl.cell_model import ObjectGeometry
 from tasktune.rl.generic_tasks import generic_task
 from tasktune.spec.loader import load_task
@@ -88,7 +88,7 @@ FRESH = """
 import json, sys
 sys.path.insert(0, sys.argv[1])
 from test_history import TASKS, fingerprint, references, task_of
-from tasktune.execution import Executor
+from tasktune.task.execution import Executor
 out = {}
 for name in TASKS:
     task = task_of(name)
@@ -136,7 +136,7 @@ def test_the_fingerprint_sees_a_tenth_of_a_micrometre():
 def test_a_watched_execution_is_the_execution():
     """The robot's visual meshes (loaded for pictures only) change nothing of the physics: a filmed execution
     and an unfilmed one are the same to the last bit."""
-    from tasktune.sim.camera import GifCamera
+    from tasktune.cell.pybullet.camera import GifCamera
 
     task = load_task("peg-in-hole")
     params = {"insert.x": 0.0015, "grasp.y": 0.002}

@@ -8,7 +8,7 @@ import pytest
 from tasktune.optim import registry
 from tasktune.optim.base import Trial
 from tasktune.optim.registry import make_optimizer, planned_batch
-from tasktune.params import Parameter, ParameterSpace
+from tasktune.spec.params import Parameter, ParameterSpace
 
 SPACE = ParameterSpace([Parameter(f"p{i}", 0.0, -0.05, 0.05, 0.01) for i in range(3)])
 TARGET = np.array([0.012, -0.008, 0.004])

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from tasktune.errors import ParameterError
-from tasktune.params import Parameter, ParameterSpace
+from tasktune.spec.params import Parameter, ParameterSpace
 
 
 def space():

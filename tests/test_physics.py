@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from tasktune.execution import Executor
+from tasktune.task.execution import Executor
 from tasktune.spec.loader import load_task
 
 PEG_WEIGHT = 0.2 * 9.81

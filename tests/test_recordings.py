@@ -15,7 +15,7 @@ import pytest
 from PIL import Image
 
 from cli_helpers import assert_one_line_error, json_output, tasktune
-from tasktune.execution import Executor
+from tasktune.task.execution import Executor
 from tasktune.forces.field import ForceField
 from tasktune.forces.grid import Grid, execution_of
 from tasktune.forces.recording import record

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from tasktune.rewards import Distances, eq6_reward, eq7_reward
+from tasktune.judge.rewards import Distances, eq6_reward, eq7_reward
 
 
 def d(d_go=0.0, d_hgo=0.0, d_fo=0.0, d_ot=0.0):

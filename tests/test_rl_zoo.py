@@ -6,7 +6,7 @@ from pathlib import Path
 
 import yaml
 
-from tasktune.bench.rl_zoo import zoo_file, zoo_hyperparameters
+from tasktune.rl.zoo import zoo_file, zoo_file_text, zoo_hyperparameters
 from tools import require_module
 
 require_module("rl_zoo3", "the test extra: pip install 'tasktune[test]'")

@@ -10,7 +10,7 @@ from tasktune.optim.base import Trial
 from tasktune.optim.evaluators import Evaluation
 from tasktune.optim.run import Optimization, Phase, RunSpec
 from tasktune.optim.runlog import RunLog
-from tasktune.scenario import Scenario
+from tasktune.spec.scenario import Scenario
 
 TARGET = {"grasp.x": -0.002, "grasp.y": 0.001, "grasp.z": 0.085, "insert.x": -0.002, "insert.y": 0.0, "insert.z": 0.1}
 

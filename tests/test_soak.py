@@ -5,7 +5,7 @@ import json
 import numpy as np
 
 from tasktune.bench.soak import run_soak
-from tasktune.execution import Executor
+from tasktune.task.execution import Executor
 from tasktune.spec.loader import load_task
 
 EXPLODING = ["physics.time_step=0.05", "physics.arm_position_gain=1.0", "objects.peg.mass=0.001"]

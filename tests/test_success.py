@@ -107,8 +107,8 @@ def test_a_jammed_peg_is_judged_by_what_it_still_has_to_travel(executor):
 def test_a_flat_part_pressed_into_its_wall_is_still_centred_but_not_one_beside_it():
     """A polygon's flats give way by tenths of a millimetre into a flat wall in PyBullet; a round fit is
     judged on its clearance alone."""
-    from tasktune.spec.schema import flat_normals
-    from tasktune.success import Criteria
+    from tasktune.spec.geometry import flat_normals
+    from tasktune.judge.criteria import Criteria
 
     hexagon = Criteria(clearance=0.001, profile="hexagon")
     flat = flat_normals("hexagon")[0]

@@ -33,13 +33,26 @@ def test_set_overrides_a_parameter_and_a_field():
          r"assembly.yaml: actions.0.skills.3.*depth_check.of: Input should be 'tcp' or 'part'"),
         ("assembly", ["actions.0.skills.0.reaim=3"],
          r"assembly.yaml: actions.0.skills.0.*reaim: Input should be a valid boolean"),
-        ("assembly", ["optimizers.bobyqa.radius=1"], r"assembly.yaml: optimizers.bobyqa.radius: not an option of bobyqa"),
-        ("assembly", ["optimizers.newton={}"], r"assembly.yaml: optimizers.newton: unknown optimizer \(known: hill-climb"),
     ],
 )
 def test_bad_overrides_name_what_is_wrong(task, overrides, message):
     with pytest.raises(TaskFileError, match=message):
         load_task(task, overrides)
+
+
+@pytest.mark.parametrize("overrides, message", [
+    (["optimizers.bobyqa.radius=1"], r"assembly.yaml: optimizers.bobyqa.radius: not an option of bobyqa"),
+    (["optimizers.newton={}"], r"assembly.yaml: optimizers.newton: unknown optimizer \(known: hill-climb"),
+])
+def test_a_task_file_s_optimizer_options_are_checked_when_a_run_is_planned(overrides, message):
+    """The optimizers section names optimizers and their constructors' options: the run planner (the layer
+    that knows the optimizers) refuses a typo before anything runs, naming the file and the field."""
+    from tasktune.optim.plan import parse_entry, plan
+    from tasktune.spec.scenario import Scenario
+
+    task = load_task("assembly", overrides)
+    with pytest.raises(TaskFileError, match=message):
+        plan(task, "assembly", parse_entry("bobyqa:stages"), Scenario(), seed=0)
 
 
 def test_malformed_and_missing_files(tmp_path):

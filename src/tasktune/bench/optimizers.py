@@ -1,15 +1,13 @@
 """Table 3 reproduced and extended: every optimizer on the same seeded scenarios of a task.
 
-An entry is a sequence of phases joined by '+', each an optimizer name with an optional
-decomposition mode: `hill-climb:stages`, or `rl+bobyqa:stages` (a trained model proposes the
-first `WARM_EXECUTIONS`, then BOBYQA refines stage by stage). A model-driven phase takes the
---model directory, or its own: `rl@models/peg-in-hole-forces+bobyqa:stages`. Each (entry, run) pair is one
-optimization process with its own programming error and vision error (scenario `run` of a
-seeded list, the same for every entry) and seed `run`, stopped at the first full success or
-after `budget` executions. Processes run in a local process pool; every finished process is
-appended to the CSV at once, and a rerun skips the processes already in it, so an interrupted
-benchmark resumes. A row is only reused for the same entry, run, scenario seed, budget and task
-content: a rerun with other settings never mixes rows.
+An entry is the run planner's (optim/plan.py): `hill-climb:stages`, `rl+bobyqa:stages`,
+`rl@models/peg-in-hole-forces+bobyqa:stages`, `parts+bobyqa:stages`, `cma:stages*2`. Each (entry, run)
+pair is one optimization process with its own programming error and vision error (scenario `run` of a
+seeded list, the same for every entry) and seed `run`, stopped at the first full success or after
+`budget` executions. Processes run in a local process pool; every finished process is appended to the
+CSV at once, and a rerun skips the processes already in it, so an interrupted benchmark resumes. A row
+is only reused for the same entry, run, scenario seed, budget and task content: a rerun with other
+settings never mixes rows. The workers decide how fast, never a row.
 """
 
 from __future__ import annotations
@@ -22,20 +20,21 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import TaskTuneError
-from ..optim import registry
-from ..optim.processes import processes
-from ..optim.run import Phase
-from ..progress import progress_bar
-from ..scenario import scenarios
+from ..optim.evaluators import PoolEvaluator, SerialEvaluator
+from ..optim.plan import Entry, parse_entry, plan
+from ..optim.pools import processes
+from ..optim.progress import progress_bar
+from ..optim.run import RunSpec
+from ..optim.session import optimize
+from ..paths import RESULTS
 from ..spec.loader import load_task
+from ..spec.scenario import scenarios
 
 COLUMNS = ["optimizer", "mode", "run", "seed", "scenario_seed", "budget", "task", "task_hash", "vision_error",
            "programming_error", "success", "executions", "executions_to_success", "executions_to_centering",
            "wall_time_to_success_s", "best_reward", "wall_time_s", "executions_to_action_success"]
 ADDED_LATER = {"executions_to_action_success"}  # older files get them empty (rewritten once with the new header)
 KEY = ("optimizer", "run", "scenario_seed", "budget", "task_hash")
-WARM_EXECUTIONS = 3  # executions of every phase but the last
-ACTION_WARM_EXECUTIONS = 4  # executions of a part's own model before the optimizer, per action
 
 # The entries run when --optimizers is not given. Peg-in-hole: every optimizer, by stages and jointly
 # (with --model also "rl", "rl+bobyqa:stages", ...; joint "gp" is left out: Optuna's GP costs seconds
@@ -51,7 +50,6 @@ ACTION_MODELS = {  # the shipped per-action models of `parts+` entries
     "assembly": "insert_container=models/assembly-container-insertion,"
                 "place_hexagon=models/assembly-hexagon-insertion,close_lid=models/assembly-lid-insertion",
 }
-RESULTS = Path("benchmarks/results")
 
 
 def default_entries(task: str) -> str:
@@ -74,74 +72,23 @@ def default_out(task: str) -> Path:
 _evaluators: dict = {}  # per worker process: task -> SerialEvaluator
 
 
-def action_warm_starts(models: dict[str, str]) -> dict[str, Phase]:
-    """Per action name, its trained model's phase (`parts+` entries, `optimize --action-model`)."""
-    return {action: Phase("rl", "joint", {"model": str(model)}, ACTION_WARM_EXECUTIONS) for action, model in models.items()}
-
-
-def parse_entry(entry: str, options: dict[str, dict] | None = None) -> list[Phase]:
-    """'hill-climb', 'hill-climb:stages' or 'rl+bobyqa:stages' -> its phases (validated); a leading
-    'parts+' (per-action models) is read by `uses_action_models`."""
-    phases = []
-    parts = split_parallel(entry)[0].removeprefix("parts+").split("+")
-    for i, part in enumerate(parts):
-        name, _, mode = part.strip().partition(":")
-        name, _, model = name.partition("@")  # rl@models/peg-in-hole-forces: this phase's own model
-        if name not in registry.names():
-            raise TaskTuneError(f"--optimizers: unknown optimizer '{name}' in '{entry}' "
-                                f"(known: {', '.join(registry.names())})")
-        mode = mode or "joint"
-        if mode not in registry.MODES:
-            raise TaskTuneError(f"--optimizers: unknown mode '{mode}' in '{entry}' (known: {', '.join(registry.MODES)})")
-        phase_options = dict((options or {}).get(name, {}))
-        if model:
-            if "model" not in registry.required_options(name):
-                raise TaskTuneError(f"--optimizers: '{name}' in '{entry}' uses no trained model")
-            phase_options["model"] = model
-        registry.check(name, phase_options, {"model": "--model DIR (or NAME@DIR in the entry)"})
-        last = i == len(parts) - 1
-        phases.append(Phase(name, mode, phase_options, None if last else WARM_EXECUTIONS))
-    return phases
-
-
-def uses_action_models(entry: str) -> bool:
-    return entry.startswith("parts+")
-
-
-def split_parallel(entry: str) -> tuple[str, int]:
-    """'cma:stages*2' -> ('cma:stages', 2): the process plans a batch of 2 candidates per ask (part of the
-    entry, so of its result) and runs them on 2 workers of its own (such processes run one at a time, so
-    their wall time is theirs)."""
-    name, star, count = entry.rpartition("*")
-    if not star:
-        return entry, 1
-    if not count.isdigit() or int(count) < 1:
-        raise TaskTuneError(f"--optimizers: '{entry}': expected ENTRY*N with N a number of workers")
-    return name, int(count)
-
-
-def run_one(task_name: str, entry: str, run: int, scenario: dict, budget: int, phases: list[Phase],
-            warm_actions: dict[str, Phase] | None = None) -> dict:
-    from ..optim.evaluators import PoolEvaluator, SerialEvaluator
-    from ..optim.run import Optimization, RunSpec
-
-    task = load_task(task_name)
-    parallel = split_parallel(entry)[1]
-    if parallel > 1:
-        evaluator = PoolEvaluator(task, parallel)
+def run_one(spec: RunSpec, entry: str) -> dict:
+    """One optimization process of the benchmark, in a worker process (its cell kept for the next one)."""
+    task = spec.load()
+    if spec.batch:  # a batch plan runs on workers of its own
+        evaluator = PoolEvaluator(task, spec.batch)
+    elif spec.task not in _evaluators:  # one cell per worker process, built once
+        evaluator = _evaluators[spec.task] = SerialEvaluator(task)
     else:
-        if task_name not in _evaluators:  # one cell per worker process, built once
-            _evaluators[task_name] = SerialEvaluator(task)
-        evaluator = _evaluators[task_name]
-    spec = RunSpec(task=task_name, phases=phases, seed=run, budget=budget, scenario=scenario,
-                   action_warm_starts=warm_actions or {}, batch=parallel if parallel > 1 else None)
+        evaluator = _evaluators[spec.task]
     try:
-        summary = Optimization(spec, evaluator, task=task).run()
+        summary = optimize(spec, task, evaluator)
     finally:
-        if parallel > 1:
+        if spec.batch:
             evaluator.close()
+    scenario = spec.scenario
     return {
-        "optimizer": entry, "mode": phases[-1].mode, "run": run, "seed": run,
+        "optimizer": entry, "mode": spec.phases[-1].mode, "run": spec.seed, "seed": spec.seed,
         "vision_error": json.dumps(scenario["vision_error"]),
         "programming_error": json.dumps(scenario["programming_error"]),
         "success": summary.success, "executions": summary.executions,
@@ -198,31 +145,46 @@ def _key(row: dict) -> tuple[str, ...]:
 
 
 def run_benchmark(entries: list[str], runs: int = 20, budget: int = 500, seed: int = 2024,
-                  workers: int = 2, out: Path = Path("benchmarks/results/optimizers"),
+                  workers: int = 2, out: Path = RESULTS / "optimizers",
                   task_name: str = "peg-in-hole", progress: bool = True, options: dict | None = None,
                   action_models: dict[str, str] | None = None, ray: bool = False,
                   ray_address: str | None = None) -> dict:
-    phases = {entry: parse_entry(entry, options) for entry in entries}
-    needing = [e for e in entries if uses_action_models(e)]
-    if needing and not action_models:
-        raise TaskTuneError(f"--optimizers {needing[0]}: 'parts+' needs --action-models ACTION=DIR,...")
+    parsed = {entry: parse_entry(entry, options) for entry in entries}
     task = load_task(task_name)
-    warm = action_warm_starts(action_models or {})
-    unknown = [a for a in warm if a not in {x.name for x in task.spec.actions}]
-    if unknown:
-        raise TaskTuneError(f"--action-models: unknown action '{unknown[0]}' in {task_name}")
+    cases = scenarios(task, runs, seed)
+    specs = {(e, i): _spec(task, task_name, parsed[e], cases[i], i, budget, action_models) for e in entries
+             for i in range(runs)}
     out.mkdir(parents=True, exist_ok=True)
     csv_path = out / "runs.csv"
-    cases = [s.as_dict() for s in scenarios(task, runs, seed)]
     same = {"scenario_seed": seed, "budget": budget, "task": task_name, "task_hash": task.content_hash}
     done = {_key(r) for r in read_rows(csv_path)}
     todo = [(e, i) for e in entries for i in range(runs) if _key({"optimizer": e, "run": i, **same}) not in done]
+    _run_processes(csv_path, todo, specs, same, workers, ray, ray_address, progress)
+    wanted = {_key({"optimizer": e, "run": i, **same}) for e in entries for i in range(runs)}
+    rows = [r for r in read_rows(csv_path) if _key(r) in wanted]
+    table = summary_table(rows, entries, budget)
+    (out / "table.md").write_text(table + "\n")
+    box_plot(rows, entries, budget, out / "executions.png", task_name)
+    return {"csv": str(csv_path), "table": table, "plot": str(out / "executions.png")}
+
+
+def _spec(task, task_name: str, entry: Entry, scenario, run: int, budget: int, action_models) -> RunSpec:
+    if entry.parts and not action_models:
+        raise TaskTuneError(f"--optimizers {entry.text}: 'parts+' needs --action-models ACTION=DIR,...")
+    return plan(task, task_name, entry, scenario, seed=run, budget=budget,
+                action_models=action_models if entry.parts else None)
+
+
+def _run_processes(csv_path: Path, todo, specs, same: dict, workers: int, ray: bool, ray_address: str | None,
+                   progress: bool) -> None:
+    """Every process not in the CSV yet: appended as it finishes (one that fails is reported, not fatal)."""
     new_file = not csv_path.is_file()
     with open(csv_path, "a", newline="") as f, progress_bar("{task.description}", progress) as bar:
         writer = csv.DictWriter(f, COLUMNS)
         if new_file:
             writer.writeheader()
         job = bar.add_task("optimization processes", total=len(todo))
+
         def record(compute) -> None:
             try:
                 row = compute()
@@ -233,24 +195,16 @@ def run_benchmark(entries: list[str], runs: int = 20, budget: int = 500, seed: i
                 f.flush()
             bar.advance(job)
 
-        args = {(e, i): (task_name, e, i, cases[i], budget, phases[e], warm if uses_action_models(e) else None)
-                for e, i in todo}
         pool = processes(workers, ray, ray_address)
         try:
-            futures = [pool.submit(run_one, *args[e, i]) for e, i in todo if split_parallel(e)[1] == 1]
+            futures = [pool.submit(run_one, specs[e, i], e) for e, i in todo if not specs[e, i].batch]
             for future in as_completed(futures):
                 record(future.result)
         finally:
             pool.close()
         for e, i in todo:  # processes with workers of their own: one at a time
-            if split_parallel(e)[1] > 1:
-                record(lambda: run_one(*args[e, i]))
-    wanted = {_key({"optimizer": e, "run": i, **same}) for e in entries for i in range(runs)}
-    rows = [r for r in read_rows(csv_path) if _key(r) in wanted]
-    table = summary_table(rows, entries, budget)
-    (out / "table.md").write_text(table + "\n")
-    box_plot(rows, entries, budget, out / "executions.png", task_name)
-    return {"csv": str(csv_path), "table": table, "plot": str(out / "executions.png")}
+            if specs[e, i].batch:
+                record(lambda: run_one(specs[e, i], e))
 
 
 def _counts(rows: list[dict], key: str, budget: int) -> np.ndarray:

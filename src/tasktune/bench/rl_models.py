@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..errors import TaskTuneError
 from ..rl.evaluate import evaluate, load_config
-from ..rl.registration import SIM_TWINS
+from ..rl.ids import SIM_TWINS
 
 GOAL = 0.95  # success rate that counts as meeting a goal
 
@@ -85,4 +85,13 @@ def merge_report(path: Path, rows: list[dict]) -> dict:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(report, indent=1))
     path.with_suffix(".md").write_text(report["table"] + "\n")
+    return report
+
+
+def measure_models(run_dirs: list[Path], episodes: int, sim_episodes: int, out: Path | None) -> dict:
+    """`tasktune bench rl`: each model's row, kept in `out` as soon as it is measured (the others' stay)."""
+    rows, report = [], {"models": [], "table": ""}
+    for run_dir in run_dirs:
+        rows.append(model_indices(run_dir, episodes, sim_episodes))
+        report = merge_report(out, rows[-1:]) if out is not None else {"models": rows, "table": table(rows)}
     return report

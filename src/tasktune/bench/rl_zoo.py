@@ -10,45 +10,15 @@ from __future__ import annotations
 import subprocess
 import sys
 import time
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import yaml
 
 from ..errors import TaskTuneError
-from ..rl.hyperparams import load_hyperparameters
-
-ZOO_MODELS = ("position", "generic-position")
-
-
-def zoo_file() -> Path:
-    return Path(str(resources.files("tasktune.rl").joinpath("rl_zoo_td3.yml")))
-
-
-def zoo_hyperparameters() -> dict[str, dict[str, Any]]:
-    """RL Zoo's TD3 block per environment id, from the typed hyperparameters of `tasktune train`."""
-    blocks = {}
-    for model in ZOO_MODELS:
-        h = load_hyperparameters(model)
-        blocks[h.env_id] = {
-            "n_timesteps": h.total_timesteps, "policy": "MlpPolicy", "learning_rate": h.learning_rate,
-            "buffer_size": h.buffer_size, "learning_starts": h.learning_starts, "batch_size": h.batch_size,
-            "tau": h.tau, "gamma": h.gamma, "train_freq": h.train_freq, "gradient_steps": h.gradient_steps,
-            "policy_delay": h.policy_delay, "noise_type": "normal", "noise_std": h.action_noise_std,
-            "policy_kwargs": f"dict(net_arch={list(h.net_arch)})", "env_kwargs": dict(h.env_kwargs),
-        }
-    return blocks
-
-
-def zoo_file_text() -> str:
-    header = ("# RL Zoo (rl_zoo3) hyperparameters for tasktune's position models: the same TD3 settings as\n"
-              "# tasktune/rl/hyperparams.yaml. The reward is the environment's own and the time limit its\n"
-              "# registration's (20 steps). Usage:\n"
-              "#   python -m rl_zoo3.train --algo td3 --env tasktune/Position-v0 --gym-packages tasktune \\\n"
-              "#       --conf-file $(python -c 'import tasktune.bench.rl_zoo as z; print(z.zoo_file())')\n")
-    return header + yaml.safe_dump(zoo_hyperparameters(), sort_keys=False)
-
+from .. import paths
+from ..rl.evaluate import evaluate_agent
+from ..rl.ids import MAX_EPISODE_STEPS
+from ..rl.zoo import zoo_file
 
 def train_with_zoo(env_id: str, steps: int, seed: int, log_folder: Path, extra: list[str] | None = None) -> Path:
     """Run `python -m rl_zoo3.train` on the shipped file; returns the saved model's path."""
@@ -68,11 +38,9 @@ def train_with_zoo(env_id: str, steps: int, seed: int, log_folder: Path, extra: 
 
 
 def run_zoo_benchmark(steps: int = 30_000, seeds: tuple[int, ...] = (0, 1, 2), episodes: int = 200,
-                      out: Path = Path("benchmarks/results/rl_zoo")) -> dict[str, Any]:
+                      out: Path = paths.ZOO) -> dict[str, Any]:
     """Train tasktune/Position-v0 with RL Zoo once per seed, evaluate each on fresh episodes."""
     from stable_baselines3 import TD3
-
-    from ..rl.evaluate import evaluate_agent
 
     env_id = "tasktune/Position-v0"
     runs = []
@@ -81,7 +49,8 @@ def run_zoo_benchmark(steps: int = 30_000, seeds: tuple[int, ...] = (0, 1, 2), e
         model = train_with_zoo(env_id, steps, seed, out / "logs")
         wall = time.perf_counter() - started
         agent = TD3.load(model, device="cpu")
-        report = evaluate_agent(agent, env_id, {"vision_error": False}, 20, episodes, seed=100_000 + 1000 * seed)
+        report = evaluate_agent(agent, env_id, {"vision_error": False}, MAX_EPISODE_STEPS, episodes,
+                                seed=100_000 + 1000 * seed)
         runs.append({**report, "training_seed": seed, "evaluation_seed": report.pop("seed"), "model": str(model),
                      "train_wall_time_s": round(wall, 1)})
     rates = [r["success_rate"] for r in runs]

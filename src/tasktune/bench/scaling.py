@@ -10,10 +10,13 @@ import tempfile
 import time
 from pathlib import Path
 
-from ..optim.evaluators import PoolEvaluator, RayEvaluator, SerialEvaluator
-from ..optim.run import Optimization, Phase, RunSpec
-from ..scenario import Scenario
+from ..forces.recording import record
+from ..optim.evaluators import make_evaluator
+from ..optim.plan import parse_entry, plan
+from ..optim.session import optimize
 from ..spec.loader import load_task
+from ..spec.scenario import Scenario
+from .optimizers import read_rows, run_benchmark
 
 OPTIMIZATION_EXECUTIONS = 500  # the default budget: a whole optimization, start-up included
 BENCHMARK = {"entries": ["hill-climb:stages"], "runs": 20, "budget": 30}
@@ -21,9 +24,7 @@ RECORDING_POINTS = 5  # per axis of the peg-in-hole recording: 625 executions of
 
 
 def _evaluator(task, backend: str, workers: int):
-    if backend == "ray":
-        return RayEvaluator(task, workers)
-    return PoolEvaluator(task, workers) if workers > 1 else SerialEvaluator(task)
+    return make_evaluator(task, workers, ray=backend == "ray")
 
 
 def _shutdown(backend: str) -> None:
@@ -45,12 +46,12 @@ def startup(task, backend: str, workers: int) -> float:
 
 
 def optimization(task, backend: str, workers: int, executions: int = OPTIMIZATION_EXECUTIONS) -> dict:
-    spec = RunSpec(task="peg-in-hole", phases=[Phase("random", "joint")], seed=1, budget=executions,
-                   until="budget", scenario=Scenario((0.002, -0.001), {"grasp.x": 0.004}).as_dict())
+    spec = plan(task, "peg-in-hole", parse_entry("random"), Scenario((0.002, -0.001), {"grasp.x": 0.004}), seed=1,
+                budget=executions, until="budget")
     started = time.perf_counter()
     evaluator = _evaluator(task, backend, workers)
     try:
-        summary = Optimization(spec, evaluator, task=task).run()
+        summary = optimize(spec, task, evaluator)
     finally:
         evaluator.close()
         _shutdown(backend)
@@ -58,8 +59,6 @@ def optimization(task, backend: str, workers: int, executions: int = OPTIMIZATIO
 
 
 def benchmark(backend: str, workers: int, runs: int = BENCHMARK["runs"], budget: int = BENCHMARK["budget"]) -> dict:
-    from .optimizers import read_rows, run_benchmark
-
     with tempfile.TemporaryDirectory() as scratch:
         started = time.perf_counter()
         run_benchmark(BENCHMARK["entries"], runs=runs, budget=budget, workers=workers,
@@ -71,8 +70,6 @@ def benchmark(backend: str, workers: int, runs: int = BENCHMARK["runs"], budget:
 
 
 def recording(backend: str, workers: int, points: int = RECORDING_POINTS) -> dict:
-    from ..forces.recording import record
-
     with tempfile.TemporaryDirectory() as scratch:
         started = time.perf_counter()
         summary = record("peg-in-hole", "peg-in-hole", Path(scratch) / "r.h5", workers=workers, ray=backend == "ray",

@@ -7,12 +7,11 @@ import statistics
 import time
 
 import numpy as np
-from rich.progress import track
-
-from ..execution import Executor
+from ..optim.progress import track
 from ..rl.calibrate import sample_cases
-from ..scenario import scenarios
 from ..spec.loader import load_task
+from ..spec.scenario import scenarios
+from ..task.execution import Executor
 
 # The fine reference the fast defaults (dt 1/240, 30 solver iterations) are checked against.
 REFERENCE = ["physics.time_step=0.004166666666666667", "physics.solver_iterations=150"]
@@ -105,7 +104,7 @@ def agreement(cases, progress: bool, label: str) -> dict:
     fast = Executor(load_task("peg-in-hole"))
     fine = Executor(load_task("peg-in-hole", REFERENCE))
     rows = []
-    items = track(cases, description=f"fast vs reference, {label}") if progress else cases
+    items = track(cases, f"fast vs reference, {label}", progress)
     for params, vision in items:
         a, b = fast.execute(params, vision), fine.execute(params, vision)
         rows.append((a.grasped == b.grasped, a.inserted == b.inserted, a.inserted, b.inserted))

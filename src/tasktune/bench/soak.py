@@ -11,14 +11,17 @@ failure reason: an exception is a crash, counted and reported, never raised.
 from __future__ import annotations
 
 import collections
-import multiprocessing
 import time
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
 from ..errors import TaskTuneError
+from ..judge.state import Failure
+from ..optim.pools import spawn_pool
+from ..optim.progress import progress_bar
 from ..spec.loader import load_task
+from ..spec.scenario import draw_errors
+from ..task.execution import Executor
 
 GROUP = 10  # executions per variant (building a cell costs about two executions)
 
@@ -52,8 +55,6 @@ def sample_variant(rng: np.random.Generator) -> tuple[str, list[str]]:
 
 def soak_group(task_name: str, overrides: list[str], seed: int, count: int) -> dict:
     """Execute `count` random parameter sets on one variant; exceptions are caught and counted."""
-    from ..execution import Executor
-
     tally = {"executions": 0, "crashes": [], "failures": collections.Counter(), "succeeded": 0}
     task = load_task(task_name, overrides)
     rng = np.random.default_rng(seed)
@@ -66,7 +67,8 @@ def soak_group(task_name: str, overrides: list[str], seed: int, count: int) -> d
     with executor:
         for _ in range(count):
             params = space.to_dict(rng.uniform(space.low, space.high))
-            vision = tuple(float(v) for v in rng.uniform(-0.005, 0.005, 2))
+            error = draw_errors([task.vision_object], task.spec.scenario.vision_error, rng)[task.vision_object]
+            vision = tuple(float(v) for v in error)
             tally["executions"] += 1
             try:
                 result = executor.execute(params, vision)
@@ -77,19 +79,11 @@ def soak_group(task_name: str, overrides: list[str], seed: int, count: int) -> d
                 tally["crashes"].append(f"non-finite reward with failure {result.failure!r}")
             tally["succeeded"] += result.success
             if result.failure:
-                tally["failures"][failure_kind(result.failure)] += 1
+                tally["failures"][result.failure.kind] += 1
     return tally
 
 
-def failure_kind(failure: str) -> str:
-    """'insert: jammed: stopped 8.5 cm ...' -> 'jammed' (the reason without its numbers)."""
-    reason = failure.split(": ", 1)[-1]
-    return reason.split(":")[0].split(" after ")[0].split(" for ")[0].strip()[:40]
-
-
 def run_soak(executions: int = 10_000, seed: int = 0, workers: int = 1, progress: bool = True) -> dict:
-    from ..progress import progress_bar
-
     rng = np.random.default_rng(seed)
     groups, refused = [], collections.Counter()
     while sum(g[3] for g in groups) < executions:
@@ -104,7 +98,7 @@ def run_soak(executions: int = 10_000, seed: int = 0, workers: int = 1, progress
     totals = {"executions": 0, "variants": len(groups), "refused_variants": sum(refused.values()), "crashes": [],
               "failures": collections.Counter(), "succeeded": 0}
     with progress_bar("soak", progress) as bar, \
-            ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+            spawn_pool(workers) as pool:
         job = bar.add_task("variants", total=len(groups))
         for tally in pool.map(soak_group, *zip(*groups)):
             totals["executions"] += tally["executions"]

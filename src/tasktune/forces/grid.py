@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..spec.geometry import axis_of
 from ..spec.loader import TaskDefinition
 from ..spec.schema import RecordingSpec
 
@@ -66,12 +67,6 @@ class Grid:
                 "directions": list(self.directions), "points": self.points, "span": self.span}
 
 
-def along(task: TaskDefinition, obj: str, direction: str) -> np.ndarray:
-    """The world direction of an object frame's x or y axis."""
-    yaw = task.spec.objects[obj].yaw
-    return np.array([np.cos(yaw), np.sin(yaw)]) if direction == "x" else np.array([-np.sin(yaw), np.cos(yaw)])
-
-
 def execution_of(task: TaskDefinition, grid: Grid, offset: np.ndarray, action: int | None = None) -> tuple:
     """The job that executes `offset`: nominal parameters and the true objects moved by -offset
     (rotated by their yaw) with a belief that has not moved, or, for an axis without an object, the
@@ -82,7 +77,7 @@ def execution_of(task: TaskDefinition, grid: Grid, offset: np.ndarray, action: i
         if obj is None:
             params[name] += float(value)
         else:
-            shifts[obj] = shifts.get(obj, np.zeros(2)) - float(value) * along(task, obj, direction)
+            shifts[obj] = shifts.get(obj, np.zeros(2)) - float(value) * axis_of(task.spec.objects[obj].yaw, direction)
     displacement = {k: (float(v[0]), float(v[1])) for k, v in shifts.items()}
     vision = {k: (-v[0], -v[1]) for k, v in displacement.items()}
     return params, vision, displacement, action

@@ -156,3 +156,16 @@ def flat_finger_figure(path: Path, out: Path | None = None) -> tuple[Path, dict]
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out, {"held": held, "everywhere": everywhere, "payload_correlation": float(correlation[channel])}
+
+
+def draw(path: Path, out: Path | None = None) -> list[tuple[Path, dict[str, dict], str]]:
+    """`tasktune plot RECORDING.h5`: its heat maps (and, for a grasp, the flat-finger figure), each picture
+    with the observability it measured and where it was measured."""
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+    picture, observable = heat_maps(path, out / f"{path.stem}.png" if out else None)
+    drawn = [(picture, observable, "from the history")]
+    if is_grasp_recording(path):
+        picture, observable = flat_finger_figure(path, out / f"{path.stem}-observability.png" if out else None)
+        drawn.append((picture, observable["held"], "where the part is held"))
+    return drawn

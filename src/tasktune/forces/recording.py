@@ -31,7 +31,10 @@ from typing import Any
 
 import numpy as np
 
+from .. import paths
 from ..errors import TaskTuneError
+from ..optim.evaluators import make_evaluator, stream
+from ..optim.progress import progress_bar
 from ..spec.loader import TaskDefinition, load_task
 from .grid import Grid, execution_of
 
@@ -212,14 +215,8 @@ def _carry_over(path: Path) -> tuple[Header, dict[str, np.ndarray]]:
         return header, carried
 
 
-def record(kind: str | None, task_name: str, out: Path, *, resume: bool = False, workers: int | None = None,
-           ray: bool = False, ray_address: str | None = None, progress: bool = True,
-           overrides: list[str] | None = None) -> dict[str, Any]:
-    """Make (or continue) a recording; returns its summary."""
-    from ..progress import progress_bar
-
-    from ..optim.evaluators import make_evaluator, stream
-
+def _start(kind: str | None, task_name: str, out: Path, resume: bool, overrides: list[str]) -> tuple:
+    """The task, header and writer of a new recording, or of an interrupted one rewritten to go on."""
     if resume:
         header, carried = _carry_over(out)
         if kind is not None and kind != header.kind:
@@ -238,21 +235,28 @@ def record(kind: str | None, task_name: str, out: Path, *, resume: bool = False,
             raise TaskTuneError(f"{out} exists: continue it with `tasktune record --resume {out}`, or choose --out")
         if kind is None:
             raise TaskTuneError("record: give the recording (grasp, insertion, peg-in-hole) or --resume FILE")
-        task = load_task(task_name, overrides or [])
-        header, carried = Header.for_task(task, kind, task_name, overrides or []), None
+        task = load_task(task_name, overrides)
+        header, carried = Header.for_task(task, kind, task_name, overrides), None
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + ".tmp")
     writer = Writer(tmp if resume else out, header, carried)
     if resume:
         writer.close()
         os.replace(tmp, out)  # the rewritten file takes the interrupted one's place
-        h5py = _h5py()
-        writer.file = h5py.File(out, "r+", libver="latest")
+        writer.file = _h5py().File(out, "r+", libver="latest")
         writer.file.swmr_mode = True
+    return task, header, writer
+
+
+def record(kind: str | None, task_name: str, out: Path, *, resume: bool = False, workers: int | None = None,
+           ray: bool = False, ray_address: str | None = None, progress: bool = True,
+           overrides: list[str] | None = None, cell: str = "pybullet") -> dict[str, Any]:
+    """Make (or continue) a recording; returns its summary."""
+    task, header, writer = _start(kind, task_name, out, resume, list(overrides or []))
     offsets = header.grid.offsets()
     todo = [int(i) for i in np.flatnonzero(~writer.done())]
     started = time.perf_counter()
-    evaluator = make_evaluator(task, workers, ray, ray_address)
+    evaluator = make_evaluator(task, workers, ray, ray_address, cell=cell)
     batch = max(1, evaluator.workers) * 4
     try:
         with progress_bar(f"recording {header.kind}", progress) as bar:
@@ -269,6 +273,16 @@ def record(kind: str | None, task_name: str, out: Path, *, resume: bool = False,
         writer.close()
     return summarize(out) | {"session_wall_time_s": round(time.perf_counter() - started, 1),
                              "executed": len(todo), "workers": evaluator.workers}
+
+
+def record_task(kind: str | None, task: str, out: Path | None, resume: Path | None, **options) -> dict[str, Any]:
+    """`tasktune record`: a new recording (default recordings/<task>-<kind>.h5) or `resume`d as it was started."""
+    if resume is not None:
+        if out is not None or options.get("overrides"):
+            raise TaskTuneError("--resume continues a recording as it was started: no --out or --set with it")
+        return record(kind, task, resume, resume=True, **options)
+    name = load_task(task, options.get("overrides") or []).name
+    return record(kind, task, out or paths.recording_file(name, kind), **options)
 
 
 def summarize(path: Path) -> dict[str, Any]:

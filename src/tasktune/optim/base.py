@@ -17,7 +17,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..params import ParameterSpace
+from ..spec.params import ParameterSpace
 
 
 @dataclass(frozen=True)
@@ -64,11 +64,12 @@ class Trial:
     @classmethod
     def from_result(cls, result, action: int | None = None) -> "Trial":
         """From an ExecutionResult, judged on the whole task or on one of its actions."""
+        failure = None if result.failure is None else str(result.failure)
         if action is None:
             return cls(result.reward, result.grasped, result.collided, result.centered, result.inserted,
-                       result.success, result.failure, result.wall_time_s, result.aligned)
+                       result.success, failure, result.wall_time_s, result.aligned)
         a = result.actions[action]
-        return cls(a.reward, a.grasped, a.collided, a.centered, a.inserted, a.success, result.failure,
+        return cls(a.reward, a.grasped, a.collided, a.centered, a.inserted, a.success, failure,
                    result.wall_time_s, a.aligned, a.grasp_reward)
 
     def as_seen_by(self, goal: str) -> "Trial":

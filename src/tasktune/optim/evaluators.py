@@ -1,23 +1,22 @@
 """Evaluators run executions: serially, in a local process pool, or on Ray actors.
 
-Every worker owns one Executor (one PyBullet client). An execution's result depends only on its
+Every worker owns one Executor (one cell). An execution's result depends only on its
 parameters and vision error, and results come back in submission order, so an optimization
 follows the same trajectory whichever evaluator runs it.
 """
 
 from __future__ import annotations
 
-import multiprocessing
 import os
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from typing import Iterator, Protocol, Sequence
 
 import numpy as np
 
-from ..execution import Executor
 from ..spec.loader import TaskDefinition
+from ..task.execution import Executor
 from .base import Trial
+from .pools import connect_ray, spawn_pool
 
 # parameters, vision error (x, y or per object) and, optionally, true objects moved from their spec
 # and the last action to execute
@@ -66,8 +65,8 @@ def stream(evaluator, jobs: Sequence[Job]) -> Iterator[Evaluation]:
 class SerialEvaluator:
     workers = 1
 
-    def __init__(self, task: TaskDefinition):
-        self.executor = Executor(task)
+    def __init__(self, task: TaskDefinition, cell: str = "pybullet"):
+        self.executor = Executor(task, cell=cell)
 
     def evaluate(self, jobs):
         return list(self.stream(jobs))
@@ -82,9 +81,9 @@ class SerialEvaluator:
 _worker_executor: Executor | None = None  # one per worker process
 
 
-def _init_worker(task: TaskDefinition) -> None:
+def _init_worker(task: TaskDefinition, cell: str) -> None:
     global _worker_executor
-    _worker_executor = Executor(task)
+    _worker_executor = Executor(task, cell=cell)
 
 
 def _evaluate_in_worker(job: Job) -> Evaluation:
@@ -98,12 +97,9 @@ def _worker_ready() -> int:
 class PoolEvaluator:
     """A local process pool; `spawn` so workers never inherit a parent's PyBullet or Ray state."""
 
-    def __init__(self, task: TaskDefinition, workers: int | None = None):
+    def __init__(self, task: TaskDefinition, workers: int | None = None, cell: str = "pybullet"):
         self.workers = workers or os.cpu_count() or 1
-        self.pool = ProcessPoolExecutor(
-            self.workers, mp_context=multiprocessing.get_context("spawn"),
-            initializer=_init_worker, initargs=(task,),
-        )
+        self.pool = spawn_pool(self.workers, _init_worker, (task, cell))
         # The pool spawns a process only when no worker is idle: an optimization that starts with one
         # execution would start its second worker seconds later, mid-run. Start them all now, together.
         for ready in [self.pool.submit(_worker_ready) for _ in range(self.workers)]:
@@ -128,13 +124,12 @@ class PoolEvaluator:
 class RayEvaluator:
     """Ray actors, each with its own cell; joins RAY_ADDRESS / `address` or starts a local Ray."""
 
-    def __init__(self, task: TaskDefinition, workers: int | None = None, address: str | None = None):
-        from .processes import connect_ray
-
+    def __init__(self, task: TaskDefinition, workers: int | None = None, address: str | None = None,
+                 cell: str = "pybullet"):
         ray = self.ray = connect_ray(workers, address)
         self.workers = workers or int(ray.available_resources().get("CPU", 1))
         actor = ray.remote(num_cpus=1)(_RayCell)
-        self.actors = [actor.remote(task) for _ in range(self.workers)]
+        self.actors = [actor.remote(task, cell) for _ in range(self.workers)]
 
     def evaluate(self, jobs):
         return list(self.stream(jobs))
@@ -173,18 +168,19 @@ class RayEvaluator:
 
 
 class _RayCell:
-    def __init__(self, task: TaskDefinition):
-        self.executor = Executor(task)
+    def __init__(self, task: TaskDefinition, cell: str):
+        self.executor = Executor(task, cell=cell)
 
     def evaluate(self, job: Job) -> Evaluation:
         return evaluate_with(self.executor, job)
 
 
-def make_evaluator(task: TaskDefinition, workers: int | None = 1, ray: bool = False, ray_address: str | None = None):
+def make_evaluator(task: TaskDefinition, workers: int | None = 1, ray: bool = False, ray_address: str | None = None,
+                   cell: str = "pybullet"):
     """`workers` executions at once: serial for one, else a process pool; on Ray that many actors
     (None: one per CPU of the cluster)."""
     if ray or ray_address:
-        return RayEvaluator(task, workers, ray_address)
+        return RayEvaluator(task, workers, ray_address, cell)
     if (workers or 1) > 1:
-        return PoolEvaluator(task, workers)
-    return SerialEvaluator(task)
+        return PoolEvaluator(task, workers, cell)
+    return SerialEvaluator(task, cell)

@@ -12,7 +12,7 @@ from functools import partial
 from importlib.metadata import entry_points
 from typing import Any, Callable
 
-from ..errors import TaskTuneError
+from ..errors import TaskFileError, TaskTuneError
 from .bobyqa import BOBYQA
 from .cmaes import CMAES
 from .hill_climb import BatchHillClimber, HillClimber
@@ -84,6 +84,16 @@ def required_options(name: str) -> tuple[str, ...]:
 def default_mode(name: str) -> str:
     """How the optimizer is used when no --mode is given (stage by stage, or all parameters at once)."""
     return _attribute(name, "default_mode", "stages")
+
+
+def check_task_options(task) -> None:
+    """A task file's `optimizers` section names known optimizers and options their constructors take."""
+    for name, options in task.spec.optimizers.items():
+        if name not in names():
+            raise TaskFileError(task.source, f"optimizers.{name}", f"unknown optimizer (known: {', '.join(names())})")
+        unknown = [option for option in options if option not in option_names(name)]
+        if unknown:
+            raise TaskFileError(task.source, f"optimizers.{name}.{unknown[0]}", f"not an option of {name}")
 
 
 def check(name: str, options: dict[str, Any], option_flags: dict[str, str] | None = None) -> None:

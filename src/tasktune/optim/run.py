@@ -19,8 +19,9 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any, Callable, Literal
 
 from ..errors import TaskTuneError
-from ..scenario import Scenario
+from ..judge.criteria import goal_reached
 from ..spec.loader import TaskDefinition, action_stages, load_task, referenced_parameters
+from ..spec.scenario import Scenario
 from ..spec.schema import StageSpec
 from .base import Trial
 from .evaluators import Evaluator, stream
@@ -62,6 +63,7 @@ class RunSpec:
     # Per action (by name): a phase that starts the tuning of its last stage (its place parameters),
     # such as that part's insertion model proposing the first executions; then the run's optimizer.
     action_warm_starts: dict[str, Phase] = field(default_factory=dict)
+    cell: str = "pybullet"  # the backend every execution of the run goes to
 
     @property
     def label(self) -> str:
@@ -129,9 +131,14 @@ class RunSummary:
         return data
 
 
+def best_record(records: list[Record]) -> Record | None:
+    """The run's answer: its best success, else its best reward (a success outranks any reward)."""
+    return max(records, key=lambda r: (r.task.success, r.task.reward)) if records else None
+
+
 def summarize(spec: RunSpec, records: list[Record], wall_time: float) -> RunSummary:
     first = lambda flag: next((r.index for r in records if getattr(r.task, flag)), None)  # noqa: E731
-    best = max(records, key=lambda r: (r.task.success, r.task.reward)) if records else None
+    best = best_record(records)
     return RunSummary(
         optimizer=spec.label, seed=spec.seed, success=first("success") is not None,
         executions=len(records), executions_to_success=first("success"),
@@ -223,15 +230,7 @@ class Optimization:
         return self.spec.until == "budget" and goal == "success" and self._is_last(action)
 
     def _reached(self, goal: str, action: int | None, judged: Trial, task: Trial) -> bool:
-        """The last action's success is the task's: it must also leave every earlier part in place
-        (the lid may close the container and knock it out of the holder). An earlier action must also
-        have run all its skills: a container that slid into its seat after its insertion gave up is
-        seated, but the task stops there and the next part is never placed."""
-        if goal == "success" and self._is_last(action):
-            return judged.success and task.success
-        if goal == "success":
-            return judged.success and task.failure is None
-        return bool(getattr(judged, goal))
+        return goal_reached(goal, judged, task, self._is_last(action))
 
     def _elapsed(self) -> float:
         """Wall time of the run so far, earlier sessions of a resumed run included."""

@@ -17,15 +17,15 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from .. import paths
 from ..bench.optimizers import ACTION_MODELS, _counts, parse_rows, summary_table
 from ..bench.recordings import PAPER_MINUTES
 from ..errors import TaskTuneError
+from ..forces.recording import open_recording, read_header
 from . import paper
 
-RL_JSON = Path("benchmarks/results/rl.json")
-OPTIMIZERS_DIR = Path("benchmarks/results/optimizers")
-MODELS_DIR = Path("models")
-RECORDING_DIRS = (Path("src/tasktune/recordings"), Path("recordings"))
+RL_JSON, OPTIMIZERS_DIR, MODELS_DIR = paths.RL_JSON, paths.OPTIMIZERS, paths.MODELS
+RECORDING_DIRS = (paths.SHIPPED_RECORDINGS, paths.RECORDINGS)
 REFERENCE = "hill-climb"  # the TOF hill climber, Algorithm 1, all parameters at once (joint)
 TASK_REFERENCES = {"assembly": "hill-climb:actions"}  # the TOF's own order on a multi-action task
 TASK_HYBRIDS = {"assembly": "parts+bobyqa:stages"}  # the RL entry the comparison asks for when none ran
@@ -372,10 +372,10 @@ def efficiency(bench: dict, table2_rows: list[dict] | None = None, measured: dic
 
 
 OTHER_REPORTS = [
-    ("One execution: speed and physics agreement", Path("benchmarks/results/sim.json"), "tasktune bench sim"),
-    ("Simulator faults: the soak test", Path("benchmarks/results/soak.json"), "tasktune bench soak --executions 10000"),
-    ("A standard client: RL Zoo", Path("benchmarks/results/rl_zoo/report.json"), "tasktune bench zoo"),
-    ("Force recordings: wall time", Path("benchmarks/results/recordings.json"), "tasktune bench record"),
+    ("One execution: speed and physics agreement", paths.SIM_JSON, "tasktune bench sim"),
+    ("Simulator faults: the soak test", paths.SOAK_JSON, "tasktune bench soak --executions 10000"),
+    ("A standard client: RL Zoo", paths.ZOO / "report.json", "tasktune bench zoo"),
+    ("Force recordings: wall time", paths.RECORDINGS_JSON, "tasktune bench record"),
 ]
 
 
@@ -397,8 +397,6 @@ def other_reports(root: Path) -> tuple[list[dict], list[Missing]]:
 
 def recordings(root: Path) -> tuple[list[dict], list[Missing]]:
     """The force recordings (HDF5): points done and simulation time, from their headers."""
-    from ..forces.recording import open_recording, read_header
-
     found: dict[str, Path] = {}
     for base in RECORDING_DIRS:
         for path in sorted((root / base).glob("*.h5")):

@@ -78,6 +78,107 @@ def regenerate_list(benches: list[dict], models: list[str]) -> list[dict]:
     return items
 
 
+class Page:
+    """What the sections share while the page is built: where artefacts are read, where pictures go (and
+    which were drawn), and the hints for what is missing."""
+
+    def __init__(self, root: Path, out: Path, simulate: bool, recordings: bool, benchmarks: list[Path] | None):
+        self.root, self.img = root, out / IMG
+        self.simulate, self.recordings, self.benchmarks = simulate, recordings, benchmarks
+        self.written: set[str] = set()
+        self.missing: list[dict] = []
+
+    def draw(self, name: str, draw, *args) -> tuple[str | None, str | None, object]:
+        """draw(*args, path): the picture's page path, or the reason it failed (the page says it), and
+        what the drawing returned."""
+        try:
+            result = draw(*args, self.img / name)
+        except Exception as exc:  # noqa: BLE001 - a picture that fails leaves its section without it
+            return None, _failure(exc), None
+        self.written.add(name)
+        return f"{IMG}/{name}", None, result
+
+    def hint(self, *hints) -> None:
+        self.missing += [h.as_dict() if hasattr(h, "as_dict") else h for h in hints if h]
+
+
+def models_section(page: Page, context: dict) -> dict:
+    """Tables 1 and 2: the paper's models and ours, with their measured indices."""
+    table2, hints = artefacts.table2(page.root)
+    page.hint(*hints)
+    return {"table1": artefacts.table1(), "table2": table2, "measured": artefacts.rl_rows(page.root)[0]}
+
+
+def benchmarks_section(page: Page, context: dict) -> dict:
+    """Table 3 and section IV-C, per benchmark directory."""
+    benches = []
+    for directory in artefacts.benchmark_dirs(page.root, page.benchmarks):
+        bench = artefacts.optimizer_benchmark(directory, page.root)
+        if bench["missing"]:
+            page.hint(bench["missing"])
+        else:
+            bench["plot"], error, _ = page.draw(f"{bench['slug']}-executions.png", figures.benchmark_plot, bench)
+            if error:
+                bench["plot_error"] = error
+        bench["efficiency"] = artefacts.efficiency(bench, context["table2"], context["measured"])
+        page.hint(bench["efficiency"]["missing"])
+        bench.pop("rows", None)
+        benches.append(bench)
+    return {"benches": benches}
+
+
+def simulated_section(page: Page, context: dict) -> dict:
+    """Figures 3 and 4 and the demo GIF: the only parts that execute the simulator (a few seconds)."""
+    simulated = {"figure3": None, "figure4": None, "demo": None}
+    if page.simulate:
+        for key, name, draw in (("figure3", "figure3.png", figures.figure3), ("figure4", "figure4.png", figures.figure4),
+                                ("demo", "demo.gif", figures.demo_gif)):
+            path, error, result = page.draw(name, draw)
+            simulated[key] = {"error": error} if error else {**result, "path": path}
+    return simulated | {"sim_hint": SIM_HINT, "simulate": page.simulate}
+
+
+def curves_section(page: Page, context: dict) -> dict:
+    """Figures 5-12: each model's learning curves, from its logs."""
+    curves = []
+    for row in context["table2"]:
+        name = row["model"]
+        run_dir = page.root / artefacts.MODELS_DIR / name
+        curve = {"model": name, "label": row["label"], "figure": row["figure"], "path": None, "error": None,
+                 "missing": None, "paper": next((p["figure_text"] for p in paper.TABLE2 if p["model"] == name), None)}
+        if run_dir.is_dir():
+            curve["path"], curve["error"], _ = page.draw(f"learning-{name}.png", figures.learning_curve, run_dir)
+        if curve["path"] is None and curve["error"] is None:
+            curve["missing"] = {"what": f"models/{name}", "command": artefacts.train_command(name),
+                                "note": f"then tasktune plot models/{name}"}
+            page.hint(curve["missing"])
+        curves.append(curve)
+    return {"curves": curves}
+
+
+def recordings_section(page: Page, context: dict) -> dict:
+    """The force recordings (with heat maps) and the other measurements."""
+    rows, hints = artefacts.recordings(page.root)
+    page.hint(*hints)
+    for row in rows:
+        row["picture"] = row["picture_error"] = None
+        if page.recordings and row.get("missing") is None and row.get("error") is None:
+            row["picture"], row["picture_error"], _ = page.draw(f"heat-{Path(row['name']).stem}.png", figures.heat_map,
+                                                               row["path"])
+        if row.get("path") is not None:
+            path = row["path"]
+            row["path"] = str(path.relative_to(page.root)) if path.is_relative_to(page.root) else str(path)
+    others, hints = artefacts.other_reports(page.root)
+    page.hint(*hints)
+    return {"recordings": rows, "others": others}
+
+
+SECTIONS = (models_section, benchmarks_section, simulated_section, curves_section, recordings_section)
+SIM_HINT = {"what": "not rendered (simulate=False)", "command": "tasktune report", "note":
+            "executes one peg-in-hole (Figure 3), one assembly (Figure 4) and the demo's optimization (the GIF), "
+            "a few seconds"}
+
+
 def build_report(out: Path, root: Path = Path("."), benchmarks: list[Path] | None = None, simulate: bool = True,
                  recordings: bool = True) -> dict:
     """Write out/index.html and out/report.md from the artefacts under `root`.
@@ -92,117 +193,23 @@ def build_report(out: Path, root: Path = Path("."), benchmarks: list[Path] | Non
         raise TaskTuneError(f"{root}: no such directory (the artefacts are read from there)")
     if out.exists() and not out.is_dir():
         raise TaskTuneError(f"{out}: exists and is not a directory (the report is written into one)")
-    img = out / IMG
-    img.mkdir(parents=True, exist_ok=True)
-    written: set[str] = set()
-    missing: list[dict] = []
-
-    def picture(name: str) -> Path:
-        written.add(name)
-        return img / name
-
-    # Tables 1 and 2
-    table1 = artefacts.table1()
-    table2, hints = artefacts.table2(root)
-    missing += [h.as_dict() for h in hints]
-    measured, _ = artefacts.rl_rows(root)
-
-    # Table 3 and section IV-C, per benchmark directory
-    benches = []
-    for directory in artefacts.benchmark_dirs(root, benchmarks):
-        bench = artefacts.optimizer_benchmark(directory, root)
-        if bench["missing"]:
-            missing.append(bench["missing"])
-        else:
-            name = f"{bench['slug']}-executions.png"
-            try:
-                figures.benchmark_plot(bench, picture(name))
-                bench["plot"] = f"{IMG}/{name}"
-            except Exception as exc:  # noqa: BLE001 - the table stays without its plot
-                bench["plot_error"] = _failure(exc)
-                written.discard(name)
-        bench["efficiency"] = artefacts.efficiency(bench, table2, measured)
-        if bench["efficiency"]["missing"]:
-            missing.append(bench["efficiency"]["missing"])
-        bench.pop("rows", None)
-        benches.append(bench)
-
-    # Figures 3 and 4 and the demo GIF (the simulator, a few seconds)
-    simulated = {"figure3": None, "figure4": None, "demo": None}
-    sim_hint = {"what": "not rendered (simulate=False)", "command": "tasktune report", "note":
-                "executes one peg-in-hole (Figure 3), one assembly (Figure 4) and the demo's optimization (the GIF), "
-                "a few seconds"}
-    if simulate:
-        for key, name, draw in (("figure3", "figure3.png", figures.figure3), ("figure4", "figure4.png", figures.figure4),
-                                ("demo", "demo.gif", figures.demo_gif)):
-            try:
-                simulated[key] = {**draw(picture(name)), "path": f"{IMG}/{name}"}
-            except Exception as exc:  # noqa: BLE001 - the page says what failed
-                simulated[key] = {"error": _failure(exc)}
-                written.discard(name)
-
-    # Figures 5-12
-    curves = []
-    for row in table2:
-        name = row["model"]
-        run_dir = root / artefacts.MODELS_DIR / name
-        curve = {"model": name, "label": row["label"], "figure": row["figure"], "path": None, "error": None,
-                 "missing": None, "paper": next((p["figure_text"] for p in paper.TABLE2 if p["model"] == name), None)}
-        if run_dir.is_dir():
-            try:
-                figures.learning_curve(run_dir, picture(f"learning-{name}.png"))
-                curve["path"] = f"{IMG}/learning-{name}.png"
-            except Exception as exc:  # noqa: BLE001
-                curve["error"] = _failure(exc)
-                written.discard(f"learning-{name}.png")
-        if curve["path"] is None and curve["error"] is None:
-            hint = {"what": f"models/{name}", "command": artefacts.train_command(name),
-                    "note": f"then tasktune plot models/{name}"}
-            curve["missing"] = hint
-            missing.append(hint)
-        curves.append(curve)
-
-    # force recordings, other measurements
-    recording_rows, hints = artefacts.recordings(root)
-    missing += [h.as_dict() for h in hints]
-    for row in recording_rows:
-        row["picture"] = row["picture_error"] = None
-        if recordings and row.get("missing") is None and row.get("error") is None:
-            name = f"heat-{Path(row['name']).stem}.png"
-            try:
-                figures.heat_map(row["path"], picture(name))
-                row["picture"] = f"{IMG}/{name}"
-            except Exception as exc:  # noqa: BLE001
-                row["picture_error"] = _failure(exc)
-                written.discard(name)
-        if row.get("path") is not None:
-            row["path"] = str(row["path"].relative_to(root)) if row["path"].is_relative_to(root) else str(row["path"])
-    others, hints = artefacts.other_reports(root)
-    missing += [h.as_dict() for h in hints]
-
-    for stale in img.iterdir():  # pictures of an earlier report that this one does not show
-        if stale.is_file() and stale.name not in written:
+    page = Page(root, out, simulate, recordings, benchmarks)
+    page.img.mkdir(parents=True, exist_ok=True)
+    context: dict = {}
+    for section in SECTIONS:
+        context.update(section(page, context))
+    for stale in page.img.iterdir():  # pictures of an earlier report that this one does not show
+        if stale.is_file() and stale.name not in page.written:
             stale.unlink()
-
-    unique: list[dict] = []
-    for hint in missing:
-        if hint not in unique:
-            unique.append(hint)
-    missing = unique
-    context = {
-        "generated": _dt.datetime.now().strftime("%Y-%m-%d %H:%M"), "root": str(root),
-        "table1": table1, "table2": table2, "benches": benches, **simulated,
-        "sim_hint": sim_hint, "simulate": simulate, "curves": curves, "recordings": recording_rows,
-        "others": others, "missing": missing, "regenerate": regenerate_list(benches, artefacts.model_names(root)),
-        "paper": paper, "figure3_labels": paper.FIGURE3_LABELS, "figure4_labels": paper.FIGURE4_LABELS,
-    }
+    missing = list({repr(h): h for h in page.missing}.values())
+    context |= {"generated": _dt.datetime.now().strftime("%Y-%m-%d %H:%M"), "root": str(root), "missing": missing,
+                "regenerate": regenerate_list(context["benches"], artefacts.model_names(root)), "paper": paper,
+                "figure3_labels": paper.FIGURE3_LABELS, "figure4_labels": paper.FIGURE4_LABELS}
     env = environment()
-    index = out / "index.html"
+    index, markdown = out / "index.html", out / "report.md"
     index.write_text(env.get_template("index.html.j2").render(**context))
-    markdown = out / "report.md"
     markdown.write_text(env.get_template("report.md.j2").render(**context))
-    best = [{"directory": b["directory"], "reference": b["efficiency"]["reference"], **(b["efficiency"]["best"] or {})}
-            for b in benches
-            if b["efficiency"]["best"]]
-    return {"index": index, "markdown": markdown, "images": sorted(str(img / n) for n in written),
+    best = [{"directory": b["directory"], "reference": b["efficiency"]["reference"], **b["efficiency"]["best"]}
+            for b in context["benches"] if b["efficiency"]["best"]]
+    return {"index": index, "markdown": markdown, "images": sorted(str(page.img / n) for n in page.written),
             "missing": missing, "efficiency": best}

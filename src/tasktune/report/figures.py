@@ -13,6 +13,18 @@ from pathlib import Path
 
 import numpy as np
 
+from ..bench.optimizers import box_plot
+from ..cell.pybullet.camera import snapshot
+from ..errors import TaskTuneError
+from ..forces.pictures import heat_maps
+from ..judge.state import Failure
+from ..optim.presets import DEMO_SCENARIO, demo_plan
+from ..optim.run import best_record
+from ..optim.session import optimize
+from ..rl.plot import plot_training
+from ..spec.loader import load_task
+from ..task.execution import Executor
+from ..task.stills import film_stills
 from . import paper
 
 GIF_SIZE = (160, 120)  # pixels of a GIF frame's picture (a caption band goes under it)
@@ -30,9 +42,6 @@ def _pyplot():
 
 def learning_curve(run_dir: Path, out: Path) -> Path:
     """Figures 5-12 for one model: plot_training from its logs; its learning.png where it has no logs."""
-    from ..errors import TaskTuneError
-    from ..rl.plot import plot_training
-
     try:
         return plot_training(run_dir, out)
     except (TaskTuneError, OSError, KeyError, ValueError):
@@ -43,25 +52,17 @@ def learning_curve(run_dir: Path, out: Path) -> Path:
 
 
 def benchmark_plot(bench: dict, out: Path) -> Path:
-    from ..bench.optimizers import box_plot
-
     box_plot(bench["rows"], bench["entries"], bench["budget"], out, bench["task"])
     return out
 
 
 def figure3(out: Path) -> dict:
     """Three stills of a peg-in-hole execution from the task's camera: initial state, grasp, insertion."""
-    from ..spec.loader import load_task
-    from ..stills import film_stills
-
     return film_stills(load_task("peg-in-hole"), out, ["close", "insert"], paper.FIGURE3_LABELS)
 
 
 def figure4(out: Path) -> dict:
     """The assembly's parts before and after each action (programmed defaults): Figure 4's final configuration."""
-    from ..spec.loader import load_task
-    from ..stills import film_stills
-
     return film_stills(load_task("assembly"), out, labels=paper.FIGURE4_LABELS)
 
 
@@ -75,14 +76,10 @@ class _FrameCamera:
         self._cell = cell
 
     def skill_ended(self, skill: str) -> None:
-        from ..sim.camera import snapshot
-
         if skill in self.after:
             self.stills.append((skill, snapshot(self._cell, self.spec)))
 
     def detach(self, cell) -> None:
-        from ..sim.camera import snapshot
-
         self.stills.append(("end", snapshot(cell, self.spec)))
         self._cell = None
 
@@ -91,8 +88,8 @@ def _outcome(trial) -> str:
     if trial.success:
         return "success"
     if trial.failure:
-        parts = [p.strip() for p in trial.failure.split(":")]
-        return parts[1] if len(parts) > 1 else parts[0]
+        failure = Failure.parse(trial.failure)
+        return failure.reason.split(":")[0].strip() if failure.reason else failure.skill
     return "inserted, not judged a success" if trial.inserted else "not inserted"
 
 
@@ -119,22 +116,10 @@ def demo_gif(out: Path) -> dict:
     """One optimization of the default demo (tasktune demo: BOBYQA by stages on DEMO_SCENARIO), from
     its first execution to its best: a few executions filmed again, two captioned frames each
     (the peg held above the hole, and the end state)."""
-    from ..demo import DEMO_SCENARIO
-    from ..execution import Executor
-    from ..optim.evaluators import SerialEvaluator
-    from ..optim.run import Optimization, Phase, RunSpec
-    from ..spec.loader import load_task
-
     task = load_task("peg-in-hole")
-    spec = RunSpec(task="peg-in-hole", phases=[Phase("bobyqa", "stages")], seed=0, budget=200,
-                   scenario=DEMO_SCENARIO.as_dict())
-    evaluator = SerialEvaluator(task)
-    try:
-        summary = Optimization(spec, evaluator, task=task).run()
-    finally:
-        evaluator.close()
+    summary = optimize(demo_plan(task), task)
     records = summary.records
-    best = max(records, key=lambda r: (r.task.success, r.task.reward))
+    best = best_record(records)
     chosen = sorted({round(float(i)) for i in np.linspace(1, best.index, min(GIF_FRAMES, best.index))})
     hole = task.spec.objects["hole"].position  # the frames show the peg at the hole, close up
     camera_spec = task.spec.camera.model_copy(update={"width": GIF_SIZE[0], "height": GIF_SIZE[1], "distance": 0.42,
@@ -166,6 +151,4 @@ def heat_map(path: Path, out: Path) -> tuple[Path, dict]:
     if beside.is_file() and beside.stat().st_mtime >= path.stat().st_mtime:
         shutil.copyfile(beside, out)
         return out, {}
-    from ..forces.pictures import heat_maps
-
     return heat_maps(path, out)

@@ -15,12 +15,13 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from rich.progress import track
-
 from ..errors import TaskTuneError
-from ..execution import Executor
+from ..optim.progress import track
 from ..spec.loader import load_task
-from .cell_model import CellConstants, Layout, ObjectGeometry, predict
+from ..spec.scenario import draw_errors
+from ..task.execution import Executor
+from .cell_model import CellConstants, Layout, ObjectGeometry, default_calibration_path, predict, saved_simulation_time
+from .envs import OneTask
 
 FIT_GRID = {
     "finger_margin": np.arange(-0.003, 0.0031, 0.0005),
@@ -34,12 +35,12 @@ FIT_GRID = {
 
 
 def sample_cases(task, count: int, seed: int) -> list[tuple[dict[str, float], tuple[float, float]]]:
-    space = task.space
+    space, limit = task.space, task.spec.scenario.vision_error
     rng = np.random.default_rng(seed)
     defaults = space.to_vector(space.defaults)
     cases = []
     for k in range(count):
-        vision = np.zeros(2) if k % 2 == 0 else rng.uniform(-0.005, 0.005, 2)
+        vision = np.zeros(2) if k % 2 == 0 else draw_errors([task.vision_object], limit, rng)[task.vision_object]
         if k % 4 < 2:  # anywhere training goes
             x = defaults + rng.uniform(-2, 2, space.dim) * space.delta_max
         else:  # near success: grasp window, insertion within 4 mm of the held object's axis
@@ -58,7 +59,7 @@ def collect(count: int, seed: int, progress: bool = True) -> list[dict]:
     records = []
     with Executor(task) as executor:
         cases = sample_cases(task, count, seed)
-        for params, vision in track(cases, description="PyBullet executions") if progress else cases:
+        for params, vision in track(cases, "PyBullet executions", progress):
             r = executor.execute(params, vision)
             records.append({"params": params, "vision": list(vision), "grasped": r.grasped,
                             "collided": r.collided, "inserted": r.inserted})
@@ -86,10 +87,8 @@ def agreement(records: list[dict], constants: CellConstants) -> dict[str, float]
 
 
 def peg_geometry() -> tuple[ObjectGeometry, Layout]:
-    from .envs import PositionEnv
-
-    env = PositionEnv()
-    return env.geometry, env.layout
+    peg = OneTask("peg-in-hole")
+    return peg.geometry, peg.layout
 
 
 def fit(records: list[dict], rounds: int = 3) -> CellConstants:
@@ -107,9 +106,16 @@ def fit(records: list[dict], rounds: int = 3) -> CellConstants:
 
 
 def calibrate(fit_cases: int = 600, check_cases: int = 600, seed: int = 0, progress: bool = True,
-              out: Path | None = None, cases_out: Path | None = None, cases_in: Path | None = None) -> dict:
-    """Fit on one sample, check on another; `out` receives the constants and both agreements,
-    `cases_out` the PyBullet outcomes themselves (JSON); `cases_in` refits on saved outcomes."""
+              write: bool = False, out: Path | None = None, cases_out: Path | None = None,
+              cases_in: Path | None = None) -> dict:
+    """Fit on one sample, check on another; with `write`, `out` (default: the package's calibration, the one
+    the fictitious cell loads) receives the constants and both agreements; `cases_out` the PyBullet
+    outcomes themselves (JSON); `cases_in` refits on saved outcomes."""
+    if out is not None and not write:
+        raise TaskTuneError("--calibration: only with --write")
+    if out is not None and not out.parent.is_dir():
+        raise TaskTuneError(f"--calibration: {out.parent}: no such directory")
+    out = (out or default_calibration_path()) if write else None
     started = time.perf_counter()
     if cases_in is not None:
         fitting, checking = read_cases(cases_in)
@@ -164,16 +170,6 @@ def read_cases(path: Path) -> tuple[list[dict], list[dict]]:
             if len(vision) != 2 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vision):
                 raise TaskTuneError(f"{where}.vision: expected [x, y]")
     return saved["fit"], saved["check"]
-
-
-def saved_simulation_time() -> float | None:
-    data = yaml.safe_load(default_calibration_path().read_text()) or {}
-    return data.get("simulation_time_s")
-
-
-def default_calibration_path() -> Path:
-    return Path(__file__).with_name("calibration.yaml")
-
 
 
 def _score(a: dict) -> float:

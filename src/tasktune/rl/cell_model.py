@@ -11,13 +11,15 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, fields
 from importlib import resources
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
 import yaml
 
-from ..hand import FINGER_THICKNESS, OPENING, PAD_HALF_WIDTH, PALM_ABOVE_TCP, TIP_BELOW_TCP
-from ..success import ActionOutcome, Criteria, EndState, judge
+from ..judge.criteria import ActionOutcome, Criteria, judge
+from ..judge.state import EndState
+from ..spec.geometry import FINGER_THICKNESS, OPENING, PAD_HALF_WIDTH, PALM_ABOVE_TCP, TIP_BELOW_TCP
 
 Shape = Literal["cylinder", "box", "cone", "sphere"]
 SHAPES: tuple[Shape, ...] = ("box", "cylinder", "cone", "sphere")
@@ -73,7 +75,7 @@ class CellConstants:
 
     @classmethod
     def load(cls) -> "CellConstants":
-        text = resources.files("tasktune.rl").joinpath("calibration.yaml").read_text()
+        text = default_calibration_path().read_text()
         data = yaml.safe_load(text) or {}
         return cls(**{f.name: data["constants"][f.name] for f in fields(cls) if f.name in data.get("constants", {})})
 
@@ -151,3 +153,14 @@ def predict(grasp: np.ndarray, insert: np.ndarray, vision: np.ndarray, obj: Obje
 def outcome_of(state: EndState, layout: Layout, name: str = "object_peg_in_hole") -> ActionOutcome:
     """Judge an end state given in the true object's frame, with this layout's hole."""
     return judge(name, state, Criteria(layout.clearance, profile=layout.profile))
+
+
+def default_calibration_path() -> Path:
+    """The calibration the fictitious cell loads (`tasktune calibrate --write` fits it)."""
+    return Path(str(resources.files("tasktune.rl").joinpath("calibration.yaml")))
+
+
+def saved_simulation_time() -> float | None:
+    """The PyBullet time the shipped calibration was fitted on (Table 2's simulation time of its models)."""
+    data = yaml.safe_load(default_calibration_path().read_text()) or {}
+    return data.get("simulation_time_s")

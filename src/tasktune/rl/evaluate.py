@@ -9,11 +9,12 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import yaml
-from rich.progress import track
 
 from ..errors import TaskTuneError
+from ..optim.progress import track
+from . import registration  # noqa: F401  (the ids, for gym.make)
 from .hyperparams import Hyperparameters, from_file
-from .registration import SIM_TWINS
+from .ids import SIM_TWINS
 
 
 def model_path(run_dir: Path) -> Path:
@@ -56,11 +57,13 @@ def sim_twin(env_id: str) -> str:
 
 
 def evaluate(run_dir: Path, episodes: int = 100, seed: int = 12345, sim: bool = False,
-             vision_error: bool | None = None, max_steps: int | None = None, progress: bool = False) -> dict[str, Any]:
-    """A training run's model on fresh seeded episodes of its environment (or of its PyBullet twin)."""
+             vision_error: bool | None = None, max_steps: int | None = None, progress: bool = False,
+             cell: str = "pybullet") -> dict[str, Any]:
+    """A training run's model on fresh seeded episodes of its environment (or of its twin, every step
+    executed in `cell`)."""
     agent, config = load_run(run_dir)
     env_id = sim_twin(config.env_id) if sim else config.env_id
-    kwargs = dict(config.env_kwargs)
+    kwargs = dict(config.env_kwargs) | ({"cell": cell} if sim else {})
     if vision_error is not None:
         kwargs["vision_error"] = vision_error
     report = evaluate_agent(agent, env_id, kwargs, max_steps or config.max_steps, episodes, seed, progress,
@@ -75,18 +78,10 @@ def evaluate_agent(agent, env_id: str, env_kwargs: dict[str, Any], max_steps: in
     if env.observation_space.shape != agent.observation_space.shape:
         raise TaskTuneError(f"{where}: the model observes {agent.observation_space.shape}, "
                             f"{env_id} gives {env.observation_space.shape}")
-    steps, successes = [], []
     first = getattr(env.unwrapped, "executions_at_reset", 0)  # a force model's first look costs one execution
-    episodes_iter = range(episodes)
-    for episode in track(episodes_iter, description="episodes") if progress else episodes_iter:
-        obs, _ = env.reset(seed=seed + episode)
-        step, done, info = first, False, {}
-        while not done:
-            action, _ = agent.predict(obs, deterministic=True)
-            obs, _, terminated, truncated, info = env.step(action)
-            step, done = step + 1, terminated or truncated
-        successes.append(bool(info["is_success"]))
-        steps.append(step)
+    episodes_run = [run_episode(agent, env, seed + episode) for episode in track(range(episodes), "episodes", progress)]
+    steps = [first + length for _, length, _ in episodes_run]
+    successes = [ok for _, _, ok in episodes_run]
     env.close()
     solved = np.array([s for s, ok in zip(steps, successes) if ok])
     return {
@@ -98,3 +93,14 @@ def evaluate_agent(agent, env_id: str, env_kwargs: dict[str, Any], max_steps: in
         "required_steps_median": float(np.median(solved)) if solved.size else None,
         "required_steps_max": int(solved.max()) if solved.size else None,
     }
+
+
+def run_episode(agent, env, seed: int | None = None) -> tuple[float, int, bool]:
+    """One deterministic episode (seeded, or the environment's next): its return, steps and success."""
+    obs, _ = env.reset(seed=seed)
+    total, steps, done, info = 0.0, 0, False, {}
+    while not done:
+        action, _ = agent.predict(obs, deterministic=True)
+        obs, reward, terminated, truncated, info = env.step(action)
+        total, steps, done = total + float(reward), steps + 1, terminated or truncated
+    return total, steps, bool(info.get("is_success", False))

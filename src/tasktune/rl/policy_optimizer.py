@@ -15,6 +15,7 @@ import numpy as np
 
 from ..errors import TaskTuneError
 from ..optim.base import Optimizer
+from .evaluate import load_run
 
 
 class PolicyOptimizer(Optimizer):
@@ -28,8 +29,6 @@ class PolicyOptimizer(Optimizer):
         if model is None:
             raise TaskTuneError("the rl optimizer needs a trained model: --model RUN_DIR")
         super().__init__(space, start, seed, model=str(model))
-        from .evaluate import load_run
-
         self.agent, config = load_run(Path(model))
         self.env = gym.make(config.env_id, **config.env_kwargs).unwrapped
         self.controlled = list(self.env.space.names)

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import TaskTuneError
+from .plot import plot_training
 from .evaluate import load_config, model_path
 
 KEPT = ("config.yaml", "evaluations.npz", "evaluation_times.json", "training_summary.json", "sessions.json",
@@ -82,8 +83,6 @@ def _same_predictions(a: Path, b: Path, space, seed: int = 0) -> bool:
 def ship(run_dir: Path, dest: Path) -> dict:
     """Copy a training run into `dest` (models/NAME), its model slimmed; returns the sizes."""
     import gymnasium as gym
-
-    from .plot import plot_training
 
     run_dir, dest = Path(run_dir), Path(dest)
     config = load_config(run_dir)

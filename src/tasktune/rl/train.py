@@ -27,6 +27,9 @@ import numpy as np
 import yaml
 
 from ..errors import TaskTuneError
+from ..optim.progress import progress_bar
+from . import registration  # noqa: F401  (the ids, for gym.make)
+from .evaluate import run_episode
 from .hyperparams import Hyperparameters, from_file, load_hyperparameters
 
 CHECKPOINTS = "checkpoints"
@@ -117,18 +120,8 @@ def load_checkpoint(directory: Path):
 
 def evaluate_policy(agent, eval_env, episodes: int) -> tuple[list[float], list[int], list[bool]]:
     """Deterministic episodes on the evaluation environment, which keeps drawing fresh ones."""
-    rewards, lengths, successes = [], [], []
-    for _ in range(episodes):
-        obs, _ = eval_env.reset()
-        total, steps, done, info = 0.0, 0, False, {}
-        while not done:
-            action, _ = agent.predict(obs, deterministic=True)
-            obs, reward, terminated, truncated, info = eval_env.step(action)
-            total, steps, done = total + float(reward), steps + 1, terminated or truncated
-        rewards.append(total)
-        lengths.append(steps)
-        successes.append(bool(info.get("is_success", False)))
-    return rewards, lengths, successes
+    rewards, lengths, successes = zip(*(run_episode(agent, eval_env) for _ in range(episodes)))
+    return list(rewards), list(lengths), list(successes)
 
 
 def _write_evaluations(out: Path, progress: dict[str, Any]) -> None:
@@ -237,8 +230,6 @@ class _progress_bar:
     """A rich progress bar over the whole run (all chunks and sessions), with an ETA."""
 
     def __init__(self, total: int, done: int, enabled: bool):
-        from ..progress import progress_bar
-
         self.progress = progress_bar("learning steps", enabled)
         self.task = self.progress.add_task("train", total=total, completed=done)
 

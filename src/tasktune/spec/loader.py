@@ -14,7 +14,7 @@ import yaml
 from pydantic import ValidationError
 
 from ..errors import TaskFileError
-from ..params import Parameter, ParameterSpace, outside_bounds
+from .params import Parameter, ParameterSpace, outside_bounds
 from .schema import (GripperSpec, Hole, MoveToSpec, StageSpec, TaskSpec, fit_clearance, has_cavity,
                      object_half_width)
 
@@ -73,23 +73,10 @@ def task_from_dict(raw: dict[str, Any], source: str = "<task>") -> TaskDefinitio
     except ValidationError as exc:
         raise _first_error(exc, source) from None
     _cross_check(spec, source)
-    _check_optimizer_options(spec, source)
     space = ParameterSpace(
         [Parameter(n, p.default, p.low, p.high, p.delta_max) for n, p in spec.parameters.items()]
     )
     return TaskDefinition(spec, source, space)
-
-
-def _check_optimizer_options(spec: TaskSpec, source: str) -> None:
-    """Each `optimizers` entry names a known optimizer and options its constructor takes."""
-    from ..optim import registry
-
-    for name, options in spec.optimizers.items():
-        if name not in registry.names():
-            raise TaskFileError(source, f"optimizers.{name}", f"unknown optimizer (known: {', '.join(registry.names())})")
-        unknown = [option for option in options if option not in registry.option_names(name)]
-        if unknown:
-            raise TaskFileError(source, f"optimizers.{name}.{unknown[0]}", f"not an option of {name}")
 
 
 def _read(task: str | Path) -> tuple[str, dict[str, Any]]:

@@ -12,7 +12,8 @@ from typing import Annotated, Any, Literal, Union
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PositiveFloat, PositiveInt, model_validator
 
-from ..params import definition_problem
+from .geometry import SIDES, cavity_reach_of, polygon_corners
+from .params import definition_problem
 
 Vec3 = tuple[float, float, float]
 # A skill argument is a number or the name of a task parameter that supplies it.
@@ -85,7 +86,6 @@ class Sphere(_Object):
 
 
 Profile = Literal["square", "hexagon"]  # polygonal cross-sections, given by their width across flats
-SIDES = {"square": 4, "hexagon": 6}
 
 
 class Prism(_Object):
@@ -122,32 +122,6 @@ class Container(_Object):
         if self.floor >= self.height:
             raise ValueError(f"floor {self.floor:g} must be thinner than the height {self.height:g}")
         return self
-
-
-ROUND_HOLE_WALLS = 16  # a round hole is built as a polygon of this many walls (PyBullet: 16 pieces at most)
-
-
-def polygon_corners(profile: str, inscribed: float) -> np.ndarray:
-    """Corners of a square or hexagon `inscribed` from its centre to its flats. A hexagon has a corner
-    on +x (flats facing +-y), a square its flats on the axes."""
-    sides = SIDES[profile]
-    start = 0.0 if profile == "hexagon" else np.pi / 4
-    angles = start + 2 * np.pi * np.arange(sides) / sides
-    circum = inscribed / np.cos(np.pi / sides)
-    return np.stack([circum * np.cos(angles), circum * np.sin(angles)], axis=1)
-
-
-def flat_normals(profile: str) -> np.ndarray:
-    """Directions of a square's or hexagon's flats (its walls' normals), laid out as polygon_corners."""
-    sides = SIDES[profile]
-    start = np.pi / sides if profile == "hexagon" else 0.0
-    return start + 2 * np.pi * np.arange(sides) / sides
-
-
-def cavity_reach_of(profile: str, inscribed: float) -> float:
-    """From the axis to a corner of a cavity whose walls are `inscribed` from the axis."""
-    sides = ROUND_HOLE_WALLS if profile == "round" else SIDES[profile]
-    return inscribed / np.cos(np.pi / sides)
 
 
 class Hole(_Object):

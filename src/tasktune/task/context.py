@@ -1,4 +1,5 @@
-"""What the skills of one execution share: cell, parameter values, perceived frames, observations."""
+"""What the skills of one execution share: the cell, parameter values, perceived frames, observations,
+and the wrist wrench histories recorded per skill."""
 
 from __future__ import annotations
 
@@ -6,12 +7,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..sim.cell import Cell
+from ..cell.protocol import Cell
+from ..judge.state import ActionRecord, Failure
+from ..judge.truth import observe_hold
 
 
 @dataclass
 class ForceRecorder:
-    """Records the wrist wrench after every simulation step, per skill, resampled at a fixed rate."""
+    """Records the wrist wrench at every sample of the cell, per skill, resampled at a fixed rate."""
 
     cell: Cell
     sample_rate: float
@@ -22,12 +25,12 @@ class ForceRecorder:
     _skill: str | None = None
 
     def __post_init__(self) -> None:
-        self.cell.world.step_hooks.append(self._record)
+        self.cell.on_sample.append(self._record)
 
-    def _record(self) -> None:
+    def _record(self, time: float, wrench: np.ndarray) -> None:
         if self._skill is not None:
-            self._times.append(self.cell.world.time)
-            self._samples.append(self.cell.wrench)
+            self._times.append(time)
+            self._samples.append(wrench)
 
     def begin(self, skill: str) -> None:
         self._skill, self._times, self._samples = skill, [], []
@@ -54,7 +57,7 @@ class ForceRecorder:
 
     def detach(self) -> None:
         self.end()
-        self.cell.world.step_hooks.remove(self._record)
+        self.cell.on_sample.remove(self._record)
 
 
 def resample(times: np.ndarray, samples: np.ndarray, rate: float) -> np.ndarray:
@@ -71,19 +74,6 @@ def resample(times: np.ndarray, samples: np.ndarray, rate: float) -> np.ndarray:
 
 
 @dataclass
-class ActionRecord:
-    """What was observed during one action."""
-
-    name: str
-    grasp_target: np.ndarray | None = None  # the commanded TCP position where the gripper closed
-    grasp_height: float | None = None  # that TCP's height above the object's detected frame
-    grasped: bool = False
-    grasp_yaw: float | None = None  # the object's yaw when first held clear of its support
-    collided: bool = False
-    collisions: list[str] = field(default_factory=list)
-
-
-@dataclass
 class ExecutionContext:
     cell: Cell
     params: dict[str, float]
@@ -93,11 +83,14 @@ class ExecutionContext:
     action: ActionRecord | None = None
     action_object: str | None = None
     holding: str | None = None
-    failure: str | None = None
+    failure: Failure | None = None
     moved: set[str] = field(default_factory=set)  # objects earlier actions handled: seen where they are now
     observers: list = field(default_factory=list)  # told when a skill ends (a camera taking stills)
 
     def skill_ended(self, skill: str) -> None:
+        """After every skill: what the truth judge observes (a hold), then the observers (stills)."""
+        if self.action is not None and self.cell.truth is not None:
+            observe_hold(self.cell.truth, self.action, self.action_object, self.holding)
         for observer in self.observers:
             getattr(observer, "skill_ended", lambda name: None)(skill)
 
@@ -109,15 +102,8 @@ class ExecutionContext:
         if name == "world":
             return np.zeros(3), 0.0
         if name == "tcp":  # relative to where the previous move left the gripper
-            return self.cell.robot.tcp_target[0].copy(), 0.0
-        obj = self.cell.objects[name]
-        if name in self.moved:  # an earlier action placed it: the target is where it stands now
-            frame, yaw = self.cell.current_frame(name)
-        else:
-            frame, yaw = obj.frame.copy(), obj.spec.yaw
-        if name in self.vision_errors:
-            frame[:2] += self.vision_errors[name]
-        return frame, yaw
+            return self.cell.commanded_tcp()[0].copy(), 0.0
+        return self.cell.detected_frame(name, self.vision_errors.get(name), moved=name in self.moved)
 
     def begin_action(self, name: str, obj: str | None) -> None:
         if self.action_object is not None:
@@ -127,20 +113,8 @@ class ExecutionContext:
 
     def fail(self, skill: str, reason: str) -> None:
         if self.failure is None:
-            self.failure = f"{skill}: {reason}"
+            self.failure = Failure(skill, reason)
 
     def note_collision(self, description: str) -> None:
         if self.action is not None:
-            self.action.collided = True
-            if description not in self.action.collisions:
-                self.action.collisions.append(description)
-
-    def update_grasp(self) -> None:
-        """The action's object counts as grasped once both fingers hold it clear of the table."""
-        obj = self.action_object
-        if self.action is None or obj is None or self.holding != obj:
-            return
-        base, _ = self.cell.base_pose(obj)
-        if base[2] > 0.01 and self.cell.held_by_both_fingers(obj) and not self.action.grasped:
-            self.action.grasped = True
-            self.action.grasp_yaw = self.cell.current_frame(obj)[1]
+            self.action.note_collision(description)

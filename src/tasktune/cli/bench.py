@@ -1,0 +1,173 @@
+"""`tasktune bench ...`: the benchmarks (speed, agreement, optimizers, models, soak, recordings, scaling)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from .. import paths
+from ..errors import TaskTuneError
+from .options import SET_HELP, TASK_HELP, action_models, output_directory, output_file, print_json, publish_report
+
+bench_app = typer.Typer(no_args_is_help=True, help="Benchmarks (speed, agreement, optimizers, models, soak).")
+
+
+def listed(text: str, option: str, allowed: tuple[str, ...] | None = None) -> tuple[str, ...]:
+    """A comma-separated option, at least one item, each allowed."""
+    items = tuple(item.strip() for item in text.split(",") if item.strip())
+    if not items or (allowed is not None and any(item not in allowed for item in items)):
+        expected = f"{' and/or '.join(allowed)}" if allowed else "at least one"
+        raise TaskTuneError(f"{option}: expected {expected}, got '{text}'")
+    return items
+
+
+@bench_app.command("sim")
+def bench_sim(
+    runs: int = typer.Option(20, min=3, help="Executions timed per kind."),
+    offsets: int = typer.Option(120, min=10, help="Boundary offsets compared against the fine reference."),
+    cases: Optional[int] = typer.Option(None, "--cases", min=1, help="Sampled scenarios, and as many training-like "
+                                        "cases, compared against the reference (default: offsets/2 and offsets, "
+                                        "at least 50 each); fewer for a quick check."),
+    seed: int = typer.Option(0, min=0),
+    out: Path = typer.Option(paths.SIM_JSON, "--out", callback=output_file, help="Where the report is written."),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """Median wall time of a full and a grasp-only execution, and agreement with a fine reference."""
+    from ..bench.sim_speed import run_sim_benchmark
+
+    publish_report(run_sim_benchmark(runs=runs, offsets=offsets, seed=seed, progress=not json_out, cases=cases),
+                   out, json_out)
+
+
+@bench_app.command("optimizers")
+def bench_optimizers(
+    task: str = typer.Option("peg-in-hole", "--task", help=TASK_HELP),
+    runs: int = typer.Option(20, "--runs", min=1, help="Optimization processes per optimizer."),
+    budget: int = typer.Option(500, "--budget", min=1, help="Maximum executions per process."),
+    optimizers_: Optional[str] = typer.Option(None, "--optimizers", help="Comma-separated entries: a name, optionally "
+                                              "':joint', ':actions' or ':stages', 'rl+' before it for a warm start by "
+                                              "the --model, '*N' after it for a batch of N (optim/plan.py; default: "
+                                              "the task's list, bench/optimizers.py)."),
+    seed: int = typer.Option(2024, "--seed", min=0, help="Seed of the scenario list (the same for every optimizer)."),
+    workers: int = typer.Option(2, "--workers", min=1, help="Optimization processes run in parallel."),
+    out: Optional[Path] = typer.Option(None, "--out", callback=output_directory, help="Where the CSV, table and plot "
+                                       "go (default benchmarks/results/optimizers, for another task optimizers-TASK)."),
+    model: Optional[Path] = typer.Option(None, "--model", help="The trained model the entries that need one use."),
+    action_models_: list[str] = typer.Option([], "--action-models", help="ACTION=DIR,...: per-action models for "
+                                             "'parts+' entries (each part's insertion model)."),
+    ray: bool = typer.Option(False, "--ray", help="Run the processes as Ray tasks (local, or RAY_ADDRESS)."),
+    ray_address: Optional[str] = typer.Option(None, "--ray-address", help="Join this Ray cluster."),
+) -> None:
+    """Table 3 of the paper, extended: executions to centering and to success on the same scenarios."""
+    from ..bench.optimizers import default_action_models, default_entries, default_out, run_benchmark
+    from ..optim import registry
+    from ..spec.loader import load_task
+    from .present import console
+
+    entries = list(listed(optimizers_ or default_entries(task), "--optimizers"))
+    if not action_models_ and any(e.startswith("parts+") for e in entries):
+        action_models_ = [default_action_models(task)]
+    report = run_benchmark(entries, runs=runs, budget=budget, seed=seed, workers=workers, out=out or default_out(task),
+                           task_name=task, options={name: {"model": str(model)} for name in registry.names()
+                                                    if model is not None and "model" in registry.required_options(name)},
+                           ray=ray, ray_address=ray_address,
+                           action_models=action_models(action_models_, load_task(task), "--action-models"))
+    console().print(report["table"])
+    console().print(f"CSV: {report['csv']}  plot: {report['plot']}")
+
+
+@bench_app.command("rl")
+def bench_rl(
+    run_dirs: list[Path] = typer.Argument(..., help="Training run directories."),
+    episodes: int = typer.Option(200, "--episodes", min=1, help="Fictitious episodes per evaluation."),
+    sim_episodes: int = typer.Option(0, "--sim-episodes", min=0, help="Also evaluate in PyBullet."),
+    out: Optional[Path] = typer.Option(None, "--out", callback=output_file, help="A JSON report to update: these "
+                                       "models' rows are replaced, the others kept; its Markdown table goes beside it (.md)."),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """Table 2 indices of trained models (learning steps and time, goals, required steps)."""
+    from ..bench.rl_models import measure_models
+    from .present import console
+
+    report = measure_models(run_dirs, episodes, sim_episodes, out)
+    if json_out:
+        print_json(report)
+    else:
+        console().print(report["table"])
+
+
+@bench_app.command("soak")
+def bench_soak(
+    executions: int = typer.Option(10_000, "--executions", min=1, help="Random parameter sets to execute."),
+    seed: int = typer.Option(0, "--seed", min=0),
+    workers: int = typer.Option(2, "--workers", min=1, help="Processes executing variants in parallel."),
+    out: Path = typer.Option(paths.SOAK_JSON, "--out", callback=output_file, help="Where the report is written."),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """Simulator faults: random parameters over the whole bounds on random task variants; 0 crashes."""
+    from ..bench.soak import run_soak
+
+    report = run_soak(executions, seed, workers, progress=not json_out)
+    publish_report(report, out, json_out)
+    if report["crashes"]:
+        raise typer.Exit(1)
+
+
+@bench_app.command("zoo")
+def bench_zoo(
+    steps: int = typer.Option(30_000, "--steps", min=1, help="Learning steps per RL Zoo training."),
+    seeds: str = typer.Option("0,1,2", "--seeds", help="Comma-separated training seeds."),
+    episodes: int = typer.Option(200, "--episodes", min=1, help="Fresh episodes per evaluation."),
+    out: Path = typer.Option(paths.ZOO, "--out", callback=output_directory, help="Logs and report (report.json)."),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """A standard client: RL Zoo trains tasktune/Position-v0 from the shipped file; success on fresh seeds."""
+    from ..bench.rl_zoo import run_zoo_benchmark
+
+    seed_list = listed(seeds, "--seeds")
+    if not all(s.isdigit() for s in seed_list):
+        raise TaskTuneError(f"--seeds: expected comma-separated non-negative integers, got '{seeds}'")
+    publish_report(run_zoo_benchmark(steps, tuple(int(s) for s in seed_list), episodes, out), out / "report.json",
+                   json_out)
+
+
+@bench_app.command("record")
+def bench_record(
+    task: str = typer.Option("peg-in-hole", "--task", help=TASK_HELP),
+    kinds: str = typer.Option("grasp,insertion,peg-in-hole", "--kinds", help="Comma-separated recordings."),
+    workers: int = typer.Option(2, "--workers", min=1),
+    set_: list[str] = typer.Option([], "--set", help=SET_HELP + " A smaller grid times a quick recording: "
+                                   "forces.recordings.insertion.points=10."),
+    out: Path = typer.Option(paths.RECORDINGS_JSON, "--out", callback=output_file),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """Wall time of each force recording (into a temporary directory)."""
+    from ..bench.recordings import run_recording_benchmark
+
+    publish_report(run_recording_benchmark(listed(kinds, "--kinds"), task, workers, progress=not json_out,
+                                           overrides=list(set_)), out, json_out)
+
+
+@bench_app.command("scaling")
+def bench_scaling(
+    backends: str = typer.Option("pool,ray", "--backends", help="Comma-separated: pool, ray."),
+    executions: int = typer.Option(500, "--executions", min=1, help="Executions of the batched optimization "
+                                   "workload (random search, a whole default budget)."),
+    runs: int = typer.Option(20, "--runs", min=1, help="Processes of the optimizer benchmark workload "
+                             "(hill-climb:stages)."),
+    budget: int = typer.Option(30, "--budget", min=1, help="Executions at most per process of the optimizer "
+                               "benchmark workload."),
+    points: int = typer.Option(5, "--points", min=1, help="Grid points per axis of the recording workload (the "
+                               "peg-in-hole recording's 4 axes: points^4 whole executions)."),
+    out: Path = typer.Option(paths.SCALING_JSON, "--out", callback=output_file),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """Executions per second with 1 and 2 workers on the process pool and on Ray, and the efficiency
+    (smaller workloads with --executions, --runs, --budget and --points: a quick check of a machine or cluster)."""
+    from ..bench.scaling import run_scaling
+
+    chosen = listed(backends, "--backends", ("pool", "ray"))
+    publish_report(run_scaling(chosen, progress=not json_out, executions=executions, runs=runs, budget=budget,
+                               points=points), out, json_out)

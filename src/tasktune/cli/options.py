@@ -1,0 +1,136 @@
+"""What several commands parse the same way: task and override help, vision and programming errors, the
+per-action models, output paths checked before a long run starts, and how a result is printed."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+import typer
+
+from ..errors import TaskTuneError
+
+TASK_HELP = "A built-in task name (peg-in-hole, peg-grasp, assembly) or a path to a task file."
+SET_HELP = "Override a parameter (grasp.x=0.004) or a task-file field (objects.hole.radius=0.031)."
+VISION_HELP = ("Detected minus true position, X,Y in metres (the task's vision object) or NAME=X,Y (repeat it for "
+               "several objects); 'sample' or 'none'.")
+CELL_HELP = "The cell backend (see `tasktune cells`)."
+
+
+def print_json(data: dict) -> None:
+    typer.echo(json.dumps(data))
+
+
+def publish_report(report: dict, out: Path, json_out: bool) -> None:
+    """A benchmark's report: written to `out` as JSON, printed as JSON or as its Markdown table."""
+    from .present import console
+
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(report, indent=2))
+    if json_out:
+        print_json(report)
+    else:
+        console().print(report["markdown"])
+
+
+def _blocking_file(path: Path, itself: bool) -> Path | None:
+    """The existing file that keeps `path` from being written (a file where a directory must be)."""
+    for part in ([path] if itself else []) + list(path.parents):
+        if part.exists() and not part.is_dir():
+            return part
+    return None
+
+
+def output_directory(path: Optional[Path]) -> Optional[Path]:
+    """An --out directory: checked before anything runs, so a long run cannot fail at its end."""
+    if path is not None and (blocking := _blocking_file(path, itself=True)) is not None:
+        raise typer.BadParameter(f"{blocking} is a file, not a directory")
+    return path
+
+
+def output_file(path: Optional[Path]) -> Optional[Path]:
+    """An --out file: its directory must be one (or creatable)."""
+    if path is not None and (blocking := _blocking_file(path, itself=False)) is not None:
+        raise typer.BadParameter(f"{blocking} is a file, not a directory")
+    if path is not None and path.is_dir():
+        raise typer.BadParameter(f"{path} is a directory, not a file")
+    return path
+
+
+def cell_name(name: str) -> str:
+    """--cell: a registered backend, or one line naming the known ones."""
+    from ..cell.registry import check
+
+    return check(name)
+
+
+def parse_pair(text: str, option: str) -> tuple[float, float]:
+    parts = text.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 2 or not all(np.isfinite(values)):
+        raise TaskTuneError(f"{option}: expected X,Y in metres, got '{text}'")
+    return values  # type: ignore[return-value]
+
+
+def vision_choice(items: list[str], definition) -> str | dict:
+    """--vision-error values: 'sample', 'none', or errors given as X,Y (the vision object's) and NAME=X,Y."""
+    if len(items) == 1 and items[0] in ("sample", "none"):
+        return items[0]
+    errors: dict = {}
+    objects = definition.spec.objects
+    for item in items:
+        if item in ("sample", "none"):
+            raise TaskTuneError(f"--vision-error: '{item}' cannot be combined with given errors")
+        name, sep, pair = item.rpartition("=")
+        if sep and name not in objects:
+            raise TaskTuneError(f"--vision-error: unknown object '{name}' (known: {', '.join(objects)})")
+        key = name if sep else None  # None: the task's vision object (spec.scenario.localization)
+        if key in errors:
+            raise TaskTuneError(f"--vision-error: {name or 'the vision object'} is given twice")
+        errors[key] = parse_pair(pair, "--vision-error")
+    return errors
+
+
+def programming_error(text: str, space) -> str | dict:
+    if text in ("sample", "none"):
+        return text
+    errors = {}
+    for item in filter(None, (p.strip() for p in text.split(","))):
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise TaskTuneError(f"--programming-error: expected NAME=VALUE[,NAME=VALUE...], got '{item}'")
+        if name not in space:
+            raise TaskTuneError(f"--programming-error: unknown parameter '{name}' (known: {', '.join(space.names)})")
+        try:
+            errors[name] = float(value)
+        except ValueError:
+            raise TaskTuneError(f"--programming-error: {name}: expected a number, got '{value}'") from None
+        if not np.isfinite(errors[name]):
+            raise TaskTuneError(f"--programming-error: {name}: expected a finite number, got '{value}'")
+    return errors
+
+
+def action_models(items: list[str], definition, option: str) -> dict[str, str]:
+    """ACTION=DIR pairs (comma-separated, repeatable) -> {action: model directory}, validated."""
+    models = {}
+    for item in items:
+        for part in filter(None, (p.strip() for p in item.split(","))):
+            action, sep, directory = part.partition("=")
+            if not sep or not directory:
+                raise TaskTuneError(f"{option}: expected ACTION=DIR, got '{part}'")
+            if action not in [a.name for a in definition.spec.actions]:
+                known = ", ".join(a.name for a in definition.spec.actions)
+                raise TaskTuneError(f"{option}: unknown action '{action}' in {definition.name} (actions: {known})")
+            models[action] = directory
+    return models
+
+
+def choice(value: str, allowed: tuple[str, ...], option: str) -> str:
+    if value not in allowed:
+        raise TaskTuneError(f"{option}: expected {' or '.join(repr(a) for a in allowed)}, got '{value}'")
+    return value

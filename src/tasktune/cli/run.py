@@ -1,0 +1,51 @@
+"""`tasktune run` (one execution, watched or not) and `tasktune cells` (the backends)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from .options import CELL_HELP, SET_HELP, TASK_HELP, VISION_HELP, cell_name, print_json, vision_choice
+
+
+def run(
+    task: str = typer.Argument(..., help=TASK_HELP),
+    set_: list[str] = typer.Option([], "--set", help=SET_HELP),
+    vision_error: list[str] = typer.Option([], "--vision-error", help=VISION_HELP),
+    seed: int = typer.Option(0, "--seed", min=0, help="Seed of a sampled vision error."),
+    json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
+    forces: bool = typer.Option(False, "--forces", help="With --json, include the force/torque histories."),
+    gui: bool = typer.Option(False, "--gui", help="Watch in the PyBullet GUI."),
+    video: Optional[Path] = typer.Option(None, "--video", help="Write an animated GIF of the execution."),
+    stills: Optional[Path] = typer.Option(None, "--stills", help="Write stills of the execution side by side (PNG)."),
+    after: list[str] = typer.Option([], "--after", help="With --stills, a skill after which a still is taken "
+                                    "(repeatable; default: the end of every action)."),
+    cell: str = typer.Option("pybullet", "--cell", callback=cell_name, help=CELL_HELP),
+) -> None:
+    """Execute a task once and report what happened."""
+    from ..spec.loader import load_task
+    from ..spec.scenario import resolve_scenario
+    from ..task.stills import execute_filmed
+    from .present import console, result_table
+
+    definition = load_task(task, set_)
+    vision = resolve_scenario(definition, vision_choice(vision_error or ["none"], definition), "none",
+                              seed).localization(definition)
+    result = execute_filmed(definition, vision, video, stills, after, gui, cell)
+    if json_out:
+        print_json(result.to_dict(include_forces=forces))
+        return
+    console().print(result_table(f"{definition.name}: one execution", result))
+    for kind, path in (("video", video), ("stills", stills)):
+        if path:
+            console().print(f"{kind}: {path}")
+
+
+def cells() -> None:
+    """List the cell backends (plugins included): NAME, then what it is."""
+    from ..cell import registry
+
+    for name in registry.names():
+        typer.echo(f"{name}\t{registry.describe(name)}")

@@ -1,0 +1,112 @@
+"""One way to plan an optimization: an entry in one grammar, from every command, benchmark and figure.
+
+An entry is a sequence of phases joined by '+', each an optimizer name with an optional decomposition
+mode, `hill-climb:stages`, or `rl+bobyqa:stages` (a trained model proposes the first WARM_EXECUTIONS,
+then BOBYQA refines stage by stage). A model-driven phase takes the given model, or its own:
+`rl@models/peg-in-hole-forces+bobyqa:stages`. A leading `parts+` lets each action's own model propose
+the first ACTION_WARM_EXECUTIONS of its place stage; a trailing `*N` plans a batch of N candidates per
+ask (run on N workers of its own in a benchmark). `tasktune optimize`'s options make the same entry.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import TaskTuneError
+from ..spec.loader import TaskDefinition
+from ..spec.scenario import Scenario
+from . import registry
+from .run import Phase, RunSpec
+
+WARM_EXECUTIONS = 3  # executions of every phase but the last
+ACTION_WARM_EXECUTIONS = 4  # executions of a part's own model before the optimizer, per action
+DEFAULT_BUDGET = 500
+
+
+@dataclass(frozen=True)
+class Entry:
+    """A parsed entry: its phases, whether the parts' own models start their place stages, its batch."""
+
+    text: str
+    phases: tuple[Phase, ...]
+    parts: bool = False
+    batch: int | None = None
+
+    @property
+    def mode(self) -> str:
+        return self.phases[-1].mode
+
+
+def split_batch(text: str) -> tuple[str, int | None]:
+    """'cma:stages*2' -> ('cma:stages', 2)."""
+    name, star, count = text.rpartition("*")
+    if not star:
+        return text, None
+    if not count.isdigit() or int(count) < 1:
+        raise TaskTuneError(f"--optimizers: '{text}': expected ENTRY*N with N a batch size")
+    return name, int(count)
+
+
+def parse_entry(text: str, options: dict[str, dict] | None = None, default_mode: str | None = "joint",
+                model_flag: str = "--model DIR (or NAME@DIR in the entry)") -> Entry:
+    """The phases of an entry, validated; `options`: per optimizer, options every phase of it takes;
+    `default_mode`: a phase's mode when none is given (None: the optimizer's own)."""
+    body, batch = split_batch(text.strip())
+    parts = body.startswith("parts+")
+    names = body.removeprefix("parts+").split("+")
+    phases = []
+    for i, part in enumerate(names):
+        name, _, mode = part.strip().partition(":")
+        name, _, model = name.partition("@")  # rl@models/peg-in-hole-forces: this phase's own model
+        if name not in registry.names():
+            raise TaskTuneError(f"--optimizers: unknown optimizer '{name}' in '{text}' "
+                                f"(known: {', '.join(registry.names())})")
+        mode = mode or default_mode or registry.default_mode(name)
+        if mode not in registry.MODES:
+            raise TaskTuneError(f"--optimizers: unknown mode '{mode}' in '{text}' (known: {', '.join(registry.MODES)})")
+        phase_options = dict((options or {}).get(name, {}))
+        if model:
+            if "model" not in registry.required_options(name):
+                raise TaskTuneError(f"--optimizers: '{name}' in '{text}' uses no trained model")
+            phase_options["model"] = model
+        registry.check(name, phase_options, {"model": model_flag})
+        last = i == len(names) - 1
+        phases.append(Phase(name, mode, phase_options, None if last else WARM_EXECUTIONS))
+    return Entry(text, tuple(phases), parts, batch)
+
+
+def option_entry(optimizer: str, mode: str | None = None, model: str | None = None, warm_start: str | None = None,
+                 batch: int | None = None) -> str:
+    """`tasktune optimize`'s options as an entry: -o NAME [--mode M] [--model DIR] [--warm-start DIR] [--batch N]."""
+    registry.factory(optimizer)  # an unknown name fails here, naming the known ones
+    if model is not None and "model" not in registry.required_options(optimizer):
+        raise TaskTuneError(f"--model: optimizer '{optimizer}' uses no trained model (did you mean --warm-start?)")
+    text = f"{optimizer}{f'@{model}' if model else ''}:{mode or registry.default_mode(optimizer)}"
+    if warm_start is not None:
+        text = f"rl@{warm_start}+{text}"
+    return text + (f"*{batch}" if batch else "")
+
+
+def action_warm_starts(models: dict[str, str]) -> dict[str, Phase]:
+    """Per action name, its trained model's phase (`parts+` entries, `optimize --action-model`)."""
+    return {action: Phase("rl", "joint", {"model": str(model)}, ACTION_WARM_EXECUTIONS) for action, model in models.items()}
+
+
+def plan(task: TaskDefinition, task_name: str, entry: Entry, scenario: Scenario | dict[str, Any], seed: int,
+         budget: int | None = None, until: str = "success", overrides=(), action_models: dict[str, str] | None = None,
+         cell: str | None = None) -> RunSpec:
+    """The RunSpec of one optimization process; `action_models` serve a `parts+` entry (or --action-model)."""
+    if until not in ("success", "budget"):
+        raise TaskTuneError(f"--until: expected 'success' or 'budget', got '{until}'")
+    registry.check_task_options(task)
+    if entry.parts and not action_models:
+        raise TaskTuneError(f"--optimizers {entry.text}: 'parts+' needs --action-models ACTION=DIR,...")
+    known = {a.name for a in task.spec.actions}
+    unknown = [a for a in (action_models or {}) if a not in known]
+    if unknown:
+        raise TaskTuneError(f"--action-models: unknown action '{unknown[0]}' in {task.name}")
+    scenario = scenario.as_dict() if isinstance(scenario, Scenario) else scenario
+    return RunSpec(task=task_name, phases=list(entry.phases), seed=seed, budget=budget or DEFAULT_BUDGET, until=until,
+                   batch=entry.batch, overrides=list(overrides), scenario=scenario,
+                   action_warm_starts=action_warm_starts(action_models or {}), cell=cell or "pybullet")
