@@ -402,6 +402,7 @@ COMMANDS = {
         "--stills": option("--stills", bad=["x.jpg", "x"]),
         "--after": Arg(bad=((("--after", "close"), ("--after",)),  # without --stills
                             (("--stills", "s.png", "--after", "nope"), ("--after",)))),
+        "--cell": option("--cell", ["pybullet"], ["nope"]),
     }),
     "optimize": Command(cheap=True, defaults={"--budget": ("--budget", "2"), "--out": ("--out", f"run-{UNIQUE}")},
                         args={
@@ -423,9 +424,11 @@ COMMANDS = {
         "--model": option("--model", bad={"missing": ("--model", "missing")}),
         "--warm-start": option("--warm-start", [MODEL], {"missing": "missing"}),
         "--action-model": option("--action-model", bad={"nope=x": "nope", "x": "--action-model"}),
+        "--cell": option("--cell", ["pybullet"], ["nope"]),
         "--json": JSON,
     }),
     "optimizers": Command(cheap=True, args={}),
+    "cells": Command(cheap=True, args={}),
     "demo": Command(args={}),
     "train": Command(always=("model",), args={
         "model": argument(["position", "generic-position"], {"nope": "nope"}),
@@ -443,6 +446,7 @@ COMMANDS = {
         "--sim": flag("--sim", good=False),  # PyBullet episodes take seconds: tested in test_training.py
         "--vision-error": Arg(tokens(["--vision-error"], ["--no-vision-error"]),
                               ((("--vision-error=x",), ("--vision-error",)),)),
+        "--cell": option("--cell", ["pybullet"], ["nope"]),
         "--json": JSON,
     }),
     "plot": Command(cheap=True, always=("path",), defaults={"--out": ("--out", "plots")}, args={
@@ -461,6 +465,7 @@ COMMANDS = {
                              ((("--calibration", "no/c.yaml"), ("--calibration",)),)),
         "--from-cases": option("--from-cases", ["cases.json"], {"missing.json": "missing.json", "bad.json": "not JSON",
                                                                "empty.json": "non-empty"}),
+        "--cases-out": option("--cases-out", ["cases-out.json"], {"bad.json/x.json": "bad.json"}),
         "--json": JSON,
     }),
     "record": Command(always=("kind",), args={
@@ -475,6 +480,7 @@ COMMANDS = {
         "--set": option("--set", ["forces.recordings.insertion.points=2"],
                         {"grasp.x=9": ("grasp.x", "--resume"),
                          "forces.recordings.insertion.span=0.2": ("does not fit", "--resume")}),
+        "--cell": option("--cell", ["pybullet"], ["nope"]),
         "--json": JSON,
     }),
     "report": Command(args={

@@ -19,7 +19,6 @@ SOAK_JSON = RESULTS / "soak.json"
 ZOO = RESULTS / "rl_zoo"
 RECORDINGS_JSON = RESULTS / "recordings.json"
 SCALING_JSON = RESULTS / "scaling.json"
-CALIBRATION_CASES = RESULTS / "calibration_cases.json"
 
 
 def run_dir(task: str, label: str, seed: int) -> Path:

@@ -80,6 +80,8 @@ def option_entry(optimizer: str, mode: str | None = None, model: str | None = No
                  batch: int | None = None) -> str:
     """`tasktune optimize`'s options as an entry: -o NAME [--mode M] [--model DIR] [--warm-start DIR] [--batch N]."""
     registry.factory(optimizer)  # an unknown name fails here, naming the known ones
+    if mode is not None and mode not in registry.MODES:
+        raise TaskTuneError(f"--mode: unknown mode '{mode}' (known: {', '.join(registry.MODES)})")
     if model is not None and "model" not in registry.required_options(optimizer):
         raise TaskTuneError(f"--model: optimizer '{optimizer}' uses no trained model (did you mean --warm-start?)")
     text = f"{optimizer}{f'@{model}' if model else ''}:{mode or registry.default_mode(optimizer)}"
