@@ -16,7 +16,6 @@ import time
 import numpy as np
 
 from ..errors import TaskTuneError
-from ..judge.state import Failure
 from ..optim.pools import spawn_pool
 from ..optim.progress import progress_bar
 from ..spec.loader import load_task

@@ -9,7 +9,8 @@ import typer
 
 from .. import paths
 from ..errors import TaskTuneError
-from .options import SET_HELP, TASK_HELP, action_models, output_directory, output_file, print_json, publish_report
+from .options import (JsonOut, Ray, RayAddress, SET_HELP, TASK_HELP, action_models, output_directory, output_file,
+                      publish_report, show)
 
 bench_app = typer.Typer(no_args_is_help=True, help="Benchmarks (speed, agreement, optimizers, models, soak).")
 
@@ -32,7 +33,7 @@ def bench_sim(
                                         "at least 50 each); fewer for a quick check."),
     seed: int = typer.Option(0, min=0),
     out: Path = typer.Option(paths.SIM_JSON, "--out", callback=output_file, help="Where the report is written."),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOut = False,
 ) -> None:
     """Median wall time of a full and a grasp-only execution, and agreement with a fine reference."""
     from ..bench.sim_speed import run_sim_benchmark
@@ -57,8 +58,8 @@ def bench_optimizers(
     model: Optional[Path] = typer.Option(None, "--model", help="The trained model the entries that need one use."),
     action_models_: list[str] = typer.Option([], "--action-models", help="ACTION=DIR,...: per-action models for "
                                              "'parts+' entries (each part's insertion model)."),
-    ray: bool = typer.Option(False, "--ray", help="Run the processes as Ray tasks (local, or RAY_ADDRESS)."),
-    ray_address: Optional[str] = typer.Option(None, "--ray-address", help="Join this Ray cluster."),
+    ray: Ray = False,
+    ray_address: RayAddress = None,
 ) -> None:
     """Table 3 of the paper, extended: executions to centering and to success on the same scenarios."""
     from ..bench.optimizers import default_action_models, default_entries, default_out, run_benchmark
@@ -85,17 +86,13 @@ def bench_rl(
     sim_episodes: int = typer.Option(0, "--sim-episodes", min=0, help="Also evaluate in PyBullet."),
     out: Optional[Path] = typer.Option(None, "--out", callback=output_file, help="A JSON report to update: these "
                                        "models' rows are replaced, the others kept; its Markdown table goes beside it (.md)."),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOut = False,
 ) -> None:
     """Table 2 indices of trained models (learning steps and time, goals, required steps)."""
     from ..bench.rl_models import measure_models
-    from .present import console
 
     report = measure_models(run_dirs, episodes, sim_episodes, out)
-    if json_out:
-        print_json(report)
-    else:
-        console().print(report["table"])
+    show(report, json_out, lambda r: r["table"])
 
 
 @bench_app.command("soak")
@@ -104,7 +101,7 @@ def bench_soak(
     seed: int = typer.Option(0, "--seed", min=0),
     workers: int = typer.Option(2, "--workers", min=1, help="Processes executing variants in parallel."),
     out: Path = typer.Option(paths.SOAK_JSON, "--out", callback=output_file, help="Where the report is written."),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOut = False,
 ) -> None:
     """Simulator faults: random parameters over the whole bounds on random task variants; 0 crashes."""
     from ..bench.soak import run_soak
@@ -121,7 +118,7 @@ def bench_zoo(
     seeds: str = typer.Option("0,1,2", "--seeds", help="Comma-separated training seeds."),
     episodes: int = typer.Option(200, "--episodes", min=1, help="Fresh episodes per evaluation."),
     out: Path = typer.Option(paths.ZOO, "--out", callback=output_directory, help="Logs and report (report.json)."),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOut = False,
 ) -> None:
     """A standard client: RL Zoo trains tasktune/Position-v0 from the shipped file; success on fresh seeds."""
     from ..bench.rl_zoo import run_zoo_benchmark
@@ -141,7 +138,7 @@ def bench_record(
     set_: list[str] = typer.Option([], "--set", help=SET_HELP + " A smaller grid times a quick recording: "
                                    "forces.recordings.insertion.points=10."),
     out: Path = typer.Option(paths.RECORDINGS_JSON, "--out", callback=output_file),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOut = False,
 ) -> None:
     """Wall time of each force recording (into a temporary directory)."""
     from ..bench.recordings import run_recording_benchmark
@@ -162,7 +159,7 @@ def bench_scaling(
     points: int = typer.Option(5, "--points", min=1, help="Grid points per axis of the recording workload (the "
                                "peg-in-hole recording's 4 axes: points^4 whole executions)."),
     out: Path = typer.Option(paths.SCALING_JSON, "--out", callback=output_file),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOut = False,
 ) -> None:
     """Executions per second with 1 and 2 workers on the process pool and on Ray, and the efficiency
     (smaller workloads with --executions, --runs, --budget and --points: a quick check of a machine or cluster)."""

@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from .options import CELL_HELP, cell_name, output_directory, output_file, print_json
+from .options import CELL_HELP, JsonOut, cell_name, output_directory, output_file, print_json, show
 
 
 def train(
@@ -40,17 +40,14 @@ def evaluate(
     vision_error: Optional[bool] = typer.Option(None, "--vision-error/--no-vision-error",
                                                 help="Episodes with vision errors (default: as trained)."),
     cell: str = typer.Option("pybullet", "--cell", callback=cell_name, help="With --sim: " + CELL_HELP),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOut = False,
 ) -> None:
     """Success rate and required steps of a trained model on fresh seeded episodes."""
     from ..rl.evaluate import evaluate as run_evaluation
-    from .present import console, evaluation_table
+    from .present import evaluation_table
 
     report = run_evaluation(run_dir, episodes, seed, sim, vision_error, progress=not json_out, cell=cell)
-    if json_out:
-        print_json(report)
-    else:
-        console().print(evaluation_table(report, f"{run_dir} on {report['env_id']}"))
+    show(report, json_out, lambda r: evaluation_table(r, f"{run_dir} on {r['env_id']}"))
 
 
 def plot(
@@ -104,7 +101,7 @@ def calibrate(
     from_cases: Optional[Path] = typer.Option(None, "--from-cases", help="Refit on saved PyBullet outcomes."),
     cases_out: Optional[Path] = typer.Option(None, "--cases-out", callback=output_file,
                                              help="Also save the PyBullet outcomes collected (JSON, for --from-cases)."),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOut = False,
 ) -> None:
     """Fit the fictitious cell to PyBullet and report their agreement on grasped / collided / inserted."""
     from ..rl.calibrate import calibrate as run_calibration

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Optional
+from typing import Annotated, Optional
 
 import numpy as np
 import typer
@@ -23,16 +23,21 @@ def print_json(data: dict) -> None:
     typer.echo(json.dumps(data))
 
 
-def publish_report(report: dict, out: Path, json_out: bool) -> None:
-    """A benchmark's report: written to `out` as JSON, printed as JSON or as its Markdown table."""
+def show(report: dict, json_out: bool, render) -> None:
+    """A command's result: one JSON object, or what `render(report)` gives on the console."""
     from .present import console
 
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(report, indent=2))
     if json_out:
         print_json(report)
     else:
-        console().print(report["markdown"])
+        console().print(render(report))
+
+
+def publish_report(report: dict, out: Path, json_out: bool) -> None:
+    """A benchmark's report: written to `out` as JSON, printed as JSON or as its Markdown table."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(report, indent=2))
+    show(report, json_out, lambda r: r["markdown"])
 
 
 def _blocking_file(path: Path, itself: bool) -> Path | None:
@@ -134,3 +139,11 @@ def choice(value: str, allowed: tuple[str, ...], option: str) -> str:
     if value not in allowed:
         raise TaskTuneError(f"{option}: expected {' or '.join(repr(a) for a in allowed)}, got '{value}'")
     return value
+
+
+# Options several commands share, declared once (`name: Alias = default`).
+JsonOut = Annotated[bool, typer.Option("--json", help="Print one JSON object.")]
+Cell = Annotated[str, typer.Option("--cell", callback=cell_name, help=CELL_HELP)]
+TaskOverrides = Annotated[list[str], typer.Option("--set", help=SET_HELP)]
+Ray = Annotated[bool, typer.Option("--ray", help="Execute on Ray (local, or RAY_ADDRESS).")]
+RayAddress = Annotated[Optional[str], typer.Option("--ray-address", help="Join this Ray cluster.")]

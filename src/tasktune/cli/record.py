@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from .options import CELL_HELP, SET_HELP, TASK_HELP, cell_name, output_file, print_json
+from .options import Cell, JsonOut, Ray, RayAddress, TASK_HELP, TaskOverrides, output_file, show
 
 
 def record(
@@ -18,19 +18,16 @@ def record(
     resume: Optional[Path] = typer.Option(None, "--resume", help="Continue this interrupted recording."),
     workers: Optional[int] = typer.Option(None, "--workers", min=1, help="Parallel executions: a local process "
                                           "pool (default 1), or Ray actors (default one per CPU of the cluster)."),
-    ray: bool = typer.Option(False, "--ray", help="Execute on Ray (local, or RAY_ADDRESS)."),
-    ray_address: Optional[str] = typer.Option(None, "--ray-address", help="Join this Ray cluster."),
-    set_: list[str] = typer.Option([], "--set", help=SET_HELP),
-    cell: str = typer.Option("pybullet", "--cell", callback=cell_name, help=CELL_HELP),
-    json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
+    ray: Ray = False,
+    ray_address: RayAddress = None,
+    set_: TaskOverrides = [],
+    cell: Cell = "pybullet",
+    json_out: JsonOut = False,
 ) -> None:
     """Record wrist force histories over a grid of offsets from the correct position (HDF5)."""
     from ..forces.recording import record_task
-    from .present import console, recording_line
+    from .present import recording_line
 
     summary = record_task(kind, task, out, resume, workers=workers, ray=ray, ray_address=ray_address,
                           progress=not json_out, overrides=list(set_), cell=cell)
-    if json_out:
-        print_json(summary)
-    else:
-        console().print(recording_line(summary))
+    show(summary, json_out, recording_line)

@@ -7,22 +7,22 @@ from typing import Optional
 
 import typer
 
-from .options import CELL_HELP, SET_HELP, TASK_HELP, VISION_HELP, cell_name, print_json, vision_choice
+from .options import Cell, JsonOut, TASK_HELP, TaskOverrides, VISION_HELP, print_json, vision_choice
 
 
 def run(
     task: str = typer.Argument(..., help=TASK_HELP),
-    set_: list[str] = typer.Option([], "--set", help=SET_HELP),
+    set_: TaskOverrides = [],
     vision_error: list[str] = typer.Option([], "--vision-error", help=VISION_HELP),
     seed: int = typer.Option(0, "--seed", min=0, help="Seed of a sampled vision error."),
-    json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
+    json_out: JsonOut = False,
     forces: bool = typer.Option(False, "--forces", help="With --json, include the force/torque histories."),
     gui: bool = typer.Option(False, "--gui", help="Watch in the PyBullet GUI."),
     video: Optional[Path] = typer.Option(None, "--video", help="Write an animated GIF of the execution."),
     stills: Optional[Path] = typer.Option(None, "--stills", help="Write stills of the execution side by side (PNG)."),
     after: list[str] = typer.Option([], "--after", help="With --stills, a skill after which a still is taken "
                                     "(repeatable; default: the end of every action)."),
-    cell: str = typer.Option("pybullet", "--cell", callback=cell_name, help=CELL_HELP),
+    cell: Cell = "pybullet",
 ) -> None:
     """Execute a task once and report what happened."""
     from ..spec.loader import load_task
