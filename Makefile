@@ -3,7 +3,7 @@
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
-EXTRAS := test,ray
+EXTRAS := test,ray,franka
 LOCK := constraints.txt
 
 .PHONY: demo test bench lock clean

@@ -7,6 +7,7 @@ A backend is a class `Backend(spec, gui=False, visual=False, **options)` that im
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from importlib.metadata import entry_points
 from typing import Any
 
@@ -15,6 +16,23 @@ from ..spec.schema import TaskSpec
 
 ENTRY_POINT_GROUP = "tasktune.cells"
 DEFAULT = "pybullet"
+
+
+@dataclass(frozen=True)
+class CellChoice:
+    """Where every execution of a command goes and how it is judged: a backend's name, its options (a
+    cell file, a robot's address, a dry run) and the judge (None: the backend's default). Picklable, so a
+    pool's or Ray's workers open the same cell."""
+
+    name: str = DEFAULT
+    options: tuple[tuple[str, Any], ...] = ()
+    judge: str | None = None
+
+    @classmethod
+    def of(cls, cell: "str | CellChoice", judge: str | None = None, **options: Any) -> "CellChoice":
+        if isinstance(cell, CellChoice):
+            return cell
+        return cls(cell, tuple(sorted((k, v) for k, v in options.items() if v is not None and v is not False)), judge)
 
 
 def _backends() -> dict[str, Any]:
@@ -35,7 +53,10 @@ def check(name: str) -> str:
 
 def describe(name: str) -> str:
     """The first line of the backend's docstring."""
-    doc = (check(name) and _backends()[name].load().__doc__) or ""
+    try:
+        doc = (check(name) and _backends()[name].load().__doc__) or ""
+    except ImportError as exc:
+        return f"(not installed: {exc.name}; pip install 'tasktune[franka]')"
     return doc.strip().splitlines()[0] if doc.strip() else ""
 
 

@@ -7,7 +7,8 @@ from typing import Optional
 
 import typer
 
-from .options import CELL_HELP, JsonOut, cell_name, output_directory, output_file, print_json, show
+from .options import (CELL_HELP, CellFile, JsonOut, Robot, cell_choice, cell_name, output_directory, output_file,
+                      print_json, show)
 
 
 def train(
@@ -40,13 +41,16 @@ def evaluate(
     vision_error: Optional[bool] = typer.Option(None, "--vision-error/--no-vision-error",
                                                 help="Episodes with vision errors (default: as trained)."),
     cell: str = typer.Option("pybullet", "--cell", callback=cell_name, help="With --sim: " + CELL_HELP),
+    cell_file: CellFile = None,
+    robot: Robot = None,
     json_out: JsonOut = False,
 ) -> None:
     """Success rate and required steps of a trained model on fresh seeded episodes."""
     from ..rl.evaluate import evaluate as run_evaluation
     from .present import evaluation_table
 
-    report = run_evaluation(run_dir, episodes, seed, sim, vision_error, progress=not json_out, cell=cell)
+    report = run_evaluation(run_dir, episodes, seed, sim, vision_error, progress=not json_out,
+                            cell=cell_choice(cell, cell_file, robot))
     show(report, json_out, lambda r: evaluation_table(r, f"{run_dir} on {r['env_id']}"))
 
 

@@ -7,8 +7,8 @@ from typing import Optional
 
 import typer
 
-from .options import (Cell, JsonOut, Ray, RayAddress, TASK_HELP, TaskOverrides, VISION_HELP, action_models,
-                      output_directory, programming_error, show, vision_choice)
+from .options import (Cell, CellFile, Judge, JsonOut, Ray, RayAddress, Robot, TASK_HELP, TaskOverrides, VISION_HELP,
+                      action_models, cell_choice, output_directory, programming_error, show, vision_choice)
 
 WARM_HELP = "A trained model proposes the first executions, then the optimizer goes on from the best of them."
 PROGRAMMING_HELP = "NAME=VALUE,... added to the defaults, 'sample' or 'none'."
@@ -42,6 +42,9 @@ def optimize(
     warm_start: Optional[Path] = typer.Option(None, "--warm-start", help=WARM_HELP),
     action_model: list[str] = typer.Option([], "--action-model", help=ACTION_MODEL_HELP),
     cell: Cell = "pybullet",
+    cell_file: CellFile = None,
+    robot: Robot = None,
+    judge: Judge = None,
     json_out: JsonOut = False,
 ) -> None:
     """Find parameters that make the task succeed, from a programming error and a vision error."""
@@ -59,7 +62,8 @@ def optimize(
         report = session.optimize_task(
             task, entry, seed=seed, budget=budget, vision=vision_choice(vision_error, definition),
             programming=programming_error(programming_error_, definition.space), until=until, overrides=list(set_),
-            out=out, action_models=action_models(action_model, definition, "--action-model"), cell=cell, **speed)
+            out=out, action_models=action_models(action_model, definition, "--action-model"),
+            cell=cell_choice(cell, cell_file, robot, judge), **speed)
     show(report, json_out, lambda r: optimization_table(r, r["task"]))
 
 

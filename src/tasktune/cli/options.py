@@ -147,3 +147,22 @@ Cell = Annotated[str, typer.Option("--cell", callback=cell_name, help=CELL_HELP)
 TaskOverrides = Annotated[list[str], typer.Option("--set", help=SET_HELP)]
 Ray = Annotated[bool, typer.Option("--ray", help="Execute on Ray (local, or RAY_ADDRESS).")]
 RayAddress = Annotated[Optional[str], typer.Option("--ray-address", help="Join this Ray cluster.")]
+CellFile = Annotated[Optional[Path], typer.Option("--cell-file", help="A Franka cell's file (YAML): the robot's "
+                                                  "address, the task frame, the workspace, dynamics, force limit, sources.")]
+Robot = Annotated[Optional[str], typer.Option("--robot", help="The robot's address (overrides the cell file's).")]
+Judge = Annotated[Optional[str], typer.Option("--judge", help="'truth' (a simulator's ground truth) or 'observable' "
+                                              "(what a cell senses); default: truth on a simulator, observable on a robot.")]
+
+
+def cell_choice(cell: str, cell_file: Optional[Path] = None, robot: Optional[str] = None, judge: Optional[str] = None,
+                dry_run: bool = False):
+    """The cell every execution goes to, its options and its judge, checked before anything runs."""
+    from ..cell.registry import CellChoice
+
+    if judge is not None and judge not in ("truth", "observable"):
+        raise typer.BadParameter(f"expected 'truth' or 'observable', got '{judge}'", param_hint="--judge")
+    if cell == "pybullet" and (cell_file or robot or dry_run):
+        raise typer.BadParameter("only with a Franka cell (--cell franka or franka-sim)",
+                                 param_hint="--cell-file" if cell_file else "--robot" if robot else "--dry-run")
+    options = {"cell_file": str(cell_file) if cell_file else None, "robot": robot, "dry_run": dry_run}
+    return CellChoice.of(cell, judge, **options)

@@ -7,7 +7,8 @@ from typing import Optional
 
 import typer
 
-from .options import Cell, JsonOut, TASK_HELP, TaskOverrides, VISION_HELP, print_json, vision_choice
+from .options import (Cell, CellFile, Judge, JsonOut, Robot, TASK_HELP, TaskOverrides, VISION_HELP, cell_choice,
+                      print_json, show, vision_choice)
 
 
 def run(
@@ -23,17 +24,24 @@ def run(
     after: list[str] = typer.Option([], "--after", help="With --stills, a skill after which a still is taken "
                                     "(repeatable; default: the end of every action)."),
     cell: Cell = "pybullet",
+    cell_file: CellFile = None,
+    robot: Robot = None,
+    judge: Judge = None,
+    dry_run: bool = typer.Option(False, "--dry-run", help="Print the motions an execution would command, moving nothing."),
 ) -> None:
     """Execute a task once and report what happened."""
     from ..spec.loader import load_task
     from ..spec.scenario import resolve_scenario
-    from ..task.stills import execute_filmed
+    from ..task.stills import execute_filmed, rehearse
     from .present import console, result_table
 
     definition = load_task(task, set_)
     vision = resolve_scenario(definition, vision_choice(vision_error or ["none"], definition), "none",
                               seed).localization(definition)
-    result = execute_filmed(definition, vision, video, stills, after, gui, cell)
+    choice = cell_choice(cell, cell_file, robot, judge, dry_run)
+    if dry_run:
+        return show({"commands": rehearse(definition, vision, choice)}, json_out, lambda r: "\n".join(r["commands"]))
+    result = execute_filmed(definition, vision, video, stills, after, gui, choice)
     if json_out:
         print_json(result.to_dict(include_forces=forces))
         return

@@ -39,6 +39,7 @@ class ActionRecord:
     grasp_height: float | None = None  # that TCP's height above the object's detected frame
     grasped: bool = False
     grasp_yaw: float | None = None  # the object's yaw when first held clear of its support
+    stopped_at: np.ndarray | None = None  # the TCP where a depth-checked insertion stopped
     collided: bool = False
     collisions: list[str] = field(default_factory=list)
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from ..cell.registry import DEFAULT as DEFAULT_CELL, CellChoice
 from ..errors import TaskTuneError
 from ..spec.loader import TaskDefinition
 from ..spec.scenario import Scenario
@@ -97,7 +98,7 @@ def action_warm_starts(models: dict[str, str]) -> dict[str, Phase]:
 
 def plan(task: TaskDefinition, task_name: str, entry: Entry, scenario: Scenario | dict[str, Any], seed: int,
          budget: int | None = None, until: str = "success", overrides=(), action_models: dict[str, str] | None = None,
-         cell: str | None = None) -> RunSpec:
+         cell: "str | CellChoice | None" = None) -> RunSpec:
     """The RunSpec of one optimization process; `action_models` serve a `parts+` entry (or --action-model)."""
     if until not in ("success", "budget"):
         raise TaskTuneError(f"--until: expected 'success' or 'budget', got '{until}'")
@@ -111,4 +112,10 @@ def plan(task: TaskDefinition, task_name: str, entry: Entry, scenario: Scenario 
     scenario = scenario.as_dict() if isinstance(scenario, Scenario) else scenario
     return RunSpec(task=task_name, phases=list(entry.phases), seed=seed, budget=budget or DEFAULT_BUDGET, until=until,
                    batch=entry.batch, overrides=list(overrides), scenario=scenario,
-                   action_warm_starts=action_warm_starts(action_models or {}), cell=cell or "pybullet")
+                   action_warm_starts=action_warm_starts(action_models or {}), **cell_fields(cell))
+
+
+def cell_fields(cell: "str | CellChoice | None") -> dict[str, Any]:
+    """A RunSpec's cell, its options and its judge."""
+    choice = CellChoice.of(cell or DEFAULT_CELL)
+    return {"cell": choice.name, "cell_options": dict(choice.options), "judge": choice.judge}

@@ -18,6 +18,7 @@ from contextlib import closing
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any, Callable, Literal
 
+from ..cell.registry import CellChoice
 from ..errors import TaskTuneError
 from ..judge.criteria import goal_reached
 from ..spec.loader import TaskDefinition, action_stages, load_task, referenced_parameters
@@ -64,6 +65,12 @@ class RunSpec:
     # such as that part's insertion model proposing the first executions; then the run's optimizer.
     action_warm_starts: dict[str, Phase] = field(default_factory=dict)
     cell: str = "pybullet"  # the backend every execution of the run goes to
+    cell_options: dict[str, Any] = field(default_factory=dict)  # its options (a cell file, a robot's address)
+    judge: str | None = None  # None: the backend's own (a simulator's truth, a real cell's senses)
+
+    @property
+    def cell_choice(self) -> CellChoice:
+        return CellChoice(self.cell, tuple(sorted(self.cell_options.items())), self.judge)
 
     @property
     def label(self) -> str:

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import paths
+from ..cell.registry import CellChoice
 from ..errors import TaskTuneError
 from ..spec.loader import TaskDefinition, load_task
 from ..spec.scenario import resolve_scenario
@@ -53,7 +54,7 @@ def optimize(spec: RunSpec, definition: TaskDefinition, evaluator: Evaluator | N
     """Run (or resume, from its log) one optimization. The evaluator is made for the workers unless one is
     given (a benchmark's worker process keeps one cell for all its processes) and closed if made here."""
     own = evaluator is None
-    evaluator = evaluator or make_evaluator(definition, workers, ray, ray_address, cell=spec.cell)
+    evaluator = evaluator or make_evaluator(definition, workers, ray, ray_address, cell=spec.cell_choice)
     try:
         with LiveProgress(spec.budget, label or f"{spec.label} on {definition.name}", enabled=progress) as bar:
             run = Optimization(spec, evaluator, log, bar, task=definition)
@@ -77,7 +78,7 @@ def run_optimization(spec: RunSpec, log: RunLog, definition: TaskDefinition, *, 
 
 def optimize_task(task: str, entry: str, *, seed: int = 0, budget: int | None = None, vision="sample",
                   programming="sample", until: str = "success", overrides=(), out: Path | None = None,
-                  action_models: dict[str, str] | None = None, cell: str = "pybullet", workers: int = 1,
+                  action_models: dict[str, str] | None = None, cell: "str | CellChoice" = "pybullet", workers: int = 1,
                   ray: bool = False, ray_address: str | None = None, progress: bool = True) -> dict[str, Any]:
     """`tasktune optimize`: plan the run (`entry` in the planner's grammar; the scenario each error drawn
     with the seed, absent or given), give it a fresh run directory, run it to the end."""

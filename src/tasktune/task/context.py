@@ -3,11 +3,11 @@ and the wrist wrench histories recorded per skill."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..cell.protocol import Cell
+from ..cell.protocol import Cell, Truth
 from ..judge.state import ActionRecord, Failure
 from ..judge.truth import observe_hold
 
@@ -86,13 +86,26 @@ class ExecutionContext:
     failure: Failure | None = None
     moved: set[str] = field(default_factory=set)  # objects earlier actions handled: seen where they are now
     observers: list = field(default_factory=list)  # told when a skill ends (a camera taking stills)
+    view: Truth | None = None  # what the judge reads: the cell's truth, or what it senses (judge/observable.py)
+    shadow: Truth | None = None  # a simulator's truth beside an observable judge, for comparison
+    shadow_holds: dict[str, ActionRecord] = field(default_factory=dict)  # the holds the shadow saw, per action
 
     def skill_ended(self, skill: str) -> None:
-        """After every skill: what the truth judge observes (a hold), then the observers (stills)."""
-        if self.action is not None and self.cell.truth is not None:
-            observe_hold(self.cell.truth, self.action, self.action_object, self.holding)
+        """After every skill: what the judge observes (a hold), then the observers (stills)."""
+        if self.action is not None and self.view is not None:  # an observing judge sees a hold by the width
+            holding = self.holding if self.view is self.cell.truth else self.action_object
+            observe_hold(self.view, self.action, self.action_object, holding)
+        if self.action is not None and self.shadow is not None:
+            seen = self.shadow_holds.setdefault(self.action.name, ActionRecord(self.action.name))
+            observe_hold(self.shadow, seen, self.action_object, self.holding)
         for observer in self.observers:
             getattr(observer, "skill_ended", lambda name: None)(skill)
+
+    def shadow_records(self) -> dict[str, ActionRecord]:
+        """The actions' records with the holds the shadow truth saw (what the truth judge would read)."""
+        return {name: replace(record, grasped=self.shadow_holds.get(name, ActionRecord(name)).grasped,
+                              grasp_yaw=self.shadow_holds.get(name, ActionRecord(name)).grasp_yaw)
+                for name, record in self.actions.items()}
 
     def value(self, v: float | str) -> float:
         return float(self.params[v]) if isinstance(v, str) else float(v)

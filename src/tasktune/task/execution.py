@@ -10,8 +10,9 @@ import numpy as np
 import py_trees
 from py_trees.common import Status
 
-from ..cell.registry import DEFAULT, open_cell
+from ..cell.registry import DEFAULT, CellChoice, open_cell
 from ..errors import ParameterError
+from ..judge.observable import ObservedView
 from ..judge.truth import judge_action
 from ..spec.loader import TaskDefinition
 from ..spec.scenario import VisionError, localization
@@ -21,6 +22,19 @@ from .skills import CONTEXT
 from .tree import build_tree
 
 _namespaces = itertools.count()
+JUDGES = ("truth", "observable")
+
+
+def judge_kind(judge: str | None, cell) -> str:
+    """The judge asked for, checked against the cell: a real cell has no truth to read. By default a
+    simulator's truth, a real cell's senses."""
+    if judge is None:
+        return "truth" if cell.truth is not None else "observable"
+    if judge not in JUDGES:
+        raise ParameterError(f"--judge: expected one of {', '.join(JUDGES)}, got '{judge}'")
+    if judge == "truth" and cell.truth is None:
+        raise ParameterError(f"--judge truth: the {cell.name} cell senses no ground truth (use --judge observable)")
+    return judge
 
 
 class Executor:
@@ -31,10 +45,12 @@ class Executor:
     environment's rgb_array rendering of its last step); a camera passed to `execute` gets it anyway.
     """
 
-    def __init__(self, task: TaskDefinition, gui: bool = False, visual: bool = False, cell: str = DEFAULT,
-                 **cell_options):
+    def __init__(self, task: TaskDefinition, gui: bool = False, visual: bool = False,
+                 cell: str | CellChoice = DEFAULT, judge: str | None = None):
         self.task = task
-        self.cell = open_cell(cell, task.spec, gui=gui, visual=visual, **cell_options)
+        choice = CellChoice.of(cell, judge)
+        self.cell = open_cell(choice.name, task.spec, gui=gui, visual=visual, **dict(choice.options))
+        self.judge = judge_kind(choice.judge, self.cell)
         self.namespace = f"/tasktune/executor_{next(_namespaces)}"
         self.root = build_tree(task.spec, self.namespace)
         self.board = py_trees.blackboard.Client(name="executor", namespace=self.namespace)
@@ -70,10 +86,16 @@ class Executor:
         errors = self.localization_errors(vision_error)
         start = time.perf_counter()
         cell = self.cell
+        if hasattr(cell, "rehearse"):  # a real cell plans every motion first: nothing moves out of its workspace
+            self.rehearse(values, errors, until_action)
         cameras = list(camera) if isinstance(camera, (list, tuple)) else [camera] if camera is not None else []
         cell.reset(dict(displacement or {}), watched=bool(cameras))
         recorder = ForceRecorder(cell, self.task.spec.physics.force_sample_rate)
         ctx = ExecutionContext(cell, values, errors, recorder)
+        if self.judge == "truth":
+            ctx.view = cell.truth
+        else:
+            ctx.view, ctx.shadow = ObservedView(cell, self.task.spec, errors.get(self.task.vision_object)), cell.truth
         for each in cameras:
             cell.watch(each)
             ctx.observers.append(each)
@@ -87,6 +109,21 @@ class Executor:
                 cell.unwatch(each)
         return self._result(ctx, values, errors, recorder, start)
 
+    def rehearse(self, values: dict[str, float], errors: dict[str, np.ndarray], until_action: int | None = None) -> list[str]:
+        """The execution planned on the cell's dry twin, nothing moved; the commands it would send. A target
+        outside the workspace is refused here, before any motion."""
+        cell = self.cell
+        cell.rehearse(True)
+        recorder = ForceRecorder(cell, self.task.spec.physics.force_sample_rate)
+        try:
+            cell.reset({})
+            self.board.set(CONTEXT, ExecutionContext(cell, values, errors, recorder))
+            self._run(self.board.get(CONTEXT), until_action)
+            return list(cell.commands)
+        finally:
+            recorder.detach()
+            cell.rehearse(False)
+
     def _run(self, ctx: ExecutionContext, until_action: int | None) -> None:
         """Tick the tree until it ends, the action `until_action` has ended, or the cell has a problem."""
         root, cell = self.root, self.cell
@@ -94,7 +131,7 @@ class Executor:
             try:
                 root.tick_once()
             except cell.errors as exc:  # the cell refused a command: a failed execution, not a crash
-                ctx.fail(root.tip().name, f"simulator error: {exc}")
+                ctx.fail(getattr(root.tip(), "name", root.name), f"{getattr(cell, 'error_label', 'simulator error')}: {exc}")
                 root.stop(Status.FAILURE)
                 return
             if root.status != Status.RUNNING:
@@ -110,11 +147,17 @@ class Executor:
 
     def _result(self, ctx, values, errors, recorder, start) -> ExecutionResult:
         spec, cell = self.task.spec, self.cell
-        outcomes = [judge_action(cell.truth, a, ctx.actions.get(a.name), spec.reward) for a in spec.actions]
+        if ctx.view is not cell.truth:
+            ctx.view.finish(ctx.actions)
+        outcomes = [judge_action(ctx.view, a, ctx.actions.get(a.name), spec.reward) for a in spec.actions]
+        truth = None
+        if ctx.shadow is not None:
+            records = ctx.shadow_records()
+            truth = [judge_action(ctx.shadow, a, records.get(a.name), spec.reward) for a in spec.actions]
         return ExecutionResult(
             params=values, vision_error=tuple(errors.get(self.task.vision_object, np.zeros(2)).tolist()),
             vision_errors={k: v.tolist() for k, v in errors.items()}, actions=outcomes, failure=ctx.failure,
-            object_poses=cell.truth.final_poses(), forces=recorder.histories,
+            object_poses=ctx.view.final_poses(), forces=recorder.histories, judge=self.judge, truth_actions=truth,
             force_sample_rate=spec.physics.force_sample_rate, phases=self.phase_histories(recorder),
             sim_steps=cell.steps, sim_time_s=cell.time, wall_time_s=time.perf_counter() - start,
         )

@@ -27,6 +27,8 @@ class ExecutionResult:
     sim_steps: int
     sim_time_s: float
     wall_time_s: float
+    judge: str = "truth"  # which judge decided: the simulator's truth, or what the cell senses
+    truth_actions: list[ActionOutcome] | None = None  # beside an observable judge on a simulator: the truth's
 
     @property
     def grasped(self) -> bool:
@@ -87,7 +89,16 @@ class ExecutionResult:
             "sim_steps": self.sim_steps,
             "sim_time_s": round(self.sim_time_s, 4),
             "wall_time_s": round(self.wall_time_s, 4),
+            **({} if self.truth_actions is None else {"judge": self.judge, "truth": self.truth_record()}),
         }
+
+    def truth_record(self) -> dict:
+        """The truth judge's record beside an observable one: its flags, success and reward."""
+        actions = self.truth_actions or []
+        return {"success": all(a.success for a in actions), "grasped": all(a.grasped for a in actions),
+                "inserted": all(a.inserted for a in actions), "collided": any(a.collided for a in actions),
+                "reward": round(float(np.mean([a.reward for a in actions])), 6),
+                "actions": [{"name": a.name, "success": a.success, "reward": round(a.reward, 6)} for a in actions]}
 
     def to_dict(self, include_forces: bool = False) -> dict:
         data = self.summary()

@@ -160,6 +160,8 @@ class TactileMovement(Skill):
         if event.kind == "no_contact":
             return self.failed(f"no contact within {self.spec.max_distance:g} m")
         check = self.spec.depth_check
+        if check is not None and self.ctx.action is not None:
+            self.ctx.action.stopped_at = np.asarray(event.position, dtype=float).copy()
         if check is not None:
             frame, _ = self.ctx.detected_frame(check.frame)
             height = event.position[2] - frame[2]

@@ -41,8 +41,14 @@ def film_stills(task: TaskDefinition, out, after: list[str] = (), labels: list[s
             "reward": float(result.reward), "stills": len(camera.stills)}
 
 
+def rehearse(task: TaskDefinition, vision_error, cell) -> list[str]:
+    """`run --dry-run`: the motions one execution would command on a real cell, nothing moved."""
+    with Executor(task, cell=cell) as executor:
+        return executor.rehearse(executor.parameters(None), executor.localization_errors(vision_error))
+
+
 def execute_filmed(task: TaskDefinition, vision_error, video: Path | None = None, stills: Path | None = None,
-                   after: list[str] = (), gui: bool = False, cell: str = "pybullet"):
+                   after: list[str] = (), gui: bool = False, cell="pybullet"):
     """One execution of the task's programmed parameters, watched: a GIF of it (`video`), its stills side by
     side (`stills`, after the skills `after`), in the GUI (`gui`); returns its result."""
     if video is not None and video.suffix.lower() != ".gif":

@@ -1,0 +1,95 @@
+"""The Franka cell through franky-control, rehearsed against franky-sim's MuJoCo Franka over the libfranka
+network protocol (127.0.0.1). Real-time executions take seconds each: a few tests, each checking what
+happened physically (MuJoCo's peg on the hole's floor, or not)."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+import yaml
+
+from tasktune.cell.franka.cell import WorkspaceError
+from tasktune.cell.registry import CellChoice
+from tasktune.spec.loader import load_task
+from tasktune.task.execution import Executor
+from tests.test_fuzz import tasktune_in_process
+
+pytest.importorskip("franky")
+pytest.importorskip("franky_sim")
+
+TASK = load_task("peg-in-hole")
+FLOOR_TOLERANCE = 0.005  # m: the peg's base on the hole's floor (the table, z = 0)
+
+
+def run_cli(argv, cwd=None) -> tuple[int, list[str]]:
+    """The exit code and the non-empty stderr lines of one command."""
+    code, _, err = tasktune_in_process(argv, cwd or ".")
+    return code, [line for line in err.splitlines() if line.strip()]
+
+
+def franka_sim_with(cell_file):
+    return Executor(TASK, cell=CellChoice.of("franka-sim", "observable", cell_file=str(cell_file)))
+
+
+def peg_on_the_floor(cell) -> bool:
+    base, _ = cell.truth.base_pose("peg")
+    hole = cell.truth.start_frame("hole")
+    radius = TASK.spec.objects["hole"].radius
+    return base[2] < FLOOR_TOLERANCE and np.linalg.norm(base[:2] - hole[:2]) < radius
+
+
+@pytest.fixture(scope="module")
+def franka_sim():
+    with Executor(TASK, cell="franka-sim", judge="observable") as executor:
+        yield executor
+
+
+def test_the_nominal_peg_in_hole_succeeds_and_a_4_mm_vision_error_fails(franka_sim):
+    result = franka_sim.execute(None, (0.0, 0.0))
+    assert peg_on_the_floor(franka_sim.cell), result.failure
+    assert result.success and result.truth_record()["success"]
+    assert result.sim_time_s > 1.0  # the robot's own clock: seconds of motion
+    result = franka_sim.execute(None, (0.004, 0.0))
+    assert not peg_on_the_floor(franka_sim.cell)
+    assert not result.success and "jammed" in str(result.failure)
+    assert not result.truth_record()["success"]
+
+
+def test_the_force_limit_stops_a_jam_and_the_next_execution_runs(tmp_path):
+    cell_file = tmp_path / "cell.yaml"
+    cell_file.write_text(yaml.safe_dump({"force_limit": 9.5}))  # below the insertion's own 10 N stop
+    with franka_sim_with(cell_file) as executor:
+        jammed = executor.execute(None, (0.004, 0.0))
+        assert "force limit" in str(jammed.failure) and not jammed.success
+        assert not peg_on_the_floor(executor.cell)
+        again = executor.execute(None, (0.004, 0.0))  # the robot was stopped, and runs the next one
+        assert again.sim_time_s > 1.0 and "force limit" in str(again.failure)
+
+
+def test_a_target_outside_the_workspace_is_refused_before_any_motion(tmp_path):
+    cell_file = tmp_path / "cell.yaml"
+    cell_file.write_text(yaml.safe_dump({"workspace": {"low": [0.2, -0.1, 0.0], "high": [0.8, 0.45, 0.6]}}))
+    with franka_sim_with(cell_file) as executor:
+        before = executor.cell.tcp()[0]
+        with pytest.raises(WorkspaceError, match="outside the cell's workspace"):
+            executor.execute(None, (0.0, 0.0))  # the peg stands at y = -0.15
+        time.sleep(0.3)
+        assert np.linalg.norm(executor.cell.tcp()[0] - before) < 0.001  # nothing moved
+    code, lines = run_cli(["run", "peg-in-hole", "--cell", "franka-sim", "--cell-file", str(cell_file)])
+    assert code == 2 and len(lines) == 1 and "outside the cell's workspace" in lines[0]
+
+
+def test_an_unreachable_robot_is_one_line_within_30_s():
+    start = time.monotonic()
+    code, lines = run_cli(["run", "peg-in-hole", "--cell", "franka", "--robot", "127.0.0.9"])
+    assert code == 2 and len(lines) == 1 and "cannot reach the robot at 127.0.0.9" in lines[0]
+    assert time.monotonic() - start < 30
+
+
+def test_a_bad_cell_file_names_its_field(tmp_path):
+    cell_file = tmp_path / "cell.yaml"
+    cell_file.write_text(yaml.safe_dump({"dynamics": 3.0}))
+    code, lines = run_cli(["run", "peg-in-hole", "--cell", "franka", "--cell-file", str(cell_file), "--dry-run"])
+    assert code == 2 and len(lines) == 1 and "cell.yaml" in lines[0] and "dynamics" in lines[0]
