@@ -4,6 +4,7 @@ happened physically (MuJoCo's peg on the hole's floor, or not)."""
 
 from __future__ import annotations
 
+import json
 import time
 
 import numpy as np
@@ -93,3 +94,22 @@ def test_a_bad_cell_file_names_its_field(tmp_path):
     cell_file.write_text(yaml.safe_dump({"dynamics": 3.0}))
     code, lines = run_cli(["run", "peg-in-hole", "--cell", "franka", "--cell-file", str(cell_file), "--dry-run"])
     assert code == 2 and len(lines) == 1 and "cell.yaml" in lines[0] and "dynamics" in lines[0]
+
+
+def test_a_killed_optimization_on_franka_sim_resumes_to_success_with_every_execution_once(tmp_path):
+    """BOBYQA by stages with the observable judge, from a 3 mm insertion error: killed after its second
+    execution (the embedded robot server dies with it), resumed in a new process, it reaches success;
+    the run log holds executions 1..n once each."""
+    from tests.test_kill_resume import kill_when, log_lines
+
+    run = tmp_path / "run"
+    args = ["optimize", "peg-in-hole", "--cell", "franka-sim", "--judge", "observable", "--vision-error", "none",
+            "--programming-error", "insert.x=0.003", "--budget", "12", "--out", str(run)]
+    kill_when(args, lambda: len(log_lines(run)) >= 3, timeout=240)
+    before = len(log_lines(run)) - 1
+    code, out, err = tasktune_in_process(["optimize", "--resume", str(run), "--json"], tmp_path)
+    assert code == 0, err
+    report = json.loads(out)
+    indices = [json.loads(line)["i"] for line in log_lines(run)[1:]]
+    assert indices == list(range(1, len(indices) + 1)) and len(indices) > before
+    assert report["success"] and report["executions_to_success"] <= 12

@@ -403,6 +403,10 @@ COMMANDS = {
         "--after": Arg(bad=((("--after", "close"), ("--after",)),  # without --stills
                             (("--stills", "s.png", "--after", "nope"), ("--after",)))),
         "--cell": option("--cell", ["pybullet"], ["nope"]),
+        "--cell-file": option("--cell-file", bad={"missing.yaml": ("missing.yaml", "--cell-file")}),
+        "--robot": option("--robot", bad={"127.0.0.9": "--robot"}),
+        "--judge": option("--judge", ["truth", "observable"], ["sideways"]),
+        "--dry-run": Arg(bad=((("--dry-run",), ("--dry-run",)),)),  # only with a Franka cell
     }),
     "optimize": Command(cheap=True, defaults={"--budget": ("--budget", "2"), "--out": ("--out", f"run-{UNIQUE}")},
                         args={
@@ -425,6 +429,9 @@ COMMANDS = {
         "--warm-start": option("--warm-start", [MODEL], {"missing": "missing"}),
         "--action-model": option("--action-model", bad={"nope=x": "nope", "x": "--action-model"}),
         "--cell": option("--cell", ["pybullet"], ["nope"]),
+        "--cell-file": option("--cell-file", bad={"missing.yaml": ("missing.yaml", "--cell-file")}),
+        "--robot": option("--robot", bad={"127.0.0.9": "--robot"}),
+        "--judge": option("--judge", ["truth", "observable"], ["sideways"]),
         "--json": JSON,
     }),
     "optimizers": Command(cheap=True, args={}),
@@ -447,6 +454,8 @@ COMMANDS = {
         "--vision-error": Arg(tokens(["--vision-error"], ["--no-vision-error"]),
                               ((("--vision-error=x",), ("--vision-error",)),)),
         "--cell": option("--cell", ["pybullet"], ["nope"]),
+        "--cell-file": option("--cell-file", bad={"missing.yaml": ("missing.yaml", "--cell-file")}),
+        "--robot": option("--robot", bad={"127.0.0.9": "--robot"}),
         "--json": JSON,
     }),
     "plot": Command(cheap=True, always=("path",), defaults={"--out": ("--out", "plots")}, args={
@@ -535,6 +544,14 @@ COMMANDS = {
         "--workers": option("--workers", ["1"], ["0", "x"]),
         "--set": option("--set", ["forces.recordings.insertion.points=2"], {"grasp.x=9": "grasp.x"}),
         "--out": option("--out", [f"recordings-{UNIQUE}.json"]), "--json": JSON,
+    }),
+    "bench transfer": Command(args={
+        "--scenarios": option("--scenarios", ["1"], ["0", "x"]),
+        "--budget": option("--budget", ["1"], ["0", "x"]),
+        "--force-budget": option("--force-budget", ["1"], ["0", "x"]),
+        "--dynamics": option("--dynamics", ["0.2"], ["0", "x", "2", ","]),
+        "--seed": option("--seed", ["0"], ["x"]),
+        "--out": option("--out", [f"transfer-{UNIQUE}"]), "--json": JSON,
     }),
     "bench scaling": Command(args={
         "--backends": option("--backends", ["pool"], ["nope", ","]),

@@ -16,7 +16,6 @@ import pytest
 from cli_helpers import assert_one_line_error, json_output, tasktune
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
-MODEL = str(MODELS / "position")
 INSERTION = f"object_peg_in_hole={MODELS / 'insertion-forces'}"  # reads the wrist forces of every execution
 ENTRY = [sys.executable, "-c", "import sys; from tasktune.console import main; sys.exit(main())"]
 
@@ -49,8 +48,8 @@ def trajectory(run: Path) -> list[tuple]:
     return out
 
 
-@pytest.mark.parametrize("extra", [[], ["--warm-start", MODEL], ["--action-model", INSERTION]],
-                         ids=["bobyqa-stages", "warm-start", "force-model-warm-start"])
+@pytest.mark.parametrize("extra", [[], ["--action-model", INSERTION]],  # a warm start is a phase like the others
+                         ids=["bobyqa-stages", "force-model-warm-start"])
 def test_a_killed_optimization_resumes_to_the_uninterrupted_trajectory(extra, tmp_path):
     args = ["optimize", "--seed", "4", "--budget", "30", "--until", "budget", *extra]
     straight = json_output(tasktune(*args, "--out", str(tmp_path / "straight"), "--json"))

@@ -168,3 +168,33 @@ def bench_scaling(
     chosen = listed(backends, "--backends", ("pool", "ray"))
     publish_report(run_scaling(chosen, progress=not json_out, executions=executions, runs=runs, budget=budget,
                                points=points), out, json_out)
+
+
+@bench_app.command("transfer")
+def bench_transfer(
+    scenarios: int = typer.Option(10, "--scenarios", min=1, help="Seeded peg-in-hole scenarios (Table 3's list)."),
+    budget: int = typer.Option(40, "--budget", min=1, help="Maximum executions of a BOBYQA process."),
+    force_budget: int = typer.Option(12, "--force-budget", min=1, help="Maximum executions of the force model."),
+    dynamics: str = typer.Option("0.2,0.5", "--dynamics", help="Dynamics factors the robot time is measured at."),
+    seed: int = typer.Option(2024, "--seed", min=0),
+    out: Path = typer.Option(paths.RESULTS / "transfer", "--out", callback=output_directory,
+                             help="Where rows.csv, transfer.json and table.md go."),
+    json_out: JsonOut = False,
+) -> None:
+    """PyBullet's answers in franka-sim (franky-sim's MuJoCo, through franky), and tuning there directly
+    (about 7 s of wall time per franka-sim execution: some 30 min for the default 10 scenarios)."""
+    from ..bench.transfer import run_transfer
+
+    factors = tuple(float(f) for f in listed(dynamics, "--dynamics") if _factor(f, "--dynamics"))
+    report = run_transfer(scenarios, budget, force_budget, seed, factors, out, progress=not json_out)
+    show(report, json_out, lambda r: r["markdown"])
+
+
+def _factor(text: str, option: str) -> bool:
+    try:
+        value = float(text)
+    except ValueError:
+        raise TaskTuneError(f"{option}: expected numbers in (0, 1], got '{text}'") from None
+    if not 0 < value <= 1:
+        raise TaskTuneError(f"{option}: expected numbers in (0, 1], got '{text}'")
+    return True

@@ -36,6 +36,7 @@ class Trial:
     grasp_reward: float | None = None  # what a pick stage is judged on; None (older logs, whole task): reward
     # the execution's force phases (phase -> (history, duration)), for the optimizers that read forces
     forces: dict | None = field(default=None, compare=False, repr=False)
+    robot_time_s: float = 0.0  # the seconds of robot motion the execution took (the cell's clock)
 
     def __post_init__(self) -> None:  # plain Python types, whatever produced them (JSON, numpy)
         if self.aligned is None:
@@ -67,10 +68,10 @@ class Trial:
         failure = None if result.failure is None else str(result.failure)
         if action is None:
             return cls(result.reward, result.grasped, result.collided, result.centered, result.inserted,
-                       result.success, failure, result.wall_time_s, result.aligned)
+                       result.success, failure, result.wall_time_s, result.aligned, robot_time_s=result.sim_time_s)
         a = result.actions[action]
         return cls(a.reward, a.grasped, a.collided, a.centered, a.inserted, a.success, failure,
-                   result.wall_time_s, a.aligned, a.grasp_reward)
+                   result.wall_time_s, a.aligned, a.grasp_reward, robot_time_s=result.sim_time_s)
 
     def as_seen_by(self, goal: str) -> "Trial":
         """The trial a stage with `goal` is told: a pick stage (goal grasped or aligned) is judged on

@@ -118,8 +118,9 @@ class FrankaSimCell(FrankaCell):
     built_in_sources = {"poses": {"sim": SimPoses}, "reset": {"sim": SimReset}}
 
     def __init__(self, spec: TaskSpec, gui: bool = False, visual: bool = False, cell_file=None,
-                 robot: str | None = None, dry_run: bool = False, realtime: float | bool = False):
-        self.spec, self.realtime, self.placements = spec, realtime, {}
+                 robot: str | None = None, dry_run: bool = False, realtime: float | bool = True):
+        self.spec, self.placements = spec, {}
+        self.realtime = realtime  # 1 kHz of simulation per wall second at most: the server sleeps, not spins
         self._jobs: queue.Queue = queue.Queue()
         super().__init__(spec, gui, visual, cell_file, robot, dry_run)
 
