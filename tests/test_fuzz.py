@@ -518,6 +518,7 @@ COMMANDS = {
         "--model": option("--model", [MODEL]),  # read by the entries that need one (none here)
         "--action-models": option("--action-models", bad={"nope=x": "nope", "x": "--action-models"}),
         "--ray": RAY, "--ray-address": RAY_ADDRESS,
+        "--judge": option("--judge", ["truth"], ["sideways"]),
     }),
     # an extra argument would be another model to measure: only an unknown option
     "bench rl": Command(always=("run_dirs",), extra=Arg(bad=((("--nope",), ("--nope",)),)), args={
@@ -544,6 +545,11 @@ COMMANDS = {
         "--workers": option("--workers", ["1"], ["0", "x"]),
         "--set": option("--set", ["forces.recordings.insertion.points=2"], {"grasp.x=9": "grasp.x"}),
         "--out": option("--out", [f"recordings-{UNIQUE}.json"]), "--json": JSON,
+    }),
+    "bench judges": Command(args={
+        "--executions": option("--executions", ["2"], ["0", "x"]),
+        "--seed": option("--seed", ["0"], ["x"]),
+        "--out": option("--out", [f"judges-{UNIQUE}.json"]), "--json": JSON,
     }),
     "bench transfer": Command(args={
         "--scenarios": option("--scenarios", ["1"], ["0", "x"]),

@@ -62,11 +62,11 @@ def default_action_models(task: str) -> str:
     return ACTION_MODELS[task]
 
 
-def default_out(task: str) -> Path:
-    """benchmarks/results/optimizers for peg-in-hole (the paper's Table 3), optimizers-NAME otherwise."""
-    if task == "peg-in-hole":
-        return RESULTS / "optimizers"
-    return RESULTS / f"optimizers-{Path(task).stem}"
+def default_out(task: str, judge: str | None = None) -> Path:
+    """benchmarks/results/optimizers for peg-in-hole (the paper's Table 3), optimizers-NAME otherwise;
+    judged by what the cell senses, the same with -observable."""
+    name = "optimizers" if task == "peg-in-hole" else f"optimizers-{Path(task).stem}"
+    return RESULTS / (name + ("-observable" if judge == "observable" else ""))
 
 
 _evaluators: dict = {}  # per worker process: task -> SerialEvaluator
@@ -74,13 +74,13 @@ _evaluators: dict = {}  # per worker process: task -> SerialEvaluator
 
 def run_one(spec: RunSpec, entry: str) -> dict:
     """One optimization process of the benchmark, in a worker process (its cell kept for the next one)."""
-    task = spec.load()
+    task, cell = spec.load(), spec.cell_choice
     if spec.batch:  # a batch plan runs on workers of its own
-        evaluator = PoolEvaluator(task, spec.batch)
-    elif spec.task not in _evaluators:  # one cell per worker process, built once
-        evaluator = _evaluators[spec.task] = SerialEvaluator(task)
+        evaluator = PoolEvaluator(task, spec.batch, cell=cell)
+    elif (spec.task, cell) not in _evaluators:  # one cell per worker process, built once
+        evaluator = _evaluators[spec.task, cell] = SerialEvaluator(task, cell=cell)
     else:
-        evaluator = _evaluators[spec.task]
+        evaluator = _evaluators[spec.task, cell]
     try:
         summary = optimize(spec, task, evaluator)
     finally:
@@ -148,11 +148,13 @@ def run_benchmark(entries: list[str], runs: int = 20, budget: int = 500, seed: i
                   workers: int = 2, out: Path = RESULTS / "optimizers",
                   task_name: str = "peg-in-hole", progress: bool = True, options: dict | None = None,
                   action_models: dict[str, str] | None = None, ray: bool = False,
-                  ray_address: str | None = None) -> dict:
+                  ray_address: str | None = None, cell=None) -> dict:
+    """`cell`: where the processes execute and who judges them (default PyBullet's truth); rows of another
+    cell or judge belong in another `out`."""
     parsed = {entry: parse_entry(entry, options) for entry in entries}
     task = load_task(task_name)
     cases = scenarios(task, runs, seed)
-    specs = {(e, i): _spec(task, task_name, parsed[e], cases[i], i, budget, action_models) for e in entries
+    specs = {(e, i): _spec(task, task_name, parsed[e], cases[i], i, budget, action_models, cell) for e in entries
              for i in range(runs)}
     out.mkdir(parents=True, exist_ok=True)
     csv_path = out / "runs.csv"
@@ -168,11 +170,11 @@ def run_benchmark(entries: list[str], runs: int = 20, budget: int = 500, seed: i
     return {"csv": str(csv_path), "table": table, "plot": str(out / "executions.png")}
 
 
-def _spec(task, task_name: str, entry: Entry, scenario, run: int, budget: int, action_models) -> RunSpec:
+def _spec(task, task_name: str, entry: Entry, scenario, run: int, budget: int, action_models, cell=None) -> RunSpec:
     if entry.parts and not action_models:
         raise TaskTuneError(f"--optimizers {entry.text}: 'parts+' needs --action-models ACTION=DIR,...")
     return plan(task, task_name, entry, scenario, seed=run, budget=budget,
-                action_models=action_models if entry.parts else None)
+                action_models=action_models if entry.parts else None, cell=cell)
 
 
 def _run_processes(csv_path: Path, todo, specs, same: dict, workers: int, ray: bool, ray_address: str | None,

@@ -9,8 +9,8 @@ import typer
 
 from .. import paths
 from ..errors import TaskTuneError
-from .options import (JsonOut, Ray, RayAddress, SET_HELP, TASK_HELP, action_models, output_directory, output_file,
-                      publish_report, show)
+from .options import (Judge, JsonOut, Ray, RayAddress, SET_HELP, TASK_HELP, action_models, cell_choice,
+                      output_directory, output_file, publish_report, show)
 
 bench_app = typer.Typer(no_args_is_help=True, help="Benchmarks (speed, agreement, optimizers, models, soak).")
 
@@ -60,6 +60,7 @@ def bench_optimizers(
                                              "'parts+' entries (each part's insertion model)."),
     ray: Ray = False,
     ray_address: RayAddress = None,
+    judge: Judge = None,
 ) -> None:
     """Table 3 of the paper, extended: executions to centering and to success on the same scenarios."""
     from ..bench.optimizers import default_action_models, default_entries, default_out, run_benchmark
@@ -70,7 +71,8 @@ def bench_optimizers(
     entries = list(listed(optimizers_ or default_entries(task), "--optimizers"))
     if not action_models_ and any(e.startswith("parts+") for e in entries):
         action_models_ = [default_action_models(task)]
-    report = run_benchmark(entries, runs=runs, budget=budget, seed=seed, workers=workers, out=out or default_out(task),
+    report = run_benchmark(entries, runs=runs, budget=budget, seed=seed, workers=workers,
+                           out=out or default_out(task, judge), cell=cell_choice("pybullet", judge=judge),
                            task_name=task, options={name: {"model": str(model)} for name in registry.names()
                                                     if model is not None and "model" in registry.required_options(name)},
                            ray=ray, ray_address=ray_address,
@@ -168,6 +170,20 @@ def bench_scaling(
     chosen = listed(backends, "--backends", ("pool", "ray"))
     publish_report(run_scaling(chosen, progress=not json_out, executions=executions, runs=runs, budget=budget,
                                points=points), out, json_out)
+
+
+@bench_app.command("judges")
+def bench_judges(
+    executions: int = typer.Option(500, "--executions", min=1, help="Random executions on the boundary of success."),
+    seed: int = typer.Option(0, "--seed", min=0),
+    out: Path = typer.Option(paths.RESULTS / "judges.json", "--out", callback=output_file,
+                             help="Where the report is written."),
+    json_out: JsonOut = False,
+) -> None:
+    """The observable judge (a real cell's senses) against the truth judge (PyBullet's ground truth)."""
+    from ..bench.judges import run_judge_agreement
+
+    publish_report(run_judge_agreement(executions, seed, progress=not json_out), out, json_out)
 
 
 @bench_app.command("transfer")
