@@ -113,3 +113,29 @@ def test_a_killed_optimization_on_franka_sim_resumes_to_success_with_every_execu
     indices = [json.loads(line)["i"] for line in log_lines(run)[1:]]
     assert indices == list(range(1, len(indices) + 1)) and len(indices) > before
     assert report["success"] and report["executions_to_success"] <= 12
+
+
+def test_the_example_cell_file_is_valid_and_places_the_task_frame():
+    from pathlib import Path
+
+    from tasktune.cell.franka.cellfile import load_cell_file
+
+    config = load_cell_file(Path(__file__).resolve().parents[1] / "examples" / "franka-cell.yaml")
+    assert config.robot == "172.16.0.2" and config.sources.poses == "file"
+    moved = config.task_frame.model_copy(update={"position": (0.1, 0.2, 0.0), "yaw": np.pi / 2})
+    assert np.allclose(moved.to_base([0.5, 0.0, 0.1]), [0.1, 0.7, 0.1])
+    assert np.allclose(moved.from_base(moved.to_base([0.3, -0.2, 0.05])), [0.3, -0.2, 0.05])
+    assert config.workspace.outside([0.5, 0.0, -0.01]) and not config.workspace.outside([0.5, 0.0, 0.1])
+
+
+def test_the_transfer_summary_counts_what_its_rows_say():
+    from tasktune.bench.transfer import markdown, summarize
+
+    rows = [{"part": "b", "cell": "franka-sim", "judge": "observable", "scenario": str(i), "entry": "bobyqa:stages",
+             "success": str(i < 3), "executions": "9", "executions_to_success": str(5 + i) if i < 3 else "",
+             "robot_time_to_success_s": str(20.0 + i) if i < 3 else "", "robot_time_s": "40"} for i in range(4)]
+    report = summarize(rows, 4) | {"robot_time_per_execution_s": {"0.2": 4.8}}
+    (part,) = report["parts"]
+    assert part["success_rate"] == 0.75 and part["executions_to_success_median"] == 6.0
+    assert part["robot_time_to_success_median_s"] == 21.0
+    assert "| (b) BOBYQA by stages | franka-sim | observable | 4 | 75 % | 6.0 | 21.0 s |" in markdown(report)

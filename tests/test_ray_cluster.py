@@ -67,10 +67,10 @@ def cluster(tmp_path_factory):
     yield {"address": address, "pgid": head.pid, "env": {**LOOPBACK, "HOME": str(temp)}}
     os.killpg(head.pid, signal.SIGTERM)
     try:
-        head.wait(timeout=30)
+        head.wait(timeout=5)  # a head that ignores SIGTERM is killed below, with the rest of its group
     except subprocess.TimeoutExpired:
         pass
-    for _ in range(50):
+    for _ in range(10):
         if not group_pids(head.pid):
             break
         time.sleep(0.2)
