@@ -33,8 +33,7 @@ def optimize(
     mode: Optional[str] = typer.Option(None, "--mode", help=MODE_HELP),
     batch: Optional[int] = typer.Option(None, "--batch", min=1, help=BATCH_HELP),
     workers: int = typer.Option(1, "--workers", min=1, help=WORKERS_HELP),
-    ray: Ray = False,
-    ray_address: RayAddress = None,
+    ray: Ray = False, ray_address: RayAddress = None,
     set_: TaskOverrides = [],
     out: Optional[Path] = typer.Option(None, "--out", callback=output_directory, help=OUT_HELP),
     resume: Optional[Path] = typer.Option(None, "--resume", help="Continue the run in this directory."),
@@ -42,10 +41,8 @@ def optimize(
     warm_start: Optional[Path] = typer.Option(None, "--warm-start", help=WARM_HELP),
     action_model: list[str] = typer.Option([], "--action-model", help=ACTION_MODEL_HELP),
     cell: Cell = "pybullet",
-    cell_file: CellFile = None,
-    robot: Robot = None,
-    judge: Judge = None,
-    json_out: JsonOut = False,
+    cell_file: CellFile = None, robot: Robot = None,
+    judge: Judge = None, json_out: JsonOut = False,
 ) -> None:
     """Find parameters that make the task succeed, from a programming error and a vision error."""
     from ..optim import plan, session
