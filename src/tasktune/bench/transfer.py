@@ -36,18 +36,8 @@ COLUMNS = ["part", "cell", "judge", "scenario", "entry", "success", "executions"
 FORCE_MODEL = MODELS / "peg-in-hole-forces"
 
 
-def _robot_times(records) -> tuple[float | None, float]:
-    """Seconds of robot motion up to the first success (None: never), and over the whole run."""
-    total, to_success = 0.0, None
-    for record in records:
-        total += record.task.robot_time_s
-        if to_success is None and record.task.success:
-            to_success = total
-    return to_success, total
-
-
 def _row(part: str, cell: CellChoice, scenario: int, entry: str, summary) -> dict:
-    to_success, total = _robot_times(summary.records)
+    to_success, total = summary.robot_time_to_success_s, sum(r.task.robot_time_s for r in summary.records)
     return {"part": part, "cell": cell.name, "judge": cell.judge or "truth", "scenario": scenario, "entry": entry,
             "success": summary.success, "executions": summary.executions,
             "executions_to_success": summary.executions_to_success,
@@ -98,8 +88,8 @@ class Transfer:
         self.write({"part": part, "cell": self.cells[cell].name, "judge": self.cells[cell].judge or "truth",
                     "scenario": i, "entry": "found in pybullet", "success": result.success, "executions": 1,
                     "executions_to_success": 1 if result.success else None,
-                    "robot_time_to_success_s": round(result.sim_time_s, 2) if result.success else None,
-                    "robot_time_s": round(result.sim_time_s, 2)})
+                    "robot_time_to_success_s": round(result.robot_time_s, 2) if result.success else None,
+                    "robot_time_s": round(result.robot_time_s, 2)})
 
     def close(self) -> None:
         for evaluator in self.evaluators.values():
@@ -148,7 +138,7 @@ def robot_time_by_dynamics(factors: tuple[float, ...], out: Path, executions: in
         cell_file = out / f"cell-dynamics-{factor:g}.yaml"
         cell_file.write_text(yaml.safe_dump({"dynamics": float(factor)}))
         with Executor(task, cell=CellChoice.of("franka-sim", "observable", cell_file=str(cell_file))) as executor:
-            times[f"{factor:g}"] = round(float(np.median([executor.execute(None, (0.0, 0.0)).sim_time_s
+            times[f"{factor:g}"] = round(float(np.median([executor.execute(None, (0.0, 0.0)).robot_time_s
                                                           for _ in range(executions)])), 2)
     return times
 

@@ -48,11 +48,27 @@ class Probe:
     axis_limits: tuple[float, ...] | None = None  # |Fx| |Fy| |Fz| |Tx| |Ty| |Tz|
 
 
+@dataclass(frozen=True)
+class Spiral:
+    """A force-guided Archimedean spiral from where the last motion ended: pressed with `force` along
+    `axis`, `pitch` per turn at `speed`; it ends "found" once the TCP sank `found_depth` along the axis,
+    "gave_up" at `max_radius` or after `time_limit`, "guard" beyond `force_limit`."""
+
+    axis: np.ndarray  # unit vector
+    pitch: float
+    max_radius: float
+    speed: float
+    force: float
+    found_depth: float
+    time_limit: float
+    force_limit: float
+
+
 @dataclass
 class Event:
     """How a motion ended: "arrived", "guard" (the wrench limit, `value` its force), "unreachable"
-    (`value` the distance left), "stopped" (a probe met its limit at `position`), "no_contact", or "done"
-    (the gripper, `value` its width). `collisions`: contacts that appeared on the way."""
+    (`value` the distance left), "stopped" (a probe met its limit at `position`), "no_contact", "done"
+    (the gripper, `value` its width), "found" or "gave_up" (a spiral search, `value` its radius). `collisions`: contacts that appeared on the way."""
 
     kind: str
     value: float = 0.0
@@ -64,6 +80,16 @@ class Event:
 class Motion(Protocol):
     def tick(self) -> Event | None:
         """One control period; the event that ended the motion, or None while it runs."""
+
+
+class Ended:
+    """A motion that has already ended (a dry cell's, or a skill with nothing to do)."""
+
+    def __init__(self, event: Event):
+        self.event = event
+
+    def tick(self) -> Event:
+        return self.event
 
 
 @runtime_checkable
@@ -107,6 +133,8 @@ class Cell(Protocol):
     def move(self, path: Path, holding: str | None) -> Motion: ...
 
     def probe(self, probe: Probe) -> Motion: ...
+
+    def search(self, spiral: Spiral) -> Motion: ...
 
     def gripper(self, width: float, force: float, timeout: float) -> Motion: ...
 

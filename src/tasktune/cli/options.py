@@ -12,7 +12,7 @@ import typer
 
 from ..errors import TaskTuneError
 
-TASK_HELP = "A built-in task name (peg-in-hole, peg-grasp, assembly) or a path to a task file."
+TASK_HELP = "A built-in task name (peg-in-hole, peg-in-hole-search, peg-grasp, assembly) or a path to a task file."
 SET_HELP = "Override a parameter (grasp.x=0.004) or a task-file field (objects.hole.radius=0.031)."
 VISION_HELP = ("Detected minus true position, X,Y in metres (the task's vision object) or NAME=X,Y (repeat it for "
                "several objects); 'sample' or 'none'.")

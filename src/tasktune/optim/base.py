@@ -68,10 +68,10 @@ class Trial:
         failure = None if result.failure is None else str(result.failure)
         if action is None:
             return cls(result.reward, result.grasped, result.collided, result.centered, result.inserted,
-                       result.success, failure, result.wall_time_s, result.aligned, robot_time_s=result.sim_time_s)
+                       result.success, failure, result.wall_time_s, result.aligned, robot_time_s=result.robot_time_s)
         a = result.actions[action]
         return cls(a.reward, a.grasped, a.collided, a.centered, a.inserted, a.success, failure,
-                   result.wall_time_s, a.aligned, a.grasp_reward, robot_time_s=result.sim_time_s)
+                   result.wall_time_s, a.aligned, a.grasp_reward, robot_time_s=result.robot_time_s)
 
     def as_seen_by(self, goal: str) -> "Trial":
         """The trial a stage with `goal` is told: a pick stage (goal grasped or aligned) is judged on

@@ -131,6 +131,8 @@ class RunSummary:
     scenario: dict[str, Any]
     wall_time_s: float
     records: list[Record] = field(repr=False, default_factory=list)
+    robot_time_to_success_s: float | None = None  # seconds of robot motion up to the first success
+    cycle_time_s: float | None = None  # the robot time of one execution of the answer (its best record)
 
     def as_dict(self) -> dict[str, Any]:
         data = asdict(self)
@@ -153,8 +155,19 @@ def summarize(spec: RunSpec, records: list[Record], wall_time: float) -> RunSumm
         wall_time_to_success_s=next((r.elapsed_s for r in records if r.task.success), None),
         best_reward=best.task.reward if best else float("nan"),
         best_params=best.params if best else {}, scenario=spec.scenario, wall_time_s=wall_time,
-        records=records,
+        records=records, robot_time_to_success_s=robot_time_to(records, "success"),
+        cycle_time_s=round(best.task.robot_time_s, 4) if best else None,
     )
+
+
+def robot_time_to(records: list[Record], flag: str) -> float | None:
+    """Seconds of robot motion over the executions up to the first with `flag` (None: never)."""
+    total = 0.0
+    for record in records:
+        total += record.task.robot_time_s
+        if getattr(record.task, flag):
+            return round(total, 4)
+    return None
 
 
 Progress = Callable[[Record, list[Record]], None]

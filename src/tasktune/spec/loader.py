@@ -15,7 +15,7 @@ from pydantic import ValidationError
 
 from ..errors import TaskFileError
 from .params import Parameter, ParameterSpace, outside_bounds
-from .schema import (GripperSpec, Hole, MoveToSpec, StageSpec, TaskSpec, fit_clearance, has_cavity,
+from .schema import (GripperSpec, Hole, MoveToSpec, SearchSpec, StageSpec, TaskSpec, fit_clearance, has_cavity,
                      object_half_width)
 
 
@@ -178,7 +178,8 @@ def _is_union_tag(loc: tuple, i: int) -> bool:
     return i >= 2 and loc[i - 2] in ("objects", "skills") and loc[i] in _UNION_TAGS
 
 
-_UNION_TAGS = {"cylinder", "box", "cone", "sphere", "prism", "container", "hole", "move_to", "gripper", "tactile"}
+_UNION_TAGS = {"cylinder", "box", "cone", "sphere", "prism", "container", "hole", "move_to", "gripper", "tactile",
+               "search"}
 
 
 def _cross_check(spec: TaskSpec, source: str) -> None:
@@ -222,6 +223,8 @@ def _cross_check(spec: TaskSpec, source: str) -> None:
         for s, skill in enumerate(action.skills):
             where = f"actions.{a}.skills.{s}"
             if isinstance(skill, MoveToSpec) and skill.frame not in ("world", "tcp") and skill.frame not in objects:
+                raise TaskFileError(source, f"{where}.frame", f"unknown frame '{skill.frame}'")
+            if isinstance(skill, SearchSpec) and skill.frame is not None and skill.frame not in objects:
                 raise TaskFileError(source, f"{where}.frame", f"unknown frame '{skill.frame}'")
             check = getattr(skill, "depth_check", None)
             if check is not None and check.frame not in objects:
@@ -276,6 +279,8 @@ def _value_fields(skill) -> list[tuple[str, tuple]]:
     """The arguments of a skill that may name a parameter instead of giving a number."""
     if isinstance(skill, MoveToSpec):
         return [("offset", skill.offset), ("rotation", skill.rotation)]
+    if isinstance(skill, SearchSpec):
+        return [(name, (getattr(skill, name),)) for name in ("pitch", "max_radius", "speed", "force", "found_depth")]
     return []
 
 

@@ -294,7 +294,28 @@ class TactileSpec(_Skill):
         return self
 
 
-SkillSpec = Annotated[Union[MoveToSpec, GripperSpec, TactileSpec], Field(discriminator="skill")]
+class SearchSpec(_Skill):
+    """A force-guided Archimedean spiral pressed along the insertion axis, as robot controllers ship it
+    (after a jammed insertion): the part is pressed with `force` and moved along a spiral of `pitch` per
+    turn at `speed`; it is found when it sinks `found_depth` below where it met the surface, and the
+    search gives up at `max_radius` or after `time_limit`. `frame` and `max_height`: a part already that
+    low (an insertion that did not jam) needs no search. Numbers may name parameters, to be tuned."""
+
+    skill: Literal["search"]
+    axis: Vec3 = (0.0, 0.0, -1.0)
+    pitch: Value = 0.001  # m per turn
+    max_radius: Value = 0.006  # m
+    speed: Value = 0.01  # m/s along the spiral
+    force: Value = 8.0  # N pressed along the axis
+    found_depth: Value = 0.004  # m below the contact
+    time_limit: PositiveFloat = 20.0  # s
+    force_limit: PositiveFloat = 40.0  # N: more stops the search (it must not force the part)
+    frame: str | None = None
+    max_height: float | None = None
+    of: Literal["tcp", "part"] = "part"
+
+
+SkillSpec = Annotated[Union[MoveToSpec, GripperSpec, TactileSpec, SearchSpec], Field(discriminator="skill")]
 
 
 # ----------------------------------------------------------------------------- actions and task

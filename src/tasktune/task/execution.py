@@ -102,12 +102,13 @@ class Executor:
         self.board.set(CONTEXT, ctx)
         try:
             self._run(ctx, until_action)
+            robot_time = cell.time  # the motions' seconds, before released parts settle
             cell.settle()
         finally:
             recorder.detach()
             for each in cameras:
                 cell.unwatch(each)
-        return self._result(ctx, values, errors, recorder, start)
+        return self._result(ctx, values, errors, recorder, start, robot_time)
 
     def rehearse(self, values: dict[str, float], errors: dict[str, np.ndarray], until_action: int | None = None) -> list[str]:
         """The execution planned on the cell's dry twin, nothing moved; the commands it would send. A target
@@ -145,7 +146,7 @@ class Executor:
                 root.stop(Status.FAILURE)
                 return
 
-    def _result(self, ctx, values, errors, recorder, start) -> ExecutionResult:
+    def _result(self, ctx, values, errors, recorder, start, robot_time: float) -> ExecutionResult:
         spec, cell = self.task.spec, self.cell
         if ctx.view is not cell.truth:
             ctx.view.finish(ctx.actions)
@@ -159,7 +160,7 @@ class Executor:
             vision_errors={k: v.tolist() for k, v in errors.items()}, actions=outcomes, failure=ctx.failure,
             object_poses=ctx.view.final_poses(), forces=recorder.histories, judge=self.judge, truth_actions=truth,
             force_sample_rate=spec.physics.force_sample_rate, phases=self.phase_histories(recorder),
-            sim_steps=cell.steps, sim_time_s=cell.time, wall_time_s=time.perf_counter() - start,
+            sim_steps=cell.steps, sim_time_s=cell.time, wall_time_s=time.perf_counter() - start, robot_time_s=robot_time,
         )
 
     def phase_histories(self, recorder: ForceRecorder) -> dict[str, tuple[np.ndarray, float]]:

@@ -27,6 +27,7 @@ class ExecutionResult:
     sim_steps: int
     sim_time_s: float
     wall_time_s: float
+    robot_time_s: float = 0.0  # seconds of motion on the cell's clock, from the first move to the last
     judge: str = "truth"  # which judge decided: the simulator's truth, or what the cell senses
     truth_actions: list[ActionOutcome] | None = None  # beside an observable judge on a simulator: the truth's
 
@@ -88,6 +89,7 @@ class ExecutionResult:
             ],
             "sim_steps": self.sim_steps,
             "sim_time_s": round(self.sim_time_s, 4),
+            "robot_time_s": round(self.robot_time_s, 4),
             "wall_time_s": round(self.wall_time_s, 4),
             **({} if self.truth_actions is None else {"judge": self.judge, "truth": self.truth_record()}),
         }

@@ -14,9 +14,9 @@ import py_trees
 from py_trees.common import Access, Status
 from scipy.spatial.transform import Rotation
 
-from ..cell.protocol import Event, Path, Probe
+from ..cell.protocol import Ended, Event, Path, Probe, Spiral
 from ..spec.geometry import MIN_OBJECT_WIDTH, OPENING, in_frame
-from ..spec.schema import GripperSpec, MoveToSpec, TactileSpec
+from ..spec.schema import GripperSpec, MoveToSpec, SearchSpec, TactileSpec
 
 TOOL_DOWN = Rotation.from_euler("x", np.pi)  # the gripper pointing down, fingers closing along world y
 CONTEXT = "context"  # the blackboard key (in the executor's namespace) holding the execution's context
@@ -163,12 +163,7 @@ class TactileMovement(Skill):
         if check is not None and self.ctx.action is not None:
             self.ctx.action.stopped_at = np.asarray(event.position, dtype=float).copy()
         if check is not None:
-            frame, _ = self.ctx.detected_frame(check.frame)
-            height = event.position[2] - frame[2]
-            what = ""
-            grasp_height = self.ctx.action.grasp_height if self.ctx.action is not None else None
-            if check.of == "part" and grasp_height is not None:
-                height, what = height - grasp_height, "part "
+            height, what = height_above(self.ctx, check.frame, check.of, event.position)
             if height > check.max_height:
                 return self.failed(
                     f"jammed: {what}stopped {100 * height:.1f} cm above {check.frame}, "
@@ -177,4 +172,41 @@ class TactileMovement(Skill):
         return Status.SUCCESS
 
 
-SKILLS = {"move_to": MoveTo, "gripper": GripperOperation, "tactile": TactileMovement}
+def height_above(ctx, frame_name: str, of: str, position: np.ndarray) -> tuple[float, str]:
+    """How high the TCP (or, `of` "part", the held part's base, reckoned from the grasp height) is above a
+    detected frame, and what was measured ("" or "part ")."""
+    frame, _ = ctx.detected_frame(frame_name)
+    height = float(position[2] - frame[2])
+    grasp_height = ctx.action.grasp_height if ctx.action is not None else None
+    if of == "part" and grasp_height is not None:
+        return height - grasp_height, "part "
+    return height, ""
+
+
+class Search(Skill):
+    """A force-guided spiral after a jammed insertion (schema.SearchSpec); nothing to do when the part is
+    already as low as `max_height` above `frame`."""
+
+    spec: SearchSpec
+
+    def start(self):
+        ctx, spec = self.ctx, self.spec
+        here = self.cell.commanded_tcp()[0]
+        if spec.frame is not None and height_above(ctx, spec.frame, spec.of, here)[0] <= spec.max_height:
+            return Ended(Event("found", 0.0, position=here))
+        axis = np.asarray(spec.axis, dtype=float)
+        values = [ctx.value(v) for v in (spec.pitch, spec.max_radius, spec.speed, spec.force, spec.found_depth)]
+        return self.cell.search(Spiral(axis / np.linalg.norm(axis), *values, spec.time_limit, spec.force_limit))
+
+    def finish(self, event: Event) -> Status:
+        spec = self.spec
+        if event.kind == "guard":
+            return self.failed(f"wrist force {event.value:.1f} N > {spec.force_limit:g} N while searching")
+        if event.kind == "gave_up":
+            return self.failed(f"not found: gave up at a radius of {1000 * event.value:.1f} mm")
+        if self.ctx.action is not None and event.position is not None:
+            self.ctx.action.stopped_at = np.asarray(event.position, dtype=float).copy()
+        return Status.SUCCESS
+
+
+SKILLS = {"move_to": MoveTo, "gripper": GripperOperation, "tactile": TactileMovement, "search": Search}

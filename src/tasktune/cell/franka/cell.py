@@ -20,7 +20,7 @@ from scipy.spatial.transform import Rotation
 from ...errors import TaskTuneError
 from ...spec.geometry import MIN_OBJECT_WIDTH, OPENING
 from ...spec.schema import TaskSpec
-from ..protocol import CellError, Event, Path, Probe
+from ..protocol import CellError, Ended, Event, Path, Probe
 from .cellfile import CellFile, CellFileError, load_cell_file
 from .sources import make_source
 
@@ -61,16 +61,6 @@ class _Motion:
             cell.halt()
             return event
         return self.finish() if cell.motion_done() else None
-
-
-class _Done:
-    """A motion that has already ended (the dry cell's)."""
-
-    def __init__(self, event: Event):
-        self.event = event
-
-    def tick(self) -> Event:
-        return self.event
 
 
 class FrankaCell:
@@ -208,7 +198,7 @@ class FrankaCell:
         self._target = (np.asarray(targets[-1], dtype=float), np.asarray(path.orientation, dtype=float))
         self.commands.append(f"move through {[np.round(p, 4).tolist() for p in targets]}")
         if self.dry:
-            return _Done(Event("arrived"))
+            return Ended(Event("arrived"))
         import franky
 
         fastest = max(path.speeds) if path.speeds else 1.0
@@ -239,7 +229,7 @@ class FrankaCell:
         self.commands.append(f"probe from {np.round(start, 4).tolist()} to {np.round(end, 4).tolist()} "
                              f"until {probe.force_limit} N")
         if self.dry:
-            return _Done(Event("stopped", position=end))
+            return Ended(Event("stopped", position=end))
         import franky
 
         orientation = self._target[1]
@@ -276,6 +266,9 @@ class FrankaCell:
             self.sample()
         return left
 
+    def search(self, spiral):
+        raise CellError("the spiral search is not available on the Franka cell yet (PyBullet only)")
+
     def _travel(self, start: np.ndarray, direction: np.ndarray, distance: float) -> float:
         """How far a probe may go: its distance, or up to the workspace's boundary (where it meets no contact)."""
         space, limit = self.config.workspace, distance
@@ -290,7 +283,7 @@ class FrankaCell:
         self.commands.append(f"gripper to {width:.3f} m with {force:g} N")
         if self.dry:
             self._width = OPENING if width >= OPENING / 2 else OPENING / 2  # something is assumed held
-            return _Done(Event("done", self._width))
+            return Ended(Event("done", self._width))
         hand = self.gripper_
         if width >= self.gripper_width():
             future = self._call(lambda: hand.move_async(min(width, hand.max_width), GRIPPER_SPEED))

@@ -10,7 +10,7 @@ import numpy as np
 from ...spec.schema import Hole, ObjectSpec, TaskSpec
 from ..protocol import CellError, Path, Probe
 from .bullet import pb
-from .motions import GripperMove, Move, ProbeMove
+from .motions import GripperMove, Move, ProbeMove, SpiralMove
 from .robot import Panda
 from .shapes import build_shapes
 from .world import World
@@ -131,6 +131,9 @@ class PyBulletCell:
 
     def probe(self, probe: Probe) -> ProbeMove:
         return ProbeMove(self, probe)
+
+    def search(self, spiral) -> SpiralMove:
+        return SpiralMove(self, spiral)
 
     def gripper(self, width: float, force: float, timeout: float) -> GripperMove:
         return GripperMove(self, width, force, timeout)

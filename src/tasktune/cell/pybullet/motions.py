@@ -196,6 +196,90 @@ class ProbeMove(Stepper):
         return None
 
 
+class SpiralMove(Stepper):
+    """A spiral search (protocol.Spiral) by taps: from where the last motion ended, the part goes round an
+    Archimedean spiral of the given pitch, one pitch apart, backed off LIFT between taps (dragged along
+    the rim, a part pivots in the fingers), and at every point presses down until the tared wrench along
+    the axis reaches the force. It is found once it sinks `found_depth` below where the last tap met
+    the surface (a part that slips in the fingers under the taps only creeps down)."""
+
+    LIFT = 0.0015  # m above the contact while moving to the next point
+    TAP_SPEED = 0.02  # m/s down and up
+
+    def __init__(self, cell, spiral):
+        super().__init__(cell)
+        self.spiral = spiral
+        self.contact, self.orientation = (np.asarray(v, dtype=float) for v in cell.robot.tcp_target)
+        axis = spiral.axis
+        side = np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0])
+        self.u = side / np.linalg.norm(side)
+        self.v = np.cross(axis, self.u)
+        self.depth, self.theta, self.radius, self.goal = 0.0, 0.0, 0.0, 0.0
+        self.phase, self.tare = "rise", None
+        self.surface = 0.0  # how deep the last tap met the surface (a part pressed up in the fingers sinks slowly)
+
+    def _pose_at(self, t: float):
+        offset = self.radius * (np.cos(self.theta) * self.u + np.sin(self.theta) * self.v)
+        return self.contact + offset + self.spiral.axis * self.depth, self.orientation
+
+    def _hold(self, event: Event) -> Event:
+        robot = self.cell.robot
+        position, orientation = robot.tcp_pose()
+        robot.command_joints(robot.track(position, orientation))
+        event.position = position
+        return event
+
+    def _next_point(self) -> None:
+        """One pitch further along the spiral r = b θ (b = pitch / 2π)."""
+        b = self.spiral.pitch / (2 * np.pi)
+        self.goal += self.spiral.pitch / max(np.hypot(b * self.goal, b), 1e-9)
+
+    def _plan(self, dt: float) -> None:
+        """This tick's setpoint: up, across to the next point, or down until the force."""
+        spiral = self.spiral
+        if self.phase == "rise":
+            self.depth -= self.TAP_SPEED * dt
+            if self.depth <= -self.LIFT:
+                self.tare, self.phase = self.cell.wrench().copy(), "across"
+                self._next_point()
+        elif self.phase == "across":
+            b = spiral.pitch / (2 * np.pi)
+            self.theta = min(self.goal, self.theta + spiral.speed * dt / max(np.hypot(self.radius, b), 1e-9))
+            self.radius = b * self.theta
+            if self.theta >= self.goal:
+                self.phase = "down"
+        else:
+            self.depth += self.TAP_SPEED * dt
+        return None
+
+    def _tapped(self) -> Event | None:
+        """After every physics step of a descent: the force reached (a tap), or the limit."""
+        if self.phase != "down":
+            return None
+        force = self.cell.wrench() - self.tare
+        if np.linalg.norm(force[:3]) > self.spiral.force_limit:
+            return self._hold(Event("guard", float(np.linalg.norm(force[:3]))))
+        if abs(float(np.dot(force[:3], self.spiral.axis))) >= self.spiral.force:
+            return Event("tap")
+        return None
+
+    def tick(self) -> Event | None:
+        spiral, dt = self.spiral, self.cell.spec.physics.steps_per_tick * self.cell.world.dt
+        self._plan(dt)
+        event = self.advance(self._pose_at, self._tapped)
+        sunk = float(np.dot(self.cell.robot.tcp_pose()[0] - self.contact, spiral.axis))
+        if event is not None and event.kind == "tap":  # the surface here; hold the depth, then back off
+            self.depth = self.surface = sunk
+            self.phase, event = "rise", None
+        if event is not None:
+            return event
+        if sunk >= self.surface + spiral.found_depth:  # sank below the last tap's surface: in the hole
+            return self._hold(Event("found", self.radius))
+        if self.radius > spiral.max_radius or self.t > spiral.time_limit:
+            return self._hold(Event("gave_up", self.radius))
+        return None
+
+
 class GripperMove(Stepper):
     """The fingers to a width with a force, until they arrive, stall or the timeout ends it."""
 
