@@ -376,6 +376,9 @@ OTHER_REPORTS = [
     ("Simulator faults: the soak test", paths.SOAK_JSON, "tasktune bench soak --executions 10000"),
     ("A standard client: RL Zoo", paths.ZOO / "report.json", "tasktune bench zoo"),
     ("Force recordings: wall time", paths.RECORDINGS_JSON, "tasktune bench record"),
+    ("The observable judge against the truth judge", paths.RESULTS / "judges.json", "tasktune bench judges"),
+    ("Transfer: PyBullet's answers in franka-sim (franky-sim's MuJoCo, through franky)",
+     paths.RESULTS / "transfer" / "transfer.json", "tasktune bench transfer"),
 ]
 
 
