@@ -54,7 +54,8 @@ def test_the_nominal_peg_in_hole_succeeds_and_a_4_mm_vision_error_fails(franka_s
     assert result.sim_time_s > 1.0  # the robot's own clock: seconds of motion
     result = franka_sim.execute(None, (0.004, 0.0))
     assert not peg_on_the_floor(franka_sim.cell)
-    assert not result.success and "jammed" in str(result.failure)
+    # on the rim: the insertion stops high ("jammed"), or, when the host polls late, the force limit stops it
+    assert not result.success and ("jammed" in str(result.failure) or "force limit" in str(result.failure))
     assert not result.truth_record()["success"]
 
 
@@ -66,7 +67,7 @@ def test_the_force_limit_stops_a_jam_and_the_next_execution_runs(tmp_path):
         assert "force limit" in str(jammed.failure) and not jammed.success
         assert not peg_on_the_floor(executor.cell)
         again = executor.execute(None, (0.004, 0.0))  # the robot was stopped, and runs the next one
-        assert again.sim_time_s > 1.0 and "force limit" in str(again.failure)
+        assert again.robot_time_s > 1.0 and "force limit" in str(again.failure), again.failure
 
 
 def test_a_target_outside_the_workspace_is_refused_before_any_motion(tmp_path):

@@ -121,7 +121,8 @@ def run_transfer(count: int = 10, budget: int = 40, force_budget: int = 12, seed
                     if bench.done("c", cell, i) is None:
                         bench.optimized("c", cell, i, case, force_entry, force_budget)
                 bar.advance(job)
-        report = summarize(bench.rows, count) | {"robot_time_per_execution_s": robot_time_by_dynamics(dynamics, out)}
+        rows = [r for r in bench.rows if int(r["scenario"]) < count]
+        report = summarize(rows, count) | {"robot_time_per_execution_s": robot_time_by_dynamics(dynamics, out)}
     finally:
         bench.close()
     report["markdown"] = markdown(report)

@@ -29,6 +29,7 @@ CONNECT_TIMEOUT = 5.0  # s
 GRIPPER_SPEED = 0.05  # m/s
 SETTLE_TIME = 1.5  # s a finished motion may take to come to rest near its target
 SETTLE_TOLERANCE = 0.0005  # m: where it comes to rest (a simulated arm lags its trajectory by millimetres)
+MOTION_WALL_LIMIT = 120.0  # s of wall time: a motion still running then means the robot is not answering
 BACK_OFF = 0.001  # m a stopped probe backs off from its contact
 HELD_MARGIN = 0.005  # m: fingers closer than this to fully open hold nothing
 
@@ -46,9 +47,13 @@ class _Motion:
 
     def __init__(self, cell: "FrankaCell", finish: Callable[[], Event], guard: Callable[[np.ndarray], Event | None]):
         self.cell, self.finish, self.guard = cell, finish, guard
+        self.deadline = time.monotonic() + MOTION_WALL_LIMIT
 
     def tick(self) -> Event | None:
         cell = self.cell
+        if time.monotonic() > self.deadline:
+            cell.halt()
+            raise RobotError(f"the robot at {cell.host} did not finish a motion within {MOTION_WALL_LIMIT:g} s")
         time.sleep(cell.config.control_period)
         wrench = cell.sample()
         force = float(np.linalg.norm(wrench[:3]))
@@ -185,7 +190,7 @@ class FrankaCell:
 
         self._call(self.robot.stop)
         try:
-            self.robot.join_motion(1.0)
+            self.robot.join_motion(5.0)
         except franky.ControlException:
             pass
 
@@ -316,6 +321,11 @@ class FrankaCell:
         return MIN_OBJECT_WIDTH <= self.gripper_width() <= OPENING - HELD_MARGIN
 
     def problem(self) -> str | None:
+        """A stopped robot, or an execution past the task's time (a motion that never ends)."""
+        limit = self.spec.physics.max_sim_time
+        if self.fault is None and not self.dry and self.time > limit:
+            self.halt()
+            self.fault = f"timeout after {limit:g} s of robot time"
         return self.fault
 
     def rehearse(self, dry: bool) -> None:
@@ -337,10 +347,13 @@ class FrankaCell:
             return
         import franky
 
-        if self.robot.has_errors:
-            self._call(self.robot.recover_from_errors)
         self._call(lambda: self.gripper_.move(OPENING, GRIPPER_SPEED))
-        self._call(lambda: self.robot.move(franky.CartesianMotion(self._affine(*self._target))))
+        home = franky.CartesianMotion(self._affine(*self._target))
+        try:
+            self._call(lambda: self.robot.move(home))
+        except CellError:  # a stop (the force limit's, a guard's) left its motion aborted: recover, go again
+            self._call(self.robot.recover_from_errors)
+            self._call(lambda: self.robot.move(home))
         self.resetter.reset(self)
         self.poses.refresh()
         self._width = self.gripper_width()

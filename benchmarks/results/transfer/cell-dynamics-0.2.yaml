@@ -1,0 +1,1 @@
+dynamics: 0.2
