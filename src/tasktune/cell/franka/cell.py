@@ -213,8 +213,8 @@ class FrankaCell:
                      for p, speed in zip(targets, path.speeds or [fastest] * len(targets))]
         self.tare = self.wrench_source.read()
         self._call(lambda: self.robot.move(franky.CartesianWaypointMotion(waypoints), asynchronous=True))
-        target, last = self._target[0], np.linalg.norm(np.asarray(targets[-1]) - path.waypoints[-2]) \
-            if len(path.waypoints) > 1 else 0.0
+        target = self._target[0]
+        last = float(np.linalg.norm(target - path.waypoints[-2])) if len(path.waypoints) > 1 else 0.0
 
         def guard(wrench):
             near = np.linalg.norm(self.tcp()[0] - target) <= last + path.tolerance
@@ -311,10 +311,10 @@ class FrankaCell:
         return self._width if self.dry else float(self._call(lambda: self.gripper_.width))
 
     def detected_frame(self, name: str, vision_error, moved: bool) -> tuple[np.ndarray, float]:
-        """Where the vision source sees the object (a real detection carries its own error)."""
+        """Where the pose source sees the object (sources.py: a real detection carries its own error)."""
         if name == "world":
             return np.zeros(3), 0.0
-        position, yaw = self.poses.detect(name)
+        position, yaw = self.poses.detect(name, vision_error, moved)
         return np.asarray(position, dtype=float).copy(), yaw
 
     def holds(self, name: str) -> bool:

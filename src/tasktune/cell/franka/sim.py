@@ -88,7 +88,8 @@ class MujocoTruth:
 
 
 class SimPoses:
-    """The simulated vision system: the true pose (now, or where the scene put it) plus the vision error."""
+    """The simulated vision system: the true frame (as it stands now, if an earlier action moved the
+    object; else where the scene put it) plus the scenario's vision error."""
 
     def __init__(self, cell):
         self.cell = cell
@@ -96,8 +97,15 @@ class SimPoses:
     def refresh(self) -> None:
         pass
 
-    def detect(self, name: str) -> tuple[np.ndarray, float]:
-        return self.cell.truth.current_frame(name)
+    def detect(self, name: str, vision_error=None, moved: bool = False) -> tuple[np.ndarray, float]:
+        truth = self.cell.truth
+        if moved:
+            frame, yaw = truth.current_frame(name)
+        else:
+            frame, yaw = truth.start_frame(name), self.cell.spec.objects[name].yaw
+        if vision_error is not None:
+            frame[:2] += vision_error
+        return frame, yaw
 
 
 class SimReset:
@@ -194,17 +202,6 @@ class FrankaSimCell(FrankaCell):
         self.placements = {name: tuple(np.add(self.spec.objects[name].position, offset))
                            for name, offset in (displacement or {}).items()}
         super().reset(None, watched)
-
-    def detected_frame(self, name: str, vision_error, moved: bool) -> tuple[np.ndarray, float]:
-        if name == "world":
-            return np.zeros(3), 0.0
-        if moved:
-            frame, yaw = self.truth.current_frame(name)
-        else:
-            frame, yaw = self.truth.start_frame(name), self.spec.objects[name].yaw
-        if vision_error is not None:
-            frame[:2] += vision_error
-        return frame, yaw
 
     def close(self) -> None:
         self.server.__exit__(None, None, None)

@@ -3,8 +3,10 @@
 - a wrench source `read() -> 6 numbers` (force N, torque N m, in the robot's base frame): by default the
   Franka's own estimate O_F_ext_hat_K; an external F/T sensor is a plugin. The cell tares it (zeroes it)
   before every guarded move.
-- a pose source `detect(name) -> (position, yaw)` in the task frame, and `refresh()` before every
-  execution: `file` re-reads the user's vision system's detections, `prompt` asks the operator.
+- a pose source `detect(name, vision_error, moved) -> (position, yaw)` in the task frame, and `refresh()`
+  before every execution: `file` re-reads the user's vision system's detections, `prompt` asks the
+  operator (a real detection carries its own error and sees the object where it is: both ignore the
+  scenario's `vision_error` and `moved`, which only a simulated vision system needs).
 - a reset source `reset(cell)`: `prompt` waits until the operator has put the parts back.
 
 A plugin is named 'module:attribute', a callable taking the cell and returning the source.
@@ -47,7 +49,7 @@ class FilePoses:
         except (OSError, ValueError, KeyError, TypeError) as exc:
             raise CellFileError(f"{self.path}: cannot read the detections ({exc})") from None
 
-    def detect(self, name: str) -> tuple[np.ndarray, float]:
+    def detect(self, name: str, vision_error=None, moved: bool = False) -> tuple[np.ndarray, float]:
         if name not in self.poses:
             raise CellFileError(f"{self.path}: no detection of '{name}'")
         pose = self.poses[name]
@@ -63,7 +65,7 @@ class PromptPoses:
     def refresh(self) -> None:
         self.answers = {}  # asked again for the next execution
 
-    def detect(self, name: str) -> tuple[np.ndarray, float]:
+    def detect(self, name: str, vision_error=None, moved: bool = False) -> tuple[np.ndarray, float]:
         if name not in self.answers:
             values = [float(v) for v in self.ask(f"where is {name}? x y z [yaw]: ").split()]
             if len(values) not in (3, 4):
