@@ -95,19 +95,18 @@ class GenericObjects(OneTask):
                 self.geometry.height / GENERIC_RANGES["height"][1]]
 
 
-class Simulated:
-    """Every step executed in a cell (one per environment instance)."""
+class CellBackend:
+    """An env's cell that executes every step (one per environment instance), opened for the task the
+    env executes and again when that task changes. The position envs and the force envs share it."""
 
-    def __init__(self, cell: str, visual: bool):
+    def __init__(self, cell, visual: bool):
         self.name, self.visual, self.executor, self.task = cell, visual, None, None
 
-    def outcome(self, env: "PositionEnv", params: np.ndarray) -> ActionOutcome:
-        task = env.variant.task()
+    def executor_for(self, task) -> Executor:
         if self.executor is None or self.task is not task:
             self.close()
             self.executor, self.task = Executor(task, visual=self.visual, cell=self.name), task
-        values = {**task.space.defaults, **env.space.to_dict(params)}
-        return self.executor.execute(values, tuple(env.vision_error)).actions[0]
+        return self.executor
 
     def cell(self):
         return None if self.executor is None else self.executor.cell
@@ -116,6 +115,15 @@ class Simulated:
         if self.executor is not None:
             self.executor.close()
             self.executor = None
+
+
+class Simulated(CellBackend):
+    """Every step executed in a cell."""
+
+    def outcome(self, env: "PositionEnv", params: np.ndarray) -> ActionOutcome:
+        task = env.variant.task()
+        values = {**task.space.defaults, **env.space.to_dict(params)}
+        return self.executor_for(task).execute(values, tuple(env.vision_error)).actions[0]
 
 
 class Fictitious:

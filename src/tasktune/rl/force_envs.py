@@ -45,8 +45,7 @@ from ..judge.rewards import eq7_reward
 from ..spec.geometry import axis_of, in_frame
 from ..spec.scenario import Scenario, draw_errors, draw_programming
 from ..spec.schema import MoveToSpec
-from ..task.execution import Executor
-from .envs import REWARD_OFFSET
+from .envs import REWARD_OFFSET, CellBackend
 from .picture import RENDER_MODES, Picture
 
 FORCE_NOISE = (0.1, 0.005)  # std of the noise added to forces (N) and torques (N m) from a recording
@@ -120,24 +119,20 @@ class Recorded:
         pass
 
 
-class Simulated:
+class Simulated(CellBackend):
     """Every step executed in PyBullet: the recording's objects moved by the errors, the robot's belief
     where the spec puts them, the earlier actions executed as if perfectly tuned."""
 
-    def __init__(self, cell: str, visual: bool):
-        self.name, self.executor, self.visual = cell, None, visual
-
     def measure(self, env: "ForceEnv") -> tuple[dict, dict, bool]:
-        if self.executor is None:
-            self.executor = Executor(env.definition, visual=self.visual, cell=self.name)
+        executor = self.executor_for(env.definition)
         vision = {o: tuple(e) for o, e in env.errors.items()}
         # An object the recording moved is moved here too (the belief stays put); any other error
         # is a shifted belief, as the recording's offset parameters are.
         recorded = set(env.field.grid.objects)
         moved = {o: (-float(e[0]), -float(e[1])) for o, e in env.errors.items() if o in recorded}
         action = env.field.header.action
-        result = self.executor.execute(self.corrected(env, env.values()), vision, displacement=moved,
-                                       until_action=action)
+        result = executor.execute(self.corrected(env, env.values()), vision, displacement=moved,
+                                  until_action=action)
         self.last_result = result
         histories = {p: result.phases[p][0] for p in env.field.phases}
         durations = {p: result.phases[p][1] for p in env.field.phases}
@@ -157,15 +152,6 @@ class Simulated:
                         yaw = env.definition.spec.objects[skill.frame].yaw
                         values[name] -= float(error @ axis_of(yaw, direction))
         return values
-
-    def cell(self):
-        return None if self.executor is None else self.executor.cell
-
-    def close(self) -> None:
-        if self.executor is not None:
-            self.executor.close()
-            self.executor = None
-
 
 class ForceEnv(gym.Env):
     """A force model's environment: a recording of the task's forces section and a backend."""
