@@ -48,15 +48,14 @@ def _row(part: str, cell: CellChoice, scenario: int, entry: str, summary) -> dic
 class Transfer:
     """The benchmark's cells (one evaluator each, kept for every scenario) and its rows file."""
 
-    def __init__(self, out: Path, budget: int, force_budget: int, progress: bool):
+    def __init__(self, out: Path):
         self.task = load_task(TASK)
-        self.out, self.budget, self.force_budget, self.progress = out, budget, force_budget, progress
         self.cells = {"pybullet": CellChoice.of("pybullet"),
                       "pybullet-observable": CellChoice.of("pybullet", "observable"),
                       "franka-sim": CellChoice.of("franka-sim", "observable")}
         self.evaluators: dict[str, SerialEvaluator] = {}
         self.path = out / "rows.csv"
-        self.rows = list(csv.DictReader(open(self.path))) if self.path.is_file() else []
+        self.rows = list(csv.DictReader(self.path.read_text().splitlines())) if self.path.is_file() else []
 
     def evaluator(self, cell: str) -> SerialEvaluator:
         if cell not in self.evaluators:
@@ -100,7 +99,7 @@ def run_transfer(count: int = 10, budget: int = 40, force_budget: int = 12, seed
                  dynamics: tuple[float, ...] = (0.2, 0.5), out: Path = RESULTS / "transfer",
                  progress: bool = True) -> dict:
     out.mkdir(parents=True, exist_ok=True)
-    bench = Transfer(out, budget, force_budget, progress)
+    bench = Transfer(out)
     cases = scenarios(bench.task, count, seed)
     force_entry = f"rl@{FORCE_MODEL}"
     try:
@@ -131,7 +130,11 @@ def run_transfer(count: int = 10, budget: int = 40, force_budget: int = 12, seed
     return report
 
 
-def robot_time_by_dynamics(factors: tuple[float, ...], out: Path, executions: int = 3) -> dict[str, float]:
+TIMED_EXECUTIONS = 3  # nominal executions timed per dynamics factor
+
+
+def robot_time_by_dynamics(factors: tuple[float, ...], out: Path,
+                           executions: int = TIMED_EXECUTIONS) -> dict[str, float]:
     """Median robot time of the nominal execution in franka-sim, per dynamics factor (a cell file each)."""
     times = {}
     task = load_task(TASK)
@@ -173,5 +176,5 @@ def markdown(report: dict) -> str:
                      f"{100 * p['success_rate']:.0f} % | {p['executions_to_success_median'] or '-'} | "
                      f"{p['robot_time_to_success_median_s'] or '-'} s |")
     times = ", ".join(f"{t} s at dynamics {f}" for f, t in report["robot_time_per_execution_s"].items())
-    lines += ["", f"Robot time of one nominal execution in franka-sim (median of 3): {times}."]
+    lines += ["", f"Robot time of one nominal execution in franka-sim (median of {TIMED_EXECUTIONS}): {times}."]
     return "\n".join(lines)
