@@ -146,7 +146,17 @@ JsonOut = Annotated[bool, typer.Option("--json", help="Print one JSON object.")]
 Cell = Annotated[str, typer.Option("--cell", callback=cell_name, help=CELL_HELP)]
 TaskOverrides = Annotated[list[str], typer.Option("--set", help=SET_HELP)]
 Ray = Annotated[bool, typer.Option("--ray", help="Execute on Ray (local, or RAY_ADDRESS).")]
-RayAddress = Annotated[Optional[str], typer.Option("--ray-address", help="Join this Ray cluster.")]
+def ray_address(address: Optional[str]) -> Optional[str]:
+    """--ray-address: its form is checked at once, before a file is read or written."""
+    from ..optim.pools import address_problem
+
+    if address is not None and (problem := address_problem(address)) is not None:
+        raise typer.BadParameter(problem)
+    return address
+
+
+RayAddress = Annotated[Optional[str], typer.Option("--ray-address", callback=ray_address,
+                                                    help="Join this Ray cluster.")]
 CellFile = Annotated[Optional[Path], typer.Option("--cell-file", help="A Franka cell's file (YAML): the robot's "
                                                   "address, the task frame, the workspace, dynamics, force limit, sources.")]
 Robot = Annotated[Optional[str], typer.Option("--robot", help="The robot's address (overrides the cell file's).")]
@@ -158,9 +168,10 @@ def cell_choice(cell: str, cell_file: Optional[Path] = None, robot: Optional[str
                 dry_run: bool = False):
     """The cell every execution goes to, its options and its judge, checked before anything runs."""
     from ..cell.registry import CellChoice
+    from ..judge.state import JUDGES
 
-    if judge is not None and judge not in ("truth", "observable"):
-        raise typer.BadParameter(f"expected 'truth' or 'observable', got '{judge}'", param_hint="--judge")
+    if judge is not None and judge not in JUDGES:
+        raise typer.BadParameter(f"expected one of {', '.join(JUDGES)}, got '{judge}'", param_hint="--judge")
     if cell == "pybullet" and (cell_file or robot or dry_run):
         raise typer.BadParameter("only with a Franka cell (--cell franka or franka-sim)",
                                  param_hint="--cell-file" if cell_file else "--robot" if robot else "--dry-run")

@@ -7,6 +7,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+JUDGES = ("truth", "observable")  # a simulator's ground truth, or what a cell senses (observable.py)
+
 
 @dataclass(frozen=True)
 class EndState:

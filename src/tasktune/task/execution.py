@@ -13,6 +13,7 @@ from py_trees.common import Status
 from ..cell.registry import DEFAULT, CellChoice, open_cell
 from ..errors import ParameterError
 from ..judge.observable import ObservedView
+from ..judge.state import JUDGES
 from ..judge.truth import judge_action
 from ..spec.loader import TaskDefinition
 from ..spec.scenario import VisionError, localization
@@ -22,7 +23,6 @@ from .skills import CONTEXT
 from .tree import build_tree
 
 _namespaces = itertools.count()
-JUDGES = ("truth", "observable")
 
 
 def judge_kind(judge: str | None, cell) -> str:
