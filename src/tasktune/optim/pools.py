@@ -68,11 +68,18 @@ def connect_ray(workers: int | None = None, address: str | None = None):
     return ray
 
 
-def _join(ray, address: str) -> None:
-    """ray.init on a cluster, with a malformed or unreachable address as one line."""
+def address_problem(address: str) -> str | None:
+    """What is wrong with a Ray cluster's address as written, if anything (checked before any work starts)."""
     host, sep, port = address.removeprefix("ray://").rpartition(":")
     if address != "auto" and not (sep and host and port.isdigit()):
-        raise TaskTuneError(f"--ray-address: expected HOST:PORT (or 'auto'), got '{address}'")
+        return f"expected HOST:PORT (or 'auto'), got '{address}'"
+    return None
+
+
+def _join(ray, address: str) -> None:
+    """ray.init on a cluster, with a malformed or unreachable address as one line."""
+    if (problem := address_problem(address)) is not None:
+        raise TaskTuneError(f"--ray-address: {problem}")
     try:
         ray.init(address=address, log_to_driver=False)
     except (ConnectionError, RuntimeError, ValueError) as exc:
