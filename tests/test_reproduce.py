@@ -9,7 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from tasktune.bench.optimizers import run_benchmark
+from tasktune.bench.optimizers import ADDED_LATER, run_benchmark
+from tasktune.cell.registry import CellChoice
+from tasktune.errors import TaskTuneError
 
 RESULTS = Path(__file__).resolve().parents[1] / "benchmarks" / "results"
 TIMING = ("wall_time_s", "wall_time_to_success_s")
@@ -34,5 +36,22 @@ def test_shipped_benchmark_rows_rerun_bit_for_bit(directory, task, entry, runs, 
                   progress=False)
     with open(tmp_path / "runs.csv") as f:
         rerun = sorted(csv.DictReader(f), key=lambda r: int(r["run"]))
-    strip = lambda rows: [{k: v for k, v in r.items() if k not in TIMING} for r in rows]  # noqa: E731
-    assert strip(rerun) == strip(expected)
+    # columns added after a row was written are empty in it: compared where the shipped row has them
+    written = [{k for k, v in r.items() if k not in TIMING and not (k in ADDED_LATER and v == "")} for r in expected]
+    assert [{k: r[k] for k in keys} for r, keys in zip(rerun, written)] == \
+        [{k: r[k] for k in keys} for r, keys in zip(expected, written)]
+
+
+def test_a_benchmark_run_adds_its_entries_to_the_table_and_keeps_one_judge_per_directory(tmp_path):
+    """A run of one more entry into a directory keeps the earlier entries in table.md; rows of another
+    judge are refused there (they would be read as this directory's)."""
+    for entry in ("random:stages", "hill-climb:stages"):
+        run_benchmark([entry], runs=1, budget=3, workers=1, out=tmp_path, progress=False)
+    table = (tmp_path / "table.md").read_text()
+    assert "| random:stages | 1 |" in table and "| hill-climb:stages | 1 |" in table
+    rows = list(csv.DictReader((tmp_path / "runs.csv").read_text().splitlines()))
+    assert [r["judge"] for r in rows] == ["truth", "truth"]
+    assert all(float(r["cycle_time_s"]) > 0 for r in rows)
+    with pytest.raises(TaskTuneError, match="judged by 'truth'"):
+        run_benchmark(["random:stages"], runs=1, budget=3, workers=1, out=tmp_path, progress=False,
+                      cell=CellChoice.of("pybullet", "observable"))

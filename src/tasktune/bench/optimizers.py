@@ -32,8 +32,9 @@ from ..spec.scenario import scenarios
 
 COLUMNS = ["optimizer", "mode", "run", "seed", "scenario_seed", "budget", "task", "task_hash", "vision_error",
            "programming_error", "success", "executions", "executions_to_success", "executions_to_centering",
-           "wall_time_to_success_s", "best_reward", "wall_time_s", "executions_to_action_success"]
-ADDED_LATER = {"executions_to_action_success"}  # older files get them empty (rewritten once with the new header)
+           "wall_time_to_success_s", "best_reward", "wall_time_s", "executions_to_action_success",
+           "robot_time_to_success_s", "cycle_time_s", "judge"]
+ADDED_LATER = {"executions_to_action_success", "robot_time_to_success_s", "cycle_time_s", "judge"}  # older files get them empty (rewritten once with the new header)
 KEY = ("optimizer", "run", "scenario_seed", "budget", "task_hash")
 
 # The entries run when --optimizers is not given. Peg-in-hole: every optimizer, by stages and jointly
@@ -94,11 +95,21 @@ def run_one(spec: RunSpec, entry: str) -> dict:
         "success": summary.success, "executions": summary.executions,
         "executions_to_success": summary.executions_to_success,
         "executions_to_centering": summary.executions_to_centering,
-        "wall_time_to_success_s": None if summary.wall_time_to_success_s is None else round(
-            summary.wall_time_to_success_s, 2),
+        "wall_time_to_success_s": _rounded(summary.wall_time_to_success_s),
         "best_reward": round(summary.best_reward, 6), "wall_time_s": round(summary.wall_time_s, 2),
         "executions_to_action_success": json.dumps(executions_to_action_success(summary.records, task)),
+        "robot_time_to_success_s": _rounded(summary.robot_time_to_success_s),
+        "cycle_time_s": _rounded(summary.cycle_time_s),
     }
+
+
+def _rounded(seconds: float | None) -> float | None:
+    return None if seconds is None else round(seconds, 2)
+
+
+def row_judge(row: dict) -> str:
+    """Who judged a row's executions ('truth' for rows written before the column existed)."""
+    return row.get("judge") or "truth"
 
 
 def executions_to_action_success(records, task) -> dict[str, int | None]:
@@ -140,6 +151,15 @@ def read_rows(path: Path) -> list[dict]:
     return rows
 
 
+def entry_order(directory: Path, rows: list[dict]) -> list[str]:
+    """The entries of `rows`: in the order of the directory's table.md, then the others in row order."""
+    table = directory / "table.md"
+    lines = table.read_text().splitlines() if table.is_file() else []
+    listed = [line.split("|")[1].strip() for line in lines[2:] if line.startswith("|")]
+    seen = list(dict.fromkeys(r["optimizer"] for r in rows))
+    return [e for e in listed if e in seen] + [e for e in seen if e not in listed]
+
+
 def _key(row: dict) -> tuple[str, ...]:
     return tuple(str(row[k]) for k in KEY)
 
@@ -158,12 +178,19 @@ def run_benchmark(entries: list[str], runs: int = 20, budget: int = 500, seed: i
              for i in range(runs)}
     out.mkdir(parents=True, exist_ok=True)
     csv_path = out / "runs.csv"
-    same = {"scenario_seed": seed, "budget": budget, "task": task_name, "task_hash": task.content_hash}
-    done = {_key(r) for r in read_rows(csv_path)}
+    judge = (cell.judge if cell is not None else None) or "truth"
+    same = {"scenario_seed": seed, "budget": budget, "task": task_name, "task_hash": task.content_hash, "judge": judge}
+    existing = read_rows(csv_path)
+    if (other := next((row_judge(r) for r in existing if row_judge(r) != judge), None)) is not None:
+        raise TaskTuneError(f"{csv_path}: its rows were judged by '{other}', this run by '{judge}': "
+                            "choose another --out")
+    done = {_key(r) for r in existing}
     todo = [(e, i) for e in entries for i in range(runs) if _key({"optimizer": e, "run": i, **same}) not in done]
     _run_processes(csv_path, todo, specs, same, workers, ray, ray_address, progress)
-    wanted = {_key({"optimizer": e, "run": i, **same}) for e in entries for i in range(runs)}
-    rows = [r for r in read_rows(csv_path) if _key(r) in wanted]
+    # the table shows every entry of this setting in the file, this run's and earlier runs' alike
+    rows = [r for r in read_rows(csv_path) if all(str(r[k]) == str(v) for k, v in same.items() if k != "judge")
+            and int(r["run"]) < runs]
+    entries = entry_order(out, rows + [{"optimizer": e} for e in entries])
     table = summary_table(rows, entries, budget)
     (out / "table.md").write_text(table + "\n")
     box_plot(rows, entries, budget, out / "executions.png", task_name)
@@ -222,6 +249,16 @@ def _seconds(rows: list[dict]) -> np.ndarray | None:
     return np.array([float(v) for v in values])
 
 
+def _robot_time(rows: list[dict]) -> str:
+    """Median robot time to success and cycle time of the successful processes: '5.2 s / 1.3 s'."""
+    successes = [r for r in rows if r["success"] == "True"]
+    if not successes or any(r.get("robot_time_to_success_s") in ("", None) for r in successes):
+        return "-"
+    to_success = np.median([float(r["robot_time_to_success_s"]) for r in successes])
+    cycle = np.median([float(r["cycle_time_s"]) for r in successes])
+    return f"{to_success:.1f} s / {cycle:.2f} s"
+
+
 def _per_action(rows: list[dict], budget: int) -> str:
     """Median executions (from the run's start) until each action first succeeded: '12 / 40 / 75'."""
     counts: dict[str, list[float]] = {}
@@ -247,8 +284,8 @@ def summary_table(rows: list[dict], optimizers: list[str], budget: int) -> str:
     lines = [
         "| optimizer | runs | success rate | to centering: mean / median [Q1, Q3] | to success: mean / median [Q1, Q3] "
         + (f"| each action's success, median ({' / '.join(actions)}) " if per_action else "")
-        + "| wall time to success: median [Q1, Q3] |",
-        "|---|---|---|---|---|---|" + ("---|" if per_action else ""),
+        + "| wall time to success: median [Q1, Q3] | robot time of the successes: to success / cycle, median |",
+        "|---|---|---|---|---|---|---|" + ("---|" if per_action else ""),
     ]
     for name in optimizers:
         mine = [r for r in rows if r["optimizer"] == name]
@@ -263,9 +300,10 @@ def summary_table(rows: list[dict], optimizers: list[str], budget: int) -> str:
         seconds = _seconds(mine)
         timing = "-" if seconds is None else "{1:.1f} s [{0:.1f}, {2:.1f}]".format(*np.percentile(seconds, [25, 50, 75]))
         extra = f" {_per_action(mine, budget)} |" if per_action else ""
-        lines.append(f"| {name} | {len(mine)} | {100 * rate:.0f} % | {cells[0]} | {cells[1]} |{extra} {timing} |")
+        lines.append(f"| {name} | {len(mine)} | {100 * rate:.0f} % | {cells[0]} | {cells[1]} |{extra} {timing} | "
+                     f"{_robot_time(mine)} |")
     lines.append(f"\nA process that never reached a goal counts as {budget} executions (and its whole wall time); "
-                 "'-': wall time to success not measured by the run that made these rows.")
+                 "'-': not measured by the run that made these rows. Robot time: simulated seconds of motion.")
     return "\n".join(lines)
 
 

@@ -18,7 +18,7 @@ import numpy as np
 import yaml
 
 from .. import paths
-from ..bench.optimizers import ACTION_MODELS, _counts, parse_rows, summary_table
+from ..bench.optimizers import ACTION_MODELS, _counts, entry_order, parse_rows, row_judge, summary_table
 from ..bench.recordings import PAPER_MINUTES
 from ..errors import TaskTuneError
 from ..forces.recording import open_recording, read_header
@@ -239,20 +239,6 @@ def benchmark_dirs(root: Path, given: list[Path] | None = None) -> list[Path]:
     return [base] + others
 
 
-def _entry_order(directory: Path, rows: list[dict]) -> list[str]:
-    """The benchmark's own order (its table.md), then entries it does not list in CSV order."""
-    order: list[str] = []
-    table = directory / "table.md"
-    if table.is_file():
-        order = [cells[0] for cells in markdown_table(table.read_text())["rows"] if cells]
-    seen = {r["optimizer"] for r in rows}
-    order = [e for e in order if e in seen]
-    for r in rows:
-        if r["optimizer"] not in order:
-            order.append(r["optimizer"])
-    return order
-
-
 def is_rl_entry(entry: str) -> bool:
     """A trained model takes part: `rl`, `rl+bobyqa:stages`, `rl@DIR+...`, or `parts+...` (per-action models)."""
     return entry.startswith(("rl", "parts+")) or "rl+" in entry
@@ -285,7 +271,7 @@ def optimizer_benchmark(directory: Path, root: Path) -> dict:
     (task, task_hash, budget, scenario_seed), _ = settings.most_common(1)[0]
     kept = [r for r in rows if (r["task"], r["task_hash"], r["budget"], r["scenario_seed"]) ==
             (task, task_hash, budget, scenario_seed)]
-    entries = _entry_order(directory, kept)
+    entries = entry_order(directory, kept)
     budget = int(budget)
     markdown = summary_table(kept, entries, budget)
     table = markdown_table(markdown)
@@ -296,7 +282,9 @@ def optimizer_benchmark(directory: Path, root: Path) -> dict:
         command += " --model models/position"
     if any(e.startswith("parts+") for e in entries):
         command += " --action-models " + ACTION_MODELS.get(task, "ACTION=DIR,...")
-    result.update(rows=kept, entries=entries, budget=budget, task=task, scenario_seed=scenario_seed, runs=runs,
+    judge = row_judge(kept[0])
+    command += "" if judge == "truth" else f" --judge {judge}"
+    result.update(judge=judge, rows=kept, entries=entries, budget=budget, task=task, scenario_seed=scenario_seed, runs=runs,
                   markdown=markdown, header=table["header"], table=table["rows"], notes=table["notes"],
                   dropped=len(rows) - len(kept), command=command)
     return result
@@ -327,7 +315,8 @@ def efficiency(bench: dict, table2_rows: list[dict] | None = None, measured: dic
         lacking += [] if candidates else [TASK_HYBRIDS.get(bench.get("task"), "rl+bobyqa:stages")]
         command = (f"tasktune bench optimizers --task {bench['task']} --runs {bench['runs']} --budget {budget} "
                    f"--seed {bench['scenario_seed']} --optimizers {','.join(lacking)} --model models/position "
-                   f"--out {bench['directory']}")
+                   f"--out {bench['directory']}" + ("" if bench.get("judge", "truth") == "truth"
+                                                     else f" --judge {bench['judge']}"))
         out["missing"] = Missing(f"{' and '.join(lacking)} in {bench['directory']}/runs.csv", command,
                                  "the comparison needs the TOF hill climber and an RL or hybrid entry").as_dict()
         return out
