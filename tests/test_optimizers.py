@@ -122,7 +122,7 @@ def test_same_seed_same_trajectory(name):
     b = drive(make_optimizer(name, SPACE, START, seed=7), 20)
     c = drive(make_optimizer(name, SPACE, START, seed=8), 20)
     assert np.array_equal(np.array(a), np.array(b))
-    if name != "bobyqa":  # a deterministic trust-region method: its seed only matters once it gives up
+    if not name.startswith("bobyqa"):  # a deterministic trust-region method: its seed only matters once it gives up
         assert not np.array_equal(np.array(a), np.array(c))
 
 
@@ -179,3 +179,15 @@ def test_bench_rl_updates_its_report_model_by_model(tmp_path):
     path.write_text("[1, 2]")
     with pytest.raises(TaskTuneError, match="not a report"):
         merge_report(path, [a])
+
+
+@pytest.mark.parametrize("name, design", [("bobyqa", 2 * SPACE.dim + 1), ("bobyqa-linear", SPACE.dim + 1)])
+def test_bobyqa_steps_from_its_model_after_its_design_points(name, design):
+    """Powell's 2n+1 design points (the start, one step each way per axis), or n+1 for bobyqa-linear; the
+    next proposal is the model's own step, off the axes, and it is closer to the target than the start."""
+    xs = np.array(drive(make_optimizer(name, SPACE, START, 0), design + 1))
+    moves = xs - START
+    on_one_axis = lambda m: np.count_nonzero(np.abs(m) > 1e-12) <= 1  # noqa: E731
+    assert all(on_one_axis(m) for m in moves[:design])
+    assert not on_one_axis(moves[design])
+    assert np.linalg.norm(xs[design] - TARGET) < np.linalg.norm(START - TARGET)

@@ -1,8 +1,8 @@
 """Py-BOBYQA (Powell's quadratic-model trust-region method, NAG's implementation) under ask/tell.
 
 Model-based derivative-free optimization is the standard tool for expensive low-dimensional
-black boxes: it interpolates a quadratic model through 2n+1 points and steps within a trust
-region. Py-BOBYQA is a blocking solver that calls an objective function, so it runs in a
+black boxes: it interpolates a quadratic model through 2n+1 points (n+1 as `bobyqa-linear`) and
+steps within a trust region. Py-BOBYQA is a blocking solver that calls an objective function, so it runs in a
 helper thread whose objective waits for `tell`; the hand-over is strictly sequential, so runs
 stay deterministic. When the solver converges it restarts from the best point found.
 """
@@ -28,8 +28,9 @@ class _Stop(Exception):
 class BOBYQA(Optimizer):
     name = "bobyqa"
 
-    def __init__(self, space, start, seed=0, rhobeg: float = 0.5, rhoend: float = 0.02, restart_gain: float = 0.002):
-        super().__init__(space, start, seed, rhobeg=rhobeg, rhoend=rhoend, restart_gain=restart_gain)
+    def __init__(self, space, start, seed=0, rhobeg: float = 0.5, rhoend: float = 0.02, restart_gain: float = 0.002,
+                 linear: bool = False):
+        super().__init__(space, start, seed, rhobeg=rhobeg, rhoend=rhoend, restart_gain=restart_gain, linear=linear)
         self.scale = space.delta_max
         self.lower = (space.low - self.start) / self.scale
         self.upper = (space.high - self.start) / self.scale
@@ -64,7 +65,7 @@ class BOBYQA(Optimizer):
                 try:
                     result = pybobyqa.solve(
                         self._objective, x0, bounds=(self.lower, self.upper), rhobeg=min(rho, widest),
-                        rhoend=self.options["rhoend"], maxfun=10_000, do_logging=False,
+                        rhoend=self.options["rhoend"], maxfun=10_000, do_logging=False, npt=self._npt(),
                         user_params={"init.random_initial_directions": False, "restarts.use_restarts": False},
                     )
                     if result.x is not None:
@@ -79,6 +80,13 @@ class BOBYQA(Optimizer):
                 best = min(best, found)
         except _Stop:
             pass
+
+    def _npt(self) -> int:
+        """Interpolation points: Powell's 2n+1, or with `linear` the fewest a model needs, n+1. A stage of
+        a peg-in-hole is nearly linear where it starts (its reward falls with the distance to the goal), so
+        the n fewer design points are executions saved: on Table 3, a median of 9 instead of 12."""
+        n = self.space.dim
+        return n + 1 if self.options["linear"] else 2 * n + 1
 
     # ------------------------------------------------------------------ protocol
 

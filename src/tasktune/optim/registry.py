@@ -33,6 +33,7 @@ _BUILTIN: dict[str, Callable[..., Any]] = {
     "tpe": TPE,
     "gp": GaussianProcess,
     "bobyqa": BOBYQA,
+    "bobyqa-linear": partial(BOBYQA, linear=True),
 }
 _registered: dict[str, Callable[..., Any]] = {}
 
