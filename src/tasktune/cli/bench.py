@@ -214,3 +214,28 @@ def _factor(text: str, option: str) -> bool:
     if not 0 < value <= 1:
         raise TaskTuneError(f"{option}: expected numbers in (0, 1], got '{text}'")
     return True
+
+
+@bench_app.command("production")
+def bench_production(
+    parts: int = typer.Option(10, "--parts", min=1, help="Parts made per scenario."),
+    runs: int = typer.Option(20, "--runs", min=1, help="Seeded scenarios (Table 3's list)."),
+    noise: float = typer.Option(0.0005, "--noise", min=0.0, max=0.005,
+                                help="Per-part noise on the calibration offset after the first part (m, +- per axis)."),
+    budget: int = typer.Option(200, "--budget", min=1, help="Maximum tuning executions on the first part."),
+    entries: Optional[str] = typer.Option(None, "--entries", help="Comma-separated, of: programmed, search, "
+                                          "bobyqa:stages, bobyqa-linear:stages, search+bobyqa:stages, rl+bobyqa:stages "
+                                          "(default all)."),
+    seed: int = typer.Option(2024, "--seed", min=0, help="Seed of the scenarios and of the per-part noise."),
+    workers: int = typer.Option(2, "--workers", min=1, help="Entries x scenarios run in parallel."),
+    out: Path = typer.Option(paths.RESULTS / "production", "--out", callback=output_directory,
+                             help="Where rows.csv, production.json, table.md and robot-time.png go."),
+    json_out: JsonOut = False,
+) -> None:
+    """Make N parts per scenario: tuned once (BOBYQA, the RL hybrid) against the spiral search every cycle
+    (about 6 min on 2 workers for the defaults; an interrupted run resumes)."""
+    from ..bench.production import ENTRIES, run_production
+
+    chosen = listed(entries, "--entries", tuple(ENTRIES)) if entries is not None else tuple(ENTRIES)
+    report = run_production(parts, runs, noise, budget, seed, chosen, workers, out, progress=not json_out)
+    show(report, json_out, lambda r: r["markdown"])
