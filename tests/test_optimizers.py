@@ -191,3 +191,32 @@ def test_bobyqa_steps_from_its_model_after_its_design_points(name, design):
     assert all(on_one_axis(m) for m in moves[:design])
     assert not on_one_axis(moves[design])
     assert np.linalg.norm(xs[design] - TARGET) < np.linalg.norm(START - TARGET)
+
+
+def test_a_phase_with_patience_hands_over_once_it_stops_improving():
+    """`random~2+bobyqa:stages` on peg-in-hole: random search proposes until two executions in a row did
+    not raise its best reward, then BOBYQA goes on from that best; a fixed warm start (`random+...`)
+    would have stopped at 3 whatever happened."""
+    from tasktune.optim.plan import HANDOVER_EXECUTIONS, parse_entry, plan
+    from tasktune.optim.session import optimize
+    from tasktune.spec.loader import load_task
+    from tasktune.spec.scenario import scenarios
+
+    task = load_task("peg-in-hole")
+    spec = plan(task, "peg-in-hole", parse_entry("random~2+bobyqa:stages"), scenarios(task, 1, 2024)[0], seed=3,
+                budget=40)
+    records = optimize(spec, task).records
+    warm = [r.trial.reward for r in records if r.optimizer == "random"]
+    assert records[len(warm)].optimizer == "bobyqa" and len(warm) <= HANDOVER_EXECUTIONS
+    stalled = lambda k: k > 2 and max(warm[k - 2:k]) <= max(warm[:k - 2])  # noqa: E731
+    assert stalled(len(warm)) or len(warm) == HANDOVER_EXECUTIONS
+    assert not any(stalled(k) for k in range(1, len(warm)))  # it did not go on past a stall
+
+
+@pytest.mark.parametrize("entry", ["random~0+bobyqa", "random~x+bobyqa", "random+bobyqa~2"])
+def test_a_malformed_patience_is_refused(entry):
+    from tasktune.errors import TaskTuneError
+    from tasktune.optim.plan import parse_entry
+
+    with pytest.raises(TaskTuneError, match="NAME~K"):
+        parse_entry(entry)

@@ -5,7 +5,10 @@ mode, `hill-climb:stages`, or `rl+bobyqa:stages` (a trained model proposes the f
 then BOBYQA refines stage by stage). A model-driven phase takes the given model, or its own:
 `rl@models/peg-in-hole-forces+bobyqa:stages`. A leading `parts+` lets each action's own model propose
 the first ACTION_WARM_EXECUTIONS of its place stage; a trailing `*N` plans a batch of N candidates per
-ask (run on N workers of its own in a benchmark). `tasktune optimize`'s options make the same entry.
+ask (run on N workers of its own in a benchmark). A phase ending in `~K` hands over when it stops
+improving instead of after a fixed count: `rl@models/peg-in-hole-forces~2+bobyqa:stages` lets the force
+model propose until K executions in a row did not raise its best reward (at most HANDOVER_EXECUTIONS),
+then BOBYQA goes on from its best. `tasktune optimize`'s options make the same entry.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from . import registry
 from .run import Phase, RunSpec
 
 WARM_EXECUTIONS = 3  # executions of every phase but the last
+HANDOVER_EXECUTIONS = 10  # at most, of a phase that hands over when it stops improving (`~K`)
 ACTION_WARM_EXECUTIONS = 4  # executions of a part's own model before the optimizer, per action
 DEFAULT_BUDGET = 500
 
@@ -58,7 +62,10 @@ def parse_entry(text: str, options: dict[str, dict] | None = None, default_mode:
     names = body.removeprefix("parts+").split("+")
     phases = []
     for i, part in enumerate(names):
-        name, _, mode = part.strip().partition(":")
+        part, tilde, patience = part.strip().partition("~")
+        if tilde and (not patience.isdigit() or int(patience) < 1 or i == len(names) - 1):
+            raise TaskTuneError(f"--optimizers: '{text}': expected NAME~K with K >= 1 on a phase before the last")
+        name, _, mode = part.partition(":")
         name, _, model = name.partition("@")  # rl@models/peg-in-hole-forces: this phase's own model
         if name not in registry.names():
             raise TaskTuneError(f"--optimizers: unknown optimizer '{name}' in '{text}' "
@@ -73,7 +80,8 @@ def parse_entry(text: str, options: dict[str, dict] | None = None, default_mode:
             phase_options["model"] = model
         registry.check(name, phase_options, {"model": model_flag})
         last = i == len(names) - 1
-        phases.append(Phase(name, mode, phase_options, None if last else WARM_EXECUTIONS))
+        executions = None if last else HANDOVER_EXECUTIONS if tilde else WARM_EXECUTIONS
+        phases.append(Phase(name, mode, phase_options, executions, int(patience) if tilde else None))
     return Entry(text, tuple(phases), parts, batch)
 
 

@@ -35,13 +35,15 @@ class Phase:
     """One optimizer's turn: `executions` of them (None: until the budget or the goal), in `mode`.
 
     A warm start is two phases: a trained model proposes the first few executions, then another
-    optimizer refines from the best of them.
+    optimizer refines from the best of them. With `patience`, the phase ends early once that many
+    executions in a row did not raise its best reward (a model that stopped helping hands over).
     """
 
     optimizer: str
     mode: Literal["joint", "actions", "stages"] = "stages"
     options: dict[str, Any] = field(default_factory=dict)
     executions: int | None = None
+    patience: int | None = None
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "Phase":
@@ -279,12 +281,18 @@ class Optimization:
         if last is not None and last.action == action_name and last.params == params:
             optimizer.tell(optimizer.ask(1), [last.trial.as_seen_by(goal)])  # the stage starts where the last one ended
         try:
-            return self._search(optimizer, space, params, batch, action, action_name, goal, limit)
+            return self._search(optimizer, space, params, batch, action, action_name, goal, limit, phase.patience)
         finally:
             optimizer.close()
 
-    def _search(self, optimizer, space, params, batch, action, action_name, goal, limit) -> bool:
-        while not self._finished(limit):
+    def _stalled(self, first: int, patience: int | None) -> bool:
+        """Whether the last `patience` executions since `first` all failed to raise the best reward before them."""
+        rewards = [r.trial.reward for r in self.records[first:]]
+        return patience is not None and len(rewards) > patience and max(rewards[-patience:]) <= max(rewards[:-patience])
+
+    def _search(self, optimizer, space, params, batch, action, action_name, goal, limit, patience=None) -> bool:
+        first = len(self.records)
+        while not self._finished(limit) and not self._stalled(first, patience):
             left = min(self.spec.budget, limit or self.spec.budget) - len(self.records)
             candidates = optimizer.ask(min(batch, left))
             clipped = optimizer.last_clipped
