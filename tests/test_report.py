@@ -267,3 +267,19 @@ def test_the_report_command_builds_the_page_from_the_artefacts_it_finds(tmp_path
     assert missing["benchmarks/results/recordings.json"] == "tasktune bench record"
     assert missing["models/position"] == "tasktune train position --out models/position"
     assert not any(what.startswith("benchmarks/results/optimizers") for what in missing)  # it is there
+
+
+def test_the_shipped_report_references_only_shipped_files():
+    """A clone shows the page complete: every picture and link of report/index.html is a file git tracks
+    (an ignore rule once kept img/demo.gif out of every clone)."""
+    import subprocess
+
+    page = ROOT / "report" / "index.html"
+    referenced = set(re.findall(r'(?:src|href)="((?!https?:|#|mailto:|data:)[^"]+)"', page.read_text()))
+    assert any(name.startswith("img/") for name in referenced)
+    tracked = set(subprocess.run(["git", "ls-files", "report"], cwd=ROOT, capture_output=True, text=True,
+                                 check=True).stdout.split())
+    untracked = sorted(name for name in referenced
+                       if (page.parent / name).resolve().is_relative_to(ROOT / "report")
+                       and f"report/{name}" not in tracked)
+    assert untracked == []

@@ -360,23 +360,28 @@ def efficiency(bench: dict, table2_rows: list[dict] | None = None, measured: dic
 # ----------------------------------------------------------------------------- other artefacts
 
 
+PRODUCTION = paths.RESULTS / "production"
+# (title, the report's JSON, the command that makes it, a picture the benchmark draws beside it or None)
 OTHER_REPORTS = [
-    ("One execution: speed and physics agreement", paths.SIM_JSON, "tasktune bench sim"),
-    ("Simulator faults: the soak test", paths.SOAK_JSON, "tasktune bench soak --executions 10000"),
-    ("A standard client: RL Zoo", paths.ZOO / "report.json", "tasktune bench zoo"),
-    ("Force recordings: wall time", paths.RECORDINGS_JSON, "tasktune bench record"),
-    ("The observable judge against the truth judge", paths.RESULTS / "judges.json", "tasktune bench judges"),
+    ("Production: tuning once against the spiral search every cycle", PRODUCTION / "production.json",
+     "tasktune bench production", PRODUCTION / "robot-time.png"),
+    ("One execution: speed and physics agreement", paths.SIM_JSON, "tasktune bench sim", None),
+    ("Simulator faults: the soak test", paths.SOAK_JSON, "tasktune bench soak --executions 10000", None),
+    ("A standard client: RL Zoo", paths.ZOO / "report.json", "tasktune bench zoo", None),
+    ("Force recordings: wall time", paths.RECORDINGS_JSON, "tasktune bench record", None),
+    ("The observable judge against the truth judge", paths.RESULTS / "judges.json", "tasktune bench judges", None),
     ("Transfer: PyBullet's answers in franka-sim (franky-sim's MuJoCo, through franky)",
-     paths.RESULTS / "transfer" / "transfer.json", "tasktune bench transfer"),
+     paths.RESULTS / "transfer" / "transfer.json", "tasktune bench transfer", None),
 ]
 
 
 def other_reports(root: Path) -> tuple[list[dict], list[Missing]]:
     sections, missing = [], []
-    for title, path, command in OTHER_REPORTS:
+    for title, path, command, picture in OTHER_REPORTS:
         data = read_json(root / path)
         section = {"title": title, "path": str(path), "command": command, "missing": None, "header": [], "rows": [],
-                   "notes": []}
+                   "notes": [], "picture_source": root / picture if picture and (root / picture).is_file() else None,
+                   "picture": None}
         if isinstance(data, dict) and isinstance(data.get("markdown"), str):
             section.update(markdown_table(data["markdown"]))
         else:

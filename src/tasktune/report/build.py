@@ -9,6 +9,7 @@ The page needs no network: its images are files next to it, its style is inline,
 from __future__ import annotations
 
 import datetime as _dt
+import shutil
 import traceback
 from pathlib import Path
 
@@ -70,7 +71,7 @@ def regenerate_list(benches: list[dict], models: list[str]) -> list[dict]:
                                                                       "tasktune plot recordings/peg-in-hole-KIND.h5"],
          "note": "KIND: grasp, insertion, peg-in-hole; the shipped ones are in src/tasktune/recordings/",
          "output": "recordings/peg-in-hole-KIND.h5, .png"},
-        {"what": "the other measurements", "commands": [c for _, _, c in artefacts.OTHER_REPORTS], "note": "",
+        {"what": "the other measurements", "commands": [c for _, _, c, _ in artefacts.OTHER_REPORTS], "note": "",
          "output": "benchmarks/results/*.json"},
         {"what": "this page", "commands": ["tasktune report --out report"], "note": "",
          "output": "report/index.html, report/report.md, report/img/"},
@@ -170,6 +171,10 @@ def recordings_section(page: Page, context: dict) -> dict:
             row["path"] = str(path.relative_to(page.root)) if path.is_relative_to(page.root) else str(path)
     others, hints = artefacts.other_reports(page.root)
     page.hint(*hints)
+    for section in others:  # a picture the benchmark drew itself is copied beside the page
+        source = section.pop("picture_source")
+        if source is not None and section["missing"] is None:
+            section["picture"], _, _ = page.draw(f"{source.parent.name}-{source.name}", shutil.copyfile, source)
     return {"recordings": rows, "others": others}
 
 
