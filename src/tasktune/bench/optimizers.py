@@ -29,6 +29,7 @@ from ..optim.session import optimize
 from ..paths import RESULTS
 from ..spec.loader import load_task
 from ..spec.scenario import scenarios
+from .intervals import median_text, rate_text
 
 COLUMNS = ["optimizer", "mode", "run", "seed", "scenario_seed", "budget", "task", "task_hash", "vision_error",
            "programming_error", "success", "executions", "executions_to_success", "executions_to_centering",
@@ -282,16 +283,17 @@ def summary_table(rows: list[dict], optimizers: list[str], budget: int) -> str:
     actions = _actions_of(rows)
     per_action = len(actions) > 1
     lines = [
-        "| optimizer | runs | success rate | to centering: mean / median [Q1, Q3] | to success: mean / median [Q1, Q3] "
+        "| optimizer | runs | success rate [95 % CI] | to centering: mean / median [Q1, Q3] "
+        "| to success: mean / median [Q1, Q3] | its median's 95 % CI "
         + (f"| each action's success, median ({' / '.join(actions)}) " if per_action else "")
         + "| wall time to success: median [Q1, Q3] | robot time of the successes: to success / cycle, median |",
-        "|---|---|---|---|---|---|---|" + ("---|" if per_action else ""),
+        "|---|---|---|---|---|---|---|---|" + ("---|" if per_action else ""),
     ]
     for name in optimizers:
         mine = [r for r in rows if r["optimizer"] == name]
         if not mine:
             continue
-        rate = np.mean([r["success"] == "True" for r in mine])
+        rate = rate_text(sum(r["success"] == "True" for r in mine), len(mine))
         cells = []
         for key in ("executions_to_centering", "executions_to_success"):
             v = _counts(mine, key, budget)
@@ -300,7 +302,8 @@ def summary_table(rows: list[dict], optimizers: list[str], budget: int) -> str:
         seconds = _seconds(mine)
         timing = "-" if seconds is None else "{1:.1f} s [{0:.1f}, {2:.1f}]".format(*np.percentile(seconds, [25, 50, 75]))
         extra = f" {_per_action(mine, budget)} |" if per_action else ""
-        lines.append(f"| {name} | {len(mine)} | {100 * rate:.0f} % | {cells[0]} | {cells[1]} |{extra} {timing} | "
+        to_success = median_text(_counts(mine, "executions_to_success", budget))
+        lines.append(f"| {name} | {len(mine)} | {rate} | {cells[0]} | {cells[1]} | {to_success} |{extra} {timing} | "
                      f"{_robot_time(mine)} |")
     lines.append(f"\nA process that never reached a goal counts as {budget} executions (and its whole wall time); "
                  "'-': not measured by the run that made these rows. Robot time: simulated seconds of motion.")

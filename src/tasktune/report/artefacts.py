@@ -18,6 +18,7 @@ import numpy as np
 import yaml
 
 from .. import paths
+from ..bench.intervals import median_interval
 from ..bench.optimizers import ACTION_MODELS, _counts, entry_order, parse_rows, row_judge, summary_table
 from ..bench.recordings import PAPER_MINUTES
 from ..errors import TaskTuneError
@@ -297,6 +298,29 @@ def _scenario(row: dict) -> tuple:
     return row["scenario_seed"], row["task_hash"], row["vision_error"], row["programming_error"]
 
 
+def _paired(mine: dict, reference: dict, budget: int) -> dict | None:
+    """An entry's processes against a reference's on the same scenarios (run index and errors): success
+    rates, medians, means, the efficiencies 1 - ours / theirs, and the paired one with its 95 % interval."""
+    runs = sorted((k for k in mine if k in reference and _scenario(mine[k]) == _scenario(reference[k])), key=int)
+    if not runs:
+        return None
+    ours = _counts([mine[k] for k in runs], "executions_to_success", budget)
+    theirs = _counts([reference[k] for k in runs], "executions_to_success", budget)
+    per = 1.0 - ours / theirs
+    return {
+        "scenarios": len(runs), "reference_entry": reference[runs[0]]["optimizer"],
+        "success_rate": float(np.mean([mine[k]["success"] == "True" for k in runs])),
+        "reference_success_rate": float(np.mean([reference[k]["success"] == "True" for k in runs])),
+        "median": float(np.median(ours)), "reference_median": float(np.median(theirs)),
+        "mean": float(ours.mean()), "reference_mean": float(theirs.mean()),
+        "efficiency_median": float(1.0 - np.median(ours) / np.median(theirs)),
+        "efficiency_mean": float(1.0 - ours.mean() / theirs.mean()),
+        "paired_median": float(np.median(per)), "paired_mean": float(per.mean()),
+        "paired_interval": [float(v) for v in median_interval(per)],
+        "fewer": int((ours < theirs).sum()), "equal": int((ours == theirs).sum()), "more": int((ours > theirs).sum()),
+    }
+
+
 def efficiency(bench: dict, table2_rows: list[dict] | None = None, measured: dict | None = None) -> dict:
     """Section IV-C on one benchmark: each RL or hybrid entry against the TOF hill climber
     (`hill-climb`, joint: Algorithm 1) on the same scenarios (same run index, same programming and
@@ -320,25 +344,19 @@ def efficiency(bench: dict, table2_rows: list[dict] | None = None, measured: dic
         out["missing"] = Missing(f"{' and '.join(lacking)} in {bench['directory']}/runs.csv", command,
                                  "the comparison needs the TOF hill climber and an RL or hybrid entry").as_dict()
         return out
+    free = [e for e in bench["entries"] if not is_rl_entry(e) and e != reference_entry]
+    medians = {e: np.median(_counts([r for r in rows if r["optimizer"] == e], "executions_to_success", budget))
+               for e in free}
+    out["training_free"] = min(free, key=medians.get) if free else None  # the RL's own share is against it
+    training_free = {r["run"]: r for r in rows if r["optimizer"] == out["training_free"]}
     for entry in candidates:
         mine = {r["run"]: r for r in rows if r["optimizer"] == entry}
-        runs = sorted((k for k in mine if k in reference and _scenario(mine[k]) == _scenario(reference[k])), key=int)
-        if not runs:
+        comparison = _paired(mine, reference, budget)
+        if comparison is None:
             continue
-        ours = _counts([mine[k] for k in runs], "executions_to_success", budget)
-        tof = _counts([reference[k] for k in runs], "executions_to_success", budget)
-        per = 1.0 - ours / tof
-        out["comparisons"].append({
-            "entry": entry, "scenarios": len(runs),
-            "success_rate": float(np.mean([mine[k]["success"] == "True" for k in runs])),
-            "reference_success_rate": float(np.mean([reference[k]["success"] == "True" for k in runs])),
-            "median": float(np.median(ours)), "reference_median": float(np.median(tof)),
-            "mean": float(ours.mean()), "reference_mean": float(tof.mean()),
-            "efficiency_median": float(1.0 - np.median(ours) / np.median(tof)),
-            "efficiency_mean": float(1.0 - ours.mean() / tof.mean()),
-            "paired_median": float(np.median(per)), "paired_mean": float(per.mean()),
-            "fewer": int((ours < tof).sum()), "equal": int((ours == tof).sum()), "more": int((ours > tof).sum()),
-        })
+        comparison["entry"] = entry
+        comparison["against_training_free"] = _paired(mine, training_free, budget)
+        out["comparisons"].append(comparison)
     if out["comparisons"]:
         out["best"] = min(out["comparisons"], key=lambda c: (c["median"], c["mean"]))
     # The paper's own way: a trained model's steps per process (Table 2) against the hill climber's

@@ -1,0 +1,38 @@
+"""95 % intervals for the benchmarks' figures, so that a reader sees how far 20 processes pin them:
+Wilson's interval for a success rate (sound at 0 % and 100 %, where the normal one collapses), and
+the distribution-free order-statistic interval for a median (no bootstrap, so no seed)."""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+from scipy import stats
+
+LEVEL = 0.95
+
+
+def rate_interval(successes: int, trials: int) -> tuple[float, float]:
+    """Wilson's 95 % interval of a success rate, as fractions."""
+    ci = stats.binomtest(successes, trials).proportion_ci(confidence_level=LEVEL, method="wilson")
+    return float(ci.low), float(ci.high)
+
+
+def median_interval(values: Sequence[float]) -> tuple[float, float]:
+    """The 95 % interval of the median from the order statistics (binomial coverage); with a handful of
+    values it widens to their range or beyond (then the smallest and largest are given)."""
+    ci = stats.quantile_test(values, p=0.5).confidence_interval(LEVEL)
+    low = min(values) if not ci.low > float("-inf") else float(ci.low)
+    high = max(values) if not ci.high < float("inf") else float(ci.high)
+    return low, high
+
+
+def rate_text(successes: int, trials: int) -> str:
+    """'95 % [76, 99]'."""
+    low, high = rate_interval(successes, trials)
+    return f"{100 * successes / trials:.0f} % [{100 * low:.0f}, {100 * high:.0f}]"
+
+
+def median_text(values: Sequence[float]) -> str:
+    """'[4, 10]'."""
+    low, high = median_interval(values)
+    return f"[{low:g}, {high:g}]"

@@ -1,0 +1,30 @@
+"""The benchmarks' 95 % intervals: Wilson's for success rates, the order-statistic one for medians."""
+
+from __future__ import annotations
+
+from math import comb
+
+import numpy as np
+
+from tasktune.bench.intervals import median_interval, rate_interval, rate_text
+
+
+def test_wilson_interval_of_a_rate_including_the_edges():
+    low, high = rate_interval(19, 20)
+    p, n, z = 0.95, 20, 1.959964
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)  # Wilson's score interval, written out
+    half = z / (1 + z * z / n) * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    assert (low, high) == (centre - half, centre + half) or np.allclose((low, high), (centre - half, centre + half))
+    assert rate_interval(20, 20)[1] == 1.0 and rate_interval(20, 20)[0] > 0.8  # never collapses to [100, 100]
+    assert rate_text(0, 20).startswith("0 % [0, ")
+
+
+def test_the_median_interval_is_the_order_statistics_with_95_percent_coverage():
+    rng = np.random.default_rng(3)
+    values = rng.integers(1, 60, size=20).astype(float)
+    low, high = median_interval(values)
+    ordered = np.sort(values)
+    # the widest symmetric pair of order statistics (k, n+1-k) whose binomial coverage is still >= 95 %
+    k = max(j for j in range(1, 11) if sum(comb(20, i) for i in range(j, 21 - j)) / 2 ** 20 >= 0.95)
+    assert (low, high) == (ordered[k - 1], ordered[20 - k])
+    assert median_interval([3.0, 5.0, 4.0]) == (3.0, 5.0)  # too few values for 95 %: their range
