@@ -239,3 +239,17 @@ def bench_production(
     chosen = listed(entries, "--entries", tuple(ENTRIES)) if entries is not None else tuple(ENTRIES)
     report = run_production(parts, runs, noise, budget, seed, chosen, workers, out, progress=not json_out)
     show(report, json_out, lambda r: r["markdown"])
+
+
+@bench_app.command("baselines")
+def bench_baselines(
+    episodes: int = typer.Option(200, "--episodes", min=1, help="Fictitious episodes per model, policy and vision setting."),
+    out: Path = typer.Option(paths.RESULTS / "baselines.json", "--out", callback=output_file,
+                             help="Where the report is written."),
+    json_out: JsonOut = False,
+) -> None:
+    """How hard each shipped model's environment is: the zero action and random actions beside the model,
+    on the same seeded episodes (about 3 min for the defaults)."""
+    from ..bench.baselines import run_baselines
+
+    show(run_baselines(episodes, out=out, progress=not json_out), json_out, lambda r: r["markdown"])

@@ -383,6 +383,8 @@ PRODUCTION = paths.RESULTS / "production"
 OTHER_REPORTS = [
     ("Production: tuning once against the spiral search every cycle", PRODUCTION / "production.json",
      "tasktune bench production", PRODUCTION / "robot-time.png"),
+    ("How hard each model's environment is: baselines that learned nothing", paths.RESULTS / "baselines.json",
+     "tasktune bench baselines", None),
     ("One execution: speed and physics agreement", paths.SIM_JSON, "tasktune bench sim", None),
     ("Simulator faults: the soak test", paths.SOAK_JSON, "tasktune bench soak --executions 10000", None),
     ("A standard client: RL Zoo", paths.ZOO / "report.json", "tasktune bench zoo", None),
