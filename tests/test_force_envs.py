@@ -1,6 +1,7 @@
 """The force environments (eq. 7): the shipped recordings by default, another by `recording=`, the
 fictitious env equal to its PyBullet twin where it was recorded, and eq. (7)'s two regions."""
 
+import json
 from pathlib import Path
 
 import gymnasium as gym
@@ -205,3 +206,24 @@ def test_a_model_s_own_settings_make_its_pybullet_twin():
     env.close()
     with pytest.raises(ValueError, match="source"):
         gym.make(sim_twin(config.env_id), source="elsewhere")
+
+
+@pytest.mark.parametrize("source, used", [("composed", ["grasp", "insertion"]),
+                                          ("joint", ["peg-in-hole", "grasp", "insertion"])])
+def test_a_model_is_credited_with_the_recordings_it_learned_from(source, used):
+    """Peg-in-hole forces is judged by the grasp and insertion recordings whatever its source; composed, it
+    also feels through them and the joint recording only bounds its range (its data.json said otherwise)."""
+    env = gym.make("tasktune/PegInHoleForces-v0", source=source)
+    cost = env.unwrapped.simulation_cost()
+    env.close()
+    fields = [h5py.File(shipped_recording("peg-in-hole", kind), "r") for kind in used]
+    try:
+        expected = sum(float(f["wall_time"][...].sum()) for f in fields)
+    finally:
+        for f in fields:
+            f.close()
+    assert cost["simulation_time_s"] == pytest.approx(expected, abs=0.05)
+    assert [k for k in ("peg-in-hole-peg-in-hole", "peg-in-hole-grasp", "peg-in-hole-insertion")
+            if f"{k}.h5" in cost["source"]] == [f"peg-in-hole-{k}" for k in used]
+    shipped = json.loads((Path(tasktune.__file__).parents[2] / "models" / "peg-in-hole-forces" / "data.json").read_text())
+    assert "peg-in-hole-peg-in-hole.h5" not in shipped["source"]  # the shipped model is the composed one

@@ -159,3 +159,25 @@ def test_a_yawed_box_is_grasped_along_its_sides_and_turned_to_a_yawed_hole():
     assert result.inserted, result.failure
     yaw = Rotation.from_quat(result.object_poses["peg"]["orientation"]).as_euler("xyz")[2]
     assert (yaw - 0.3 + np.pi / 4) % (np.pi / 2) - np.pi / 4 == pytest.approx(0.0, abs=0.02)  # square: mod 90 deg
+
+
+def test_a_grasp_x_offset_lies_along_the_pads_and_is_the_one_the_grasp_forces_reveal():
+    """The flat-finger question, with its axis pinned: the fingers close along world y, so grasp.x (the peg
+    moved along world x in the grasp recording) is the offset along the pads. It is the observable one
+    (the held peg's weight acts at it: a torque the wrist reads); the offset across the pads, which the
+    closing fingers push out, is the weak one. The paper's claim (along the pads invisible) does not hold
+    in this cell."""
+    from tasktune.forces.pictures import load, observability
+    from tasktune.rl.force_envs import shipped_recording
+
+    with Executor(load_task("peg-in-hole")) as executor:
+        executor.execute(None, (0.0, 0.0))
+        cell = executor.cell
+        left, right = (np.array(cell.bullet.getLinkState(cell.robot.body, j)[0]) for j in cell.robot.FINGER_JOINTS)
+    gap = np.abs(left - right)
+    assert gap[1] > 10 * gap[0]  # the fingers face each other across world y
+    data = load(shipped_recording("peg-in-hole", "grasp"))
+    axes = {a.parameter: (a.object, a.axis) for a in load_task("peg-in-hole").spec.forces.recordings["grasp"].axes}
+    assert axes["grasp.x"] == ("peg", "x") and axes["grasp.y"] == ("peg", "y")
+    held = observability(data, mask=data["done"] & data["outcome"]["grasped"])
+    assert held["grasp.x"]["r2"] > 0.9 > 0.7 > held["grasp.y"]["r2"]

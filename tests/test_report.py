@@ -78,7 +78,8 @@ def is_rl_entry(entry: str) -> bool:
 
 
 def pct(value: float) -> str:
-    return f"{100 * value:.0f} %"
+    """A rate as the page prints it: one decimal at most, so 0.948 is 94.8 %, not the 95 % of a goal."""
+    return f"{round(100 * value, 1):g} %"
 
 
 def section_iv_c(directory: Path, reference: str = "hill-climb") -> dict:
@@ -256,8 +257,8 @@ def test_the_report_command_builds_the_page_from_the_artefacts_it_finds(tmp_path
     expected = section_iv_c(OPTIMIZERS)
     efficiency = [line for line in lines if line.startswith("section IV-C")]
     assert len(efficiency) == 1
-    shown = re.fullmatch(r"section IV-C, benchmarks/results/optimizers: (\S+) against hill-climb, (\d+ %) by medians, "
-                         r"(\d+ %) by means \(paper: 95 %\)", efficiency[0])
+    shown = re.fullmatch(r"section IV-C, benchmarks/results/optimizers: (\S+) against hill-climb, ([\d.]+ %) by medians, "
+                         r"([\d.]+ %) by means \(paper: 95 %\)", efficiency[0])
     assert shown and shown[1] in expected["best"]
     assert (shown[2], shown[3]) == (pct(expected["median"][shown[1]]), pct(expected["mean"][shown[1]]))
 

@@ -6,13 +6,13 @@ from __future__ import annotations
 
 from typing import Sequence
 
-from scipy import stats
-
 LEVEL = 0.95
 
 
 def rate_interval(successes: int, trials: int) -> tuple[float, float]:
     """Wilson's 95 % interval of a success rate, as fractions."""
+    from scipy import stats  # here: the CLI's start-up stays light
+
     ci = stats.binomtest(successes, trials).proportion_ci(confidence_level=LEVEL, method="wilson")
     return float(ci.low), float(ci.high)
 
@@ -20,10 +20,17 @@ def rate_interval(successes: int, trials: int) -> tuple[float, float]:
 def median_interval(values: Sequence[float]) -> tuple[float, float]:
     """The 95 % interval of the median from the order statistics (binomial coverage); with a handful of
     values it widens to their range or beyond (then the smallest and largest are given)."""
+    from scipy import stats
+
     ci = stats.quantile_test(values, p=0.5).confidence_interval(LEVEL)
     low = min(values) if not ci.low > float("-inf") else float(ci.low)
     high = max(values) if not ci.high < float("inf") else float(ci.high)
     return low, high
+
+
+def percent(rate: float) -> str:
+    """'94.8 %', '100 %': one decimal at most, so that a rate just under a goal never reads as the goal."""
+    return f"{round(100 * rate, 1):g} %"
 
 
 def rate_text(successes: int, trials: int) -> str:

@@ -24,6 +24,7 @@ from ..optim.pools import processes
 from ..optim.progress import progress_bar
 from ..optim.session import optimize
 from ..paths import MODELS, RESULTS
+from ..rl.evaluate import load_config
 from ..spec.loader import load_task
 from ..spec.scenario import Scenario, scenarios
 
@@ -81,8 +82,6 @@ def tuners(entries: tuple[str, ...], model: Path) -> dict[str, str | None]:
     for tuner in filter(None, chosen.values()):
         parse_entry(tuner)
     if any(t and t.startswith("rl@") for t in chosen.values()):
-        from ..rl.evaluate import load_config
-
         load_config(model)  # a missing model is said now, not after the other entries' work
     return chosen
 

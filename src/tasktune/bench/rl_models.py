@@ -9,6 +9,7 @@ from pathlib import Path
 from ..errors import TaskTuneError
 from ..rl.evaluate import evaluate, load_config
 from ..rl.ids import SIM_TWINS
+from .intervals import percent
 
 GOAL = 0.95  # success rate that counts as meeting a goal
 
@@ -56,7 +57,7 @@ def table(rows: list[dict]) -> str:
              "vision-error goal | required steps (median / mean / max) | in PyBullet |",
              "|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        sim = (f"{100 * r['sim_success_rate']:.0f} % success ({100 * r['sim_success_within_5']:.0f} % within 5), "
+        sim = (f"{percent(r['sim_success_rate'])} success ({percent(r['sim_success_within_5'])} within 5), "
                f"median {r['sim_required_steps_median']}, max {r['sim_required_steps_max']}"
                if "sim_success_rate" in r else "-")
         time = f"{r['learning_time_s'] / 60:.1f} min" if r["learning_time_s"] else "-"
@@ -64,8 +65,8 @@ def table(rows: list[dict]) -> str:
             f"{r['required_steps_median']:g} / {r['required_steps_mean']:.2f} / {r['required_steps_max']}"
         lines.append(
             f"| {r['model']} | {r['simulation_time_s'] / 60:.1f} min | {r['learning_steps'] or 'not reached'} | "
-            f"{time} | {'yes' if r['programming_error_goal'] else 'no'} ({100 * r['success_rate']:.0f} %) | "
-            f"{'yes' if r['vision_error_goal'] else 'no'} ({100 * r['success_rate_with_vision_error']:.0f} %) | "
+            f"{time} | {'yes' if r['programming_error_goal'] else 'no'} ({percent(r['success_rate'])}) | "
+            f"{'yes' if r['vision_error_goal'] else 'no'} ({percent(r['success_rate_with_vision_error'])}) | "
             f"{steps} | {sim} |")
     return "\n".join(lines)
 

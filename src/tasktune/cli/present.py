@@ -124,8 +124,10 @@ def recording_line(summary: dict[str, Any]) -> str:
 
 def report_lines(summary: dict[str, Any]) -> list[str]:
     """Where the page went, section IV-C's efficiency per benchmark, and what is missing and how to make it."""
+    from ..bench.intervals import percent
+
     lines = [f"report: {summary['index']} (Markdown: {summary['markdown']}, {len(summary['images'])} pictures)"]
     lines += [f"section IV-C, {best['directory']}: {best['entry']} against {best['reference']}, "
-              f"{100 * best['efficiency_median']:.0f} % by medians, {100 * best['efficiency_mean']:.0f} % by "
+              f"{percent(best['efficiency_median'])} by medians, {percent(best['efficiency_mean'])} by "
               "means (paper: 95 %)" for best in summary["efficiency"]]
     return lines + [f"missing {m['what']}: {m['command']}" for m in summary["missing"]]

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from jinja2 import Environment, FileSystemLoader, StrictUndefined
 
+from ..bench.intervals import percent
 from ..errors import TaskTuneError
 from . import artefacts, figures, paper
 
@@ -26,7 +27,7 @@ def environment() -> Environment:
     env = Environment(loader=FileSystemLoader(str(TEMPLATES)), undefined=StrictUndefined,
                       autoescape=lambda name: bool(name) and name.endswith(".html.j2"),
                       trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
-    env.filters["pct"] = lambda v: "-" if v is None else f"{100 * float(v):.0f} %"
+    env.filters["pct"] = lambda v: "-" if v is None else percent(float(v))
     env.filters["num"] = lambda v: "-" if v is None else f"{float(v):.1f}".removesuffix(".0")
     env.filters["md"] = lambda v: str(v if v is not None else "-").replace("|", "\\|").replace("\n", " ")
     return env

@@ -341,8 +341,15 @@ class ForceEnv(gym.Env):
         return self.picture.render(self.definition, lambda: self.tcp_positions()[:3], self.cell.cell())
 
     def simulation_cost(self) -> dict:
-        return {"source": f"the recording {self.recording.name} ({self.field.grid.size} PyBullet executions)",
-                "simulation_time_s": round(self.field.simulation_time_s, 1)}
+        """The recordings whose executions the model learned from, and their simulation time: a whole
+        peg-in-hole is judged by (and with `source: composed` also felt through) the grasp and insertion
+        recordings, the joint recording then giving only its range."""
+        in_hand = getattr(self.cell, "in_hand", None)
+        used = [] if in_hand is not None and self.cell.source == "composed" else [self.field]
+        used += [] if in_hand is None else [in_hand.grasp, in_hand.insertion]
+        names = " + ".join(f"{field.path.name} ({field.grid.size} PyBullet executions)" for field in used)
+        return {"source": f"the recording{'s' if len(used) > 1 else ''} {names}",
+                "simulation_time_s": round(sum(field.simulation_time_s for field in used), 1)}
 
     def close(self):
         self.cell.close()
