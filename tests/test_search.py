@@ -82,3 +82,18 @@ def _task_path():
     from importlib import resources
 
     return resources.files("tasktune.tasks").joinpath("peg-in-hole-search.yaml")
+
+
+def test_the_search_benchmark_reports_what_one_execution_did(tmp_path):
+    """`tasktune bench search` on 3 seeded directions of a 4 mm error: each row is an execution's own
+    outcome and robot time, and searching costs robot time over an insertion that went straight in."""
+    from tasktune.bench.search import run_search_benchmark
+
+    report = run_search_benchmark(0.004, 3, seed=5, out=tmp_path / "search.json", progress=False)
+    assert [np.hypot(*r["vision_error"]) for r in report["rows"]] == pytest.approx([0.004] * 3)
+    assert report["success_rate"] == np.mean([r["success"] for r in report["rows"]]) == 1.0
+    assert any(not r["plain_success"] for r in report["rows"])  # a jam the search had to resolve
+    for r in report["rows"]:
+        if not r["plain_success"]:
+            assert r["robot_time_s"] > r["plain_robot_time_s"] + 1.0
+    assert (tmp_path / "search.json").is_file() and "| peg-in-hole-search | 100 % |" in report["markdown"]

@@ -253,3 +253,18 @@ def bench_baselines(
     from ..bench.baselines import run_baselines
 
     show(run_baselines(episodes, out=out, progress=not json_out), json_out, lambda r: r["markdown"])
+
+
+@bench_app.command("search")
+def bench_search(
+    error: float = typer.Option(0.004, "--error", min=0.0, max=0.05, help="The vision error's size (m)."),
+    scenarios: int = typer.Option(20, "--scenarios", min=1, help="Seeded directions of the error."),
+    seed: int = typer.Option(2024, "--seed", min=0),
+    out: Path = typer.Option(paths.RESULTS / "search.json", "--out", callback=output_file,
+                             help="Where the report is written."),
+    json_out: JsonOut = False,
+) -> None:
+    """The spiral search in one execution against a vision error of a given size (about 1 min)."""
+    from ..bench.search import run_search_benchmark
+
+    show(run_search_benchmark(error, scenarios, seed, out, progress=not json_out), json_out, lambda r: r["markdown"])
