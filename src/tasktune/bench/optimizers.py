@@ -64,11 +64,11 @@ def default_action_models(task: str) -> str:
     return ACTION_MODELS[task]
 
 
-def default_out(task: str, judge: str | None = None) -> Path:
+def default_out(task: str, judge: str | None = None, cell: str = "pybullet") -> Path:
     """benchmarks/results/optimizers for peg-in-hole (the paper's Table 3), optimizers-NAME otherwise;
-    judged by what the cell senses, the same with -observable."""
+    on another cell with -CELL, judged by what the cell senses with -observable."""
     name = "optimizers" if task == "peg-in-hole" else f"optimizers-{Path(task).stem}"
-    return RESULTS / (name + ("-observable" if judge == "observable" else ""))
+    return RESULTS / (name + ("" if cell == "pybullet" else f"-{cell}") + ("-observable" if judge == "observable" else ""))
 
 
 _evaluators: dict = {}  # per worker process: task -> SerialEvaluator

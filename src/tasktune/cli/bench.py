@@ -9,7 +9,7 @@ import typer
 
 from .. import paths
 from ..errors import TaskTuneError
-from .options import (Judge, JsonOut, Ray, RayAddress, SET_HELP, TASK_HELP, action_models, cell_choice,
+from .options import (Cell, Judge, JsonOut, Ray, RayAddress, SET_HELP, TASK_HELP, action_models, cell_choice,
                       output_directory, output_file, publish_report, show)
 
 bench_app = typer.Typer(no_args_is_help=True, help="Benchmarks (speed, agreement, optimizers, models, soak).")
@@ -60,6 +60,7 @@ def bench_optimizers(
                                              "'parts+' entries (each part's insertion model)."),
     ray: Ray = False,
     ray_address: RayAddress = None,
+    cell: Cell = "pybullet",
     judge: Judge = None,
 ) -> None:
     """Table 3 of the paper, extended: executions to centering and to success on the same scenarios."""
@@ -69,10 +70,11 @@ def bench_optimizers(
     from .present import console
 
     entries = list(listed(optimizers_ or default_entries(task), "--optimizers"))
+    judge = judge or ("observable" if cell == "franka" else None)  # a real cell senses no truth: rows say so
     if not action_models_ and any(e.startswith("parts+") for e in entries):
         action_models_ = [default_action_models(task)]
     report = run_benchmark(entries, runs=runs, budget=budget, seed=seed, workers=workers,
-                           out=out or default_out(task, judge), cell=cell_choice("pybullet", judge=judge),
+                           out=out or default_out(task, judge, cell), cell=cell_choice(cell, judge=judge),
                            task_name=task, options={name: {"model": str(model)} for name in registry.names()
                                                     if model is not None and "model" in registry.required_options(name)},
                            ray=ray, ray_address=ray_address,
