@@ -13,7 +13,8 @@ from tasktune.spec.params import Parameter, ParameterSpace
 SPACE = ParameterSpace([Parameter(f"p{i}", 0.0, -0.05, 0.05, 0.01) for i in range(3)])
 TARGET = np.array([0.012, -0.008, 0.004])
 START = np.array([-0.01, 0.01, 0.0])
-NAMES = [n for n in registry.names() if not registry.required_options(n)]  # rl needs a model: test_training.py
+# rl needs a model (test_training.py); the programmed parameters propose once (tested below)
+NAMES = [n for n in registry.names() if not registry.required_options(n) and n != "programmed"]
 
 
 def reward(x):
@@ -220,3 +221,18 @@ def test_a_malformed_patience_is_refused(entry):
 
     with pytest.raises(TaskTuneError, match="NAME~K"):
         parse_entry(entry)
+
+
+def test_the_programmed_entry_executes_the_operators_parameters_once():
+    """Table 3's no-tuning row: one execution of the programmed parameters (with the scenario's errors),
+    then the run ends, succeeded or not."""
+    from tasktune.optim.plan import parse_entry, plan
+    from tasktune.optim.session import optimize
+    from tasktune.spec.loader import load_task
+    from tasktune.spec.scenario import scenarios
+
+    task = load_task("peg-in-hole")
+    case = scenarios(task, 1, 2024)[0]
+    summary = optimize(plan(task, "peg-in-hole", parse_entry("programmed"), case, seed=0, budget=50), task)
+    assert summary.executions == 1 and not summary.success
+    assert summary.records[0].params == pytest.approx(case.programmed_parameters(task.space))

@@ -284,3 +284,28 @@ def test_the_shipped_report_references_only_shipped_files():
                        if (page.parent / name).resolve().is_relative_to(ROOT / "report")
                        and f"report/{name}" not in tracked)
     assert untracked == []
+
+
+def test_the_saving_is_decomposed_step_by_step_on_the_same_scenarios():
+    """Where the saving over the hill climber comes from, recomputed here from Table 3's CSV: each step's
+    per-scenario ratio to the step before, and shares (by logs of the medians' ratios) that add up to 1."""
+    from tasktune.report import artefacts
+
+    bench = artefacts.optimizer_benchmark(OPTIMIZERS, ROOT)
+    result = artefacts.decomposition(bench)
+    steps = result["steps"]
+    assert [s["entry"] for s in steps] == [e for _, e in artefacts.DECOMPOSITION["peg-in-hole"]]
+    with open(OPTIMIZERS / "runs.csv") as f:
+        rows = list(csv.DictReader(f))
+
+    def executions(entry):
+        return {r["run"]: float(r["executions_to_success"]) if r["executions_to_success"] not in ("", "None")
+                else float(r["budget"]) for r in rows if r["optimizer"] == entry}
+
+    for before, step in zip(steps, steps[1:]):
+        mine, theirs = executions(step["entry"]), executions(before["entry"])
+        assert step["ratio"] == pytest.approx(statistics.median(mine[k] / theirs[k] for k in mine))
+        assert step["interval"][0] <= step["ratio"] <= step["interval"][1]
+    assert sum(s["share"] for s in steps[1:]) == pytest.approx(1.0)
+    assert result["saving"] == pytest.approx(1 - statistics.median(executions(steps[-1]["entry"]).values())
+                                             / statistics.median(executions("hill-climb").values()))

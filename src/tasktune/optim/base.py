@@ -92,6 +92,11 @@ class Optimizer(ABC):
     # and stop at the first success, the same run whatever the batch
     feedback_free: bool = False
 
+    @property
+    def exhausted(self) -> bool:
+        """True once it has nothing more to propose (the programmed parameters, executed): the run ends."""
+        return False
+
     @classmethod
     def parallel_options(cls, workers: int, dim: int) -> dict[str, Any]:
         """Options that let `workers` executions run at once (a CMA-ES population, say)."""

@@ -17,12 +17,14 @@ from .bobyqa import BOBYQA
 from .cmaes import CMAES
 from .hill_climb import BatchHillClimber, HillClimber
 from .optuna_samplers import TPE, GaussianProcess
+from .programmed import Programmed
 from .random_search import RandomSearch
 
 ENTRY_POINT_GROUP = "tasktune.optimizers"
 MODES = ("joint", "actions", "stages")
 
 _BUILTIN: dict[str, Callable[..., Any]] = {
+    "programmed": Programmed,
     "hill-climb": partial(HillClimber),
     "hill-climb-adaptive": partial(HillClimber, adaptive=True),
     "hill-climb-recency": partial(HillClimber, recency=True),

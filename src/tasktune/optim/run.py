@@ -292,7 +292,7 @@ class Optimization:
 
     def _search(self, optimizer, space, params, batch, action, action_name, goal, limit, patience=None) -> bool:
         first = len(self.records)
-        while not self._finished(limit) and not self._stalled(first, patience):
+        while not (self._finished(limit) or self._stalled(first, patience) or optimizer.exhausted):
             left = min(self.spec.budget, limit or self.spec.budget) - len(self.records)
             candidates = optimizer.ask(min(batch, left))
             clipped = optimizer.last_clipped

@@ -298,6 +298,50 @@ def _scenario(row: dict) -> tuple:
     return row["scenario_seed"], row["task_hash"], row["vision_error"], row["programming_error"]
 
 
+# Where tasktune's saving over the paper's hill climber comes from: each step changes one thing, on the
+# same scenarios (for the assembly the optimizer and the stages come together: no BOBYQA by actions runs).
+DECOMPOSITION = {
+    "peg-in-hole": [("the paper's TOF hill climber", "hill-climb"), ("the optimizer: BOBYQA", "bobyqa"),
+                    ("the decomposition: by stages", "bobyqa:stages"),
+                    ("the design: n+1 points", "bobyqa-linear:stages"),
+                    ("the learning: the Position model's warm start", "rl+bobyqa-linear:stages")],
+    "assembly": [("the TOF hill climber by actions", "hill-climb:actions"),
+                 ("the optimizer and the stages: BOBYQA by stages", "bobyqa:stages"),
+                 ("the learning: the parts' insertion models", "parts+bobyqa:stages")],
+}
+
+
+def decomposition(bench: dict) -> dict:
+    """The saving step by step: per step the median executions, the paired per-scenario ratio to the step
+    before (median, 95 % interval) and its share of the whole saving, by logs of the medians' ratios
+    (shares of a product add up). Missing entries leave the chain, with the command that adds them."""
+    chain = DECOMPOSITION.get(bench.get("task"), [])
+    rows, budget = bench["rows"], bench.get("budget")
+    by_entry = {entry: {r["run"]: r for r in rows if r["optimizer"] == entry} for _, entry in chain}
+    present = [(label, entry) for label, entry in chain if by_entry[entry]]
+    absent = [entry for _, entry in chain if not by_entry[entry]]
+    steps, previous = [], None
+    for label, entry in present:
+        median = float(np.median(_counts(list(by_entry[entry].values()), "executions_to_success", budget)))
+        step = {"label": label, "entry": entry, "median": median, "ratio": None, "interval": None, "share": None}
+        if previous is not None:
+            pair = _paired(by_entry[entry], by_entry[previous["entry"]], budget)
+            if pair is not None:
+                step["ratio"] = 1 - pair["paired_median"]  # ours / theirs, per scenario
+                step["interval"] = [1 - pair["paired_interval"][1], 1 - pair["paired_interval"][0]]
+        steps.append(step)
+        previous = step
+    total = np.log(steps[0]["median"] / steps[-1]["median"]) if len(steps) > 1 else 0.0
+    for before, step in zip(steps, steps[1:]):
+        step["share"] = float(np.log(before["median"] / step["median"]) / total) if total > 0 else None
+    command = None if not absent else (
+        f"tasktune bench optimizers --task {bench['task']} --runs {bench.get('runs')} --budget {budget} "
+        f"--seed {bench.get('scenario_seed')} --optimizers {','.join(absent)} --model models/position "
+        f"--out {bench['directory']}")
+    return {"steps": steps, "absent": absent, "command": command,
+            "saving": float(1 - steps[-1]["median"] / steps[0]["median"]) if len(steps) > 1 else None}
+
+
 def _paired(mine: dict, reference: dict, budget: int) -> dict | None:
     """An entry's processes against a reference's on the same scenarios (run index and errors): success
     rates, medians, means, the efficiencies 1 - ours / theirs, and the paired one with its 95 % interval."""

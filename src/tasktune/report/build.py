@@ -28,6 +28,7 @@ def environment() -> Environment:
                       autoescape=lambda name: bool(name) and name.endswith(".html.j2"),
                       trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
     env.filters["pct"] = lambda v: "-" if v is None else percent(float(v))
+    env.filters["num2"] = lambda v: "-" if v is None else f"{float(v):.2f}"
     env.filters["num"] = lambda v: "-" if v is None else f"{float(v):.1f}".removesuffix(".0")
     env.filters["md"] = lambda v: str(v if v is not None else "-").replace("|", "\\|").replace("\n", " ")
     return env
@@ -123,6 +124,7 @@ def benchmarks_section(page: Page, context: dict) -> dict:
             if error:
                 bench["plot_error"] = error
         bench["efficiency"] = artefacts.efficiency(bench, context["table2"], context["measured"])
+        bench["decomposition"] = artefacts.decomposition(bench) if bench["rows"] else {"steps": []}
         page.hint(bench["efficiency"]["missing"])
         bench.pop("rows", None)
         benches.append(bench)
