@@ -519,6 +519,7 @@ COMMANDS = {
         "--action-models": option("--action-models", bad={"nope=x": "nope", "x": "--action-models"}),
         "--ray": RAY, "--ray-address": RAY_ADDRESS,
         "--judge": option("--judge", ["truth"], ["sideways"]),
+        "--cell": option("--cell", ["pybullet"], ["nope"]),
     }),
     # an extra argument would be another model to measure: only an unknown option
     "bench rl": Command(always=("run_dirs",), extra=Arg(bad=((("--nope",), ("--nope",)),)), args={
@@ -558,6 +559,26 @@ COMMANDS = {
         "--dynamics": option("--dynamics", ["0.2"], ["0", "x", "2", ","]),
         "--seed": option("--seed", ["0"], ["x"]),
         "--out": option("--out", [f"transfer-{UNIQUE}"]), "--json": JSON,
+    }),
+    "bench production": Command(args={
+        "--parts": option("--parts", ["1"], ["0", "x"]),
+        "--runs": option("--runs", ["1"], ["0", "x"]),
+        "--noise": option("--noise", ["0.0005"], ["-1", "x", "0.01"]),
+        "--budget": option("--budget", ["1"], ["0", "x"]),
+        "--entries": option("--entries", ["programmed"], ["nope", ","]),
+        "--seed": option("--seed", ["0"], ["x"]),
+        "--workers": option("--workers", ["1"], ["0", "x"]),
+        "--out": option("--out", [f"production-{UNIQUE}"]), "--json": JSON,
+    }),
+    "bench baselines": Command(args={
+        "--episodes": option("--episodes", ["1"], ["0", "x"]),
+        "--out": option("--out", [f"baselines-{UNIQUE}.json"]), "--json": JSON,
+    }),
+    "bench search": Command(args={
+        "--error": option("--error", ["0.004"], ["-1", "x", "0.5"]),
+        "--scenarios": option("--scenarios", ["1"], ["0", "x"]),
+        "--seed": option("--seed", ["0"], ["x"]),
+        "--out": option("--out", [f"search-{UNIQUE}.json"]), "--json": JSON,
     }),
     "bench scaling": Command(args={
         "--backends": option("--backends", ["pool"], ["nope", ","]),
