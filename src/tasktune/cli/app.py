@@ -9,7 +9,7 @@ import os
 import typer
 
 from ..cell import VERBOSE_ENV
-from . import bench, models, optimize, record, report, run
+from . import bench, bench_cells, models, optimize, record, report, run  # noqa: F401 (bench_cells adds commands)
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="Find the execution parameters of robot tasks by trial and error in simulation.")
