@@ -1,0 +1,37 @@
+"""The README quotes its measured tables from the artefacts that ship: each table below appears in it
+exactly as its benchmark wrote it, so a re-measured artefact cannot leave an old figure in the README."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results"
+
+
+def table_lines(markdown: str) -> list[str]:
+    return [line for line in markdown.splitlines() if line.startswith("|")]
+
+
+ARTEFACTS = {
+    "Table 3": lambda: (RESULTS / "optimizers" / "table.md").read_text(),
+    "the assembly's Table 3": lambda: (RESULTS / "optimizers-assembly" / "table.md").read_text(),
+    "the parallel methods": lambda: (RESULTS / "parallel-methods" / "table.md").read_text(),
+    "Table 2": lambda: (RESULTS / "rl.md").read_text(),
+    "the baselines": lambda: json.loads((RESULTS / "baselines.json").read_text())["markdown"],
+    "production": lambda: (RESULTS / "production" / "table.md").read_text(),
+    "the transfer": lambda: (RESULTS / "transfer" / "table.md").read_text(),
+}
+
+
+@pytest.mark.parametrize("name", ARTEFACTS)
+def test_a_measured_table_in_the_readme_is_its_artefact_s(name):
+    expected = table_lines(ARTEFACTS[name]())
+    readme = (ROOT / "README.md").read_text().splitlines()
+    assert expected, f"{name}: its artefact has no table"
+    starts = [i for i, line in enumerate(readme) if line == expected[0]]
+    assert any(readme[i:i + len(expected)] == expected for i in starts), \
+        f"{name}: the README's copy differs from its artefact (paste the artefact's table again)"
