@@ -41,7 +41,7 @@ def test_break_even_counts_the_parts_where_tuning_once_pays_for_itself():
 @pytest.fixture(scope="module")
 def produced(tmp_path_factory):
     out = tmp_path_factory.mktemp("production")
-    report = run_production(parts=3, runs=1, budget=60, entries=("programmed", "bobyqa:stages"), workers=1, out=out,
+    report = run_production(parts=3, runs=1, budget=60, entries=("bobyqa:stages", "programmed"), workers=1, out=out,
                             progress=False)
     return out, report
 
@@ -68,7 +68,7 @@ def test_an_interrupted_production_resumes_without_redoing_its_rows(produced):
     text = path.read_text()
     first, second = text.splitlines()[1:3]
     path.write_text(text.splitlines()[0] + "\n" + first + "\n" + second[:25])  # killed while writing row 2
-    run_production(parts=3, runs=1, budget=60, entries=("programmed", "bobyqa:stages"), workers=1, out=out,
+    run_production(parts=3, runs=1, budget=60, entries=("bobyqa:stages", "programmed"), workers=1, out=out,
                    progress=False)
     lines = path.read_text().splitlines()
     assert lines == [text.splitlines()[0], first, second]  # the cut row redone, to the same figures
