@@ -24,7 +24,6 @@ ENTRY_POINT_GROUP = "tasktune.optimizers"
 MODES = ("joint", "actions", "stages")
 
 _BUILTIN: dict[str, Callable[..., Any]] = {
-    "programmed": Programmed,
     "hill-climb": partial(HillClimber),
     "hill-climb-adaptive": partial(HillClimber, adaptive=True),
     "hill-climb-recency": partial(HillClimber, recency=True),
@@ -36,6 +35,7 @@ _BUILTIN: dict[str, Callable[..., Any]] = {
     "gp": GaussianProcess,
     "bobyqa": BOBYQA,
     "bobyqa-linear": partial(BOBYQA, linear=True),
+    "programmed": Programmed,
 }
 _registered: dict[str, Callable[..., Any]] = {}
 
