@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import TaskTuneError
-from ..optim.evaluators import PoolEvaluator, SerialEvaluator
+from ..optim.evaluators import PoolEvaluator, per_process_evaluator
 from ..optim.plan import Entry, parse_entry, plan
 from ..optim.pools import processes
 from ..optim.progress import progress_bar
@@ -30,12 +30,14 @@ from ..paths import RESULTS
 from ..spec.loader import load_task
 from ..spec.scenario import scenarios
 from .intervals import median_text, rate_text
+from .rows import complete_lines, finished_text, matches
 
 COLUMNS = ["optimizer", "mode", "run", "seed", "scenario_seed", "budget", "task", "task_hash", "vision_error",
            "programming_error", "success", "executions", "executions_to_success", "executions_to_centering",
            "wall_time_to_success_s", "best_reward", "wall_time_s", "executions_to_action_success",
            "robot_time_to_success_s", "cycle_time_s", "judge"]
-ADDED_LATER = {"executions_to_action_success", "robot_time_to_success_s", "cycle_time_s", "judge"}  # older files get them empty (rewritten once with the new header)
+# columns older files lack: their rows get them empty (the file rewritten once with the new header)
+ADDED_LATER = {"executions_to_action_success", "robot_time_to_success_s", "cycle_time_s", "judge"}
 KEY = ("optimizer", "run", "scenario_seed", "budget", "task_hash")
 
 # The entries run when --optimizers is not given. Peg-in-hole: every optimizer, by stages and jointly
@@ -71,18 +73,13 @@ def default_out(task: str, judge: str | None = None, cell: str = "pybullet") -> 
     return RESULTS / (name + ("" if cell == "pybullet" else f"-{cell}") + ("-observable" if judge == "observable" else ""))
 
 
-_evaluators: dict = {}  # per worker process: task -> SerialEvaluator
-
-
 def run_one(spec: RunSpec, entry: str) -> dict:
     """One optimization process of the benchmark, in a worker process (its cell kept for the next one)."""
     task, cell = spec.load(), spec.cell_choice
     if spec.batch:  # a batch plan runs on workers of its own
         evaluator = PoolEvaluator(task, spec.batch, cell=cell)
-    elif (spec.task, cell) not in _evaluators:  # one cell per worker process, built once
-        evaluator = _evaluators[spec.task, cell] = SerialEvaluator(task, cell=cell)
     else:
-        evaluator = _evaluators[spec.task, cell]
+        evaluator = per_process_evaluator(task, spec.task, cell)
     try:
         summary = optimize(spec, task, evaluator)
     finally:
@@ -126,9 +123,7 @@ def executions_to_action_success(records, task) -> dict[str, int | None]:
 def parse_rows(path: Path, text: str) -> tuple[list[dict], bool]:
     """The complete rows of a results CSV's text, and whether its header is an older one (whose rows
     then get the columns added later, empty). Shared by the benchmark and the read-only report."""
-    if text and not text.endswith("\n"):  # the process was killed while writing its last row
-        text = text[: text.rfind("\n") + 1]
-    rows = list(csv.DictReader(text.splitlines()))
+    rows = list(csv.DictReader(complete_lines(text).splitlines()))
     if not rows or set(rows[0]) == set(COLUMNS):
         return rows, False
     if set(COLUMNS) - set(rows[0]) <= ADDED_LATER and set(rows[0]) <= set(COLUMNS):
@@ -140,11 +135,8 @@ def parse_rows(path: Path, text: str) -> tuple[list[dict], bool]:
 def read_rows(path: Path) -> list[dict]:
     """The complete rows of a results CSV; a last line cut by a kill is dropped from the file, and an
     older header is rewritten once with the new columns."""
-    if not path.is_file():
-        return []
-    text = path.read_text()
-    rows, older = parse_rows(path, text)
-    if older or (text and not text.endswith("\n")):
+    rows, older = parse_rows(path, finished_text(path))
+    if older:
         with open(path, "w", newline="") as f:
             writer = csv.DictWriter(f, COLUMNS)
             writer.writeheader()
@@ -189,7 +181,7 @@ def run_benchmark(entries: list[str], runs: int = 20, budget: int = 500, seed: i
     todo = [(e, i) for e in entries for i in range(runs) if _key({"optimizer": e, "run": i, **same}) not in done]
     _run_processes(csv_path, todo, specs, same, workers, ray, ray_address, progress)
     # the table shows every entry of this setting in the file, this run's and earlier runs' alike
-    rows = [r for r in read_rows(csv_path) if all(str(r[k]) == str(v) for k, v in same.items() if k != "judge")
+    rows = [r for r in read_rows(csv_path) if matches(r, {k: v for k, v in same.items() if k != "judge"})
             and int(r["run"]) < runs]
     entries = entry_order(out, rows + [{"optimizer": e} for e in entries])
     table = summary_table(rows, entries, budget)

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..optim.evaluators import SerialEvaluator
+from ..optim.evaluators import per_process_evaluator
 from ..optim.plan import parse_entry, plan
 from ..optim.pools import processes
 from ..optim.progress import progress_bar
@@ -27,6 +27,7 @@ from ..paths import MODELS, RESULTS
 from ..rl.evaluate import load_config
 from ..spec.loader import load_task
 from ..spec.scenario import Scenario, scenarios
+from .rows import finished_text, matches
 
 TASK, SEARCH_TASK = "peg-in-hole", "peg-in-hole-search"
 COLUMNS = ["entry", "scenario", "scenario_seed", "parts", "noise", "budget", "parts_made", "tuned",
@@ -66,15 +67,6 @@ def part_errors(case: Scenario, index: int, seed: int, parts: int, noise: float)
                      case.other_errors) for j in jitter]
 
 
-_evaluators: dict[str, SerialEvaluator] = {}  # per worker process: task -> its cell, built once
-
-
-def _evaluator(task_name: str) -> SerialEvaluator:
-    if task_name not in _evaluators:
-        _evaluators[task_name] = SerialEvaluator(load_task(task_name))
-    return _evaluators[task_name]
-
-
 def tuners(entries: tuple[str, ...], model: Path) -> dict[str, str | None]:
     """Each entry's optimizer entry, the RL ones with the model (checked here, before any work starts)."""
     chosen = {name: ENTRIES[name].tuner for name in entries}
@@ -90,7 +82,8 @@ def make_parts(entry_name: str, tuner: str | None, index: int, case: Scenario, s
                budget: int) -> dict:
     """One entry on one scenario: the first part (tuned by `tuner`, or as programmed), then the others."""
     entry = ENTRIES[entry_name]
-    task, evaluator = load_task(entry.task), _evaluator(entry.task)
+    task = load_task(entry.task)
+    evaluator = per_process_evaluator(task, entry.task)
     errors = part_errors(case, index, seed, parts, noise)
     success, robot_time, first = [], [], {"executions": None, "robot_time": None}
     params = case.programmed_parameters(task.space)
@@ -126,7 +119,7 @@ def run_production(parts: int = 10, runs: int = 20, noise: float = 0.0005, budge
     same = {"scenario_seed": seed, "parts": parts, "noise": noise, "budget": budget}
     cases = scenarios(load_task(TASK), runs, seed)
     rows = read_rows(path)
-    done = {(r["entry"], int(r["scenario"])) for r in rows if _same(r, same)}
+    done = {(r["entry"], int(r["scenario"])) for r in rows if matches(r, same)}
     todo = [(e, i) for e in entries for i in range(runs) if (e, i) not in done]
     with open(path, "a", newline="") as f, progress_bar("{task.description}", progress) as bar:
         writer = csv.DictWriter(f, COLUMNS)
@@ -144,7 +137,7 @@ def run_production(parts: int = 10, runs: int = 20, noise: float = 0.0005, budge
                 bar.advance(job)
         finally:
             pool.close()
-    kept = [r for r in rows if _same(r, same) and r["entry"] in entries and int(r["scenario"]) < runs]
+    kept = [r for r in rows if matches(r, same) and r["entry"] in entries and int(r["scenario"]) < runs]
     report = summarize(kept, entries, parts) | {"settings": same | {"runs": runs, "task": TASK}}
     report["markdown"] = markdown(report)
     (out / "production.json").write_text(json.dumps(report, indent=2))
@@ -154,18 +147,8 @@ def run_production(parts: int = 10, runs: int = 20, noise: float = 0.0005, budge
 
 
 def read_rows(path: Path) -> list[dict]:
-    """The finished rows; a last line cut by a kill is dropped, from the file too (the next row follows it)."""
-    if not path.is_file():
-        return []
-    text = path.read_text()
-    if not text.endswith("\n"):
-        text = text[: text.rfind("\n") + 1]
-        path.write_text(text)
-    return list(csv.DictReader(text.splitlines()))
-
-
-def _same(row: dict, settings: dict) -> bool:
-    return all(str(row[k]) == str(v) for k, v in settings.items())
+    """The finished rows (a last line cut by a kill is dropped, from the file too)."""
+    return list(csv.DictReader(finished_text(path).splitlines()))
 
 
 def _quartiles(values: list[float]) -> list[float] | None:

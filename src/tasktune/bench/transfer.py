@@ -29,6 +29,7 @@ from ..paths import MODELS, RESULTS
 from ..spec.loader import load_task
 from ..spec.scenario import scenarios
 from ..task.execution import Executor
+from .rows import finished_text
 
 TASK = "peg-in-hole"
 COLUMNS = ["part", "cell", "judge", "scenario", "entry", "success", "executions", "executions_to_success",
@@ -55,7 +56,7 @@ class Transfer:
                       "franka-sim": CellChoice.of("franka-sim", "observable")}
         self.evaluators: dict[str, SerialEvaluator] = {}
         self.path = out / "rows.csv"
-        self.rows = list(csv.DictReader(self.path.read_text().splitlines())) if self.path.is_file() else []
+        self.rows = list(csv.DictReader(finished_text(self.path).splitlines()))
 
     def evaluator(self, cell: str) -> SerialEvaluator:
         if cell not in self.evaluators:

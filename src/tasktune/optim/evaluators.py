@@ -78,6 +78,17 @@ class SerialEvaluator:
         self.executor.close()
 
 
+_per_process: dict = {}  # (key, cell) -> SerialEvaluator, in this process
+
+
+def per_process_evaluator(task: TaskDefinition, key: str, cell="pybullet") -> SerialEvaluator:
+    """One cell per process for `key` (a task's name), built on first use and kept for the next
+    optimization the process runs: a benchmark's worker pays a cell's start-up once."""
+    if (key, cell) not in _per_process:
+        _per_process[key, cell] = SerialEvaluator(task, cell=cell)
+    return _per_process[key, cell]
+
+
 _worker_executor: Executor | None = None  # one per worker process
 
 
