@@ -13,6 +13,7 @@ from ..optim.progress import progress_bar
 from ..paths import MODELS, RESULTS
 from ..rl.baselines import BASELINES
 from ..rl.evaluate import evaluate_agent, load_config, load_run
+from .intervals import percent
 
 MODEL_NAMES = ("position", "generic-position", "grasp-forces", "insertion-forces", "peg-in-hole-forces",
                "assembly-container-insertion", "assembly-hexagon-insertion", "assembly-lid-insertion")
@@ -54,7 +55,7 @@ def run_baselines(episodes: int = 200, models: tuple[str, ...] = MODEL_NAMES, ro
 
 def _cell(rate: float, steps: float | None) -> str:
     """'42 % (4)'; one episode in 200 is '0.5 %', not '0 %'."""
-    return f"{round(100 * rate, 1):g} %" + ("" if steps is None else f" ({steps:g})")
+    return percent(rate) + ("" if steps is None else f" ({steps:g})")
 
 
 def markdown(report: dict) -> str:
