@@ -245,6 +245,19 @@ def is_rl_entry(entry: str) -> bool:
     return entry.startswith(("rl", "parts+")) or "rl+" in entry
 
 
+def rerun_command(bench: dict, entries: list[str]) -> str:
+    """The `bench optimizers` command that adds `entries` to a benchmark directory with its own settings:
+    the models the entries need, and its judge."""
+    command = (f"tasktune bench optimizers --task {bench['task']} --runs {bench['runs']} --budget {bench['budget']} "
+               f"--seed {bench['scenario_seed']} --optimizers {','.join(entries)} --out {bench['directory']}")
+    if any(is_rl_entry(e) and "@" not in e and not e.startswith("parts+") for e in entries):
+        command += " --model models/position"
+    if any(e.startswith("parts+") for e in entries):
+        command += " --action-models " + ACTION_MODELS.get(bench["task"], "ACTION=DIR,...")
+    judge = bench.get("judge", "truth")
+    return command + ("" if judge == "truth" else f" --judge {judge}")
+
+
 def optimizer_benchmark(directory: Path, root: Path) -> dict:
     """Table 3 of one benchmark directory: its rows (of one setting), entries, budget and table."""
     try:
@@ -277,14 +290,9 @@ def optimizer_benchmark(directory: Path, root: Path) -> dict:
     markdown = summary_table(kept, entries, budget)
     table = markdown_table(markdown)
     runs = len({r["run"] for r in kept})
-    command = (f"tasktune bench optimizers --task {task} --runs {runs} --budget {budget} --seed {scenario_seed} "
-               f"--optimizers {','.join(entries)} --out {label}")
-    if any(is_rl_entry(e) and "@" not in e and not e.startswith("parts+") for e in entries):
-        command += " --model models/position"
-    if any(e.startswith("parts+") for e in entries):
-        command += " --action-models " + ACTION_MODELS.get(task, "ACTION=DIR,...")
     judge = row_judge(kept[0])
-    command += "" if judge == "truth" else f" --judge {judge}"
+    command = rerun_command({"task": task, "runs": runs, "budget": budget, "scenario_seed": scenario_seed,
+                             "directory": label, "judge": judge}, entries)
     result.update(judge=judge, rows=kept, entries=entries, budget=budget, task=task, scenario_seed=scenario_seed, runs=runs,
                   markdown=markdown, header=table["header"], table=table["rows"], notes=table["notes"],
                   dropped=len(rows) - len(kept), command=command)
@@ -334,11 +342,7 @@ def decomposition(bench: dict) -> dict:
     total = np.log(steps[0]["median"] / steps[-1]["median"]) if len(steps) > 1 else 0.0
     for before, step in zip(steps, steps[1:]):
         step["share"] = float(np.log(before["median"] / step["median"]) / total) if total > 0 else None
-    command = None if not absent else (
-        f"tasktune bench optimizers --task {bench['task']} --runs {bench.get('runs')} --budget {budget} "
-        f"--seed {bench.get('scenario_seed')} --optimizers {','.join(absent)} --model models/position "
-        f"--out {bench['directory']}")
-    return {"steps": steps, "absent": absent, "command": command,
+    return {"steps": steps, "absent": absent, "command": rerun_command(bench, absent) if absent else None,
             "saving": float(1 - steps[-1]["median"] / steps[0]["median"]) if len(steps) > 1 else None}
 
 
@@ -381,11 +385,8 @@ def efficiency(bench: dict, table2_rows: list[dict] | None = None, measured: dic
     if not reference or not candidates:
         lacking = [] if reference else [reference_entry]
         lacking += [] if candidates else [TASK_HYBRIDS.get(bench.get("task"), "rl+bobyqa:stages")]
-        command = (f"tasktune bench optimizers --task {bench['task']} --runs {bench['runs']} --budget {budget} "
-                   f"--seed {bench['scenario_seed']} --optimizers {','.join(lacking)} --model models/position "
-                   f"--out {bench['directory']}" + ("" if bench.get("judge", "truth") == "truth"
-                                                     else f" --judge {bench['judge']}"))
-        out["missing"] = Missing(f"{' and '.join(lacking)} in {bench['directory']}/runs.csv", command,
+        out["missing"] = Missing(f"{' and '.join(lacking)} in {bench['directory']}/runs.csv",
+                                 rerun_command(bench, lacking),
                                  "the comparison needs the TOF hill climber and an RL or hybrid entry").as_dict()
         return out
     free = [e for e in bench["entries"] if not is_rl_entry(e) and e != reference_entry]
