@@ -37,6 +37,15 @@ def judge_kind(judge: str | None, cell) -> str:
     return judge
 
 
+
+def ticking(root):
+    """The behaviour the last tick reached, down the current children: py_trees' `tip()` stops above one
+    that raised in its first tick (its status still INVALID), which named the task instead of the skill."""
+    node = root
+    while getattr(node, "current_child", None) is not None:
+        node = node.current_child
+    return node
+
 class Executor:
     """Executes one task, again and again, in its own cell (by default PyBullet's).
 
@@ -132,7 +141,7 @@ class Executor:
             try:
                 root.tick_once()
             except cell.errors as exc:  # the cell refused a command: a failed execution, not a crash
-                ctx.fail(getattr(root.tip(), "name", root.name), f"{getattr(cell, 'error_label', 'simulator error')}: {exc}")
+                ctx.fail(ticking(root).name, f"{getattr(cell, 'error_label', 'simulator error')}: {exc}")
                 root.stop(Status.FAILURE)
                 return
             if root.status != Status.RUNNING:
@@ -142,7 +151,7 @@ class Executor:
                 root.stop(Status.INVALID)  # the later actions are not part of this execution
                 return
             if (problem := cell.problem()) is not None:
-                ctx.fail(root.tip().name, problem)
+                ctx.fail(ticking(root).name, problem)
                 root.stop(Status.FAILURE)
                 return
 

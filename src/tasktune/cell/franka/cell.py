@@ -354,6 +354,9 @@ class FrankaCell:
         except CellError:  # a stop (the force limit's, a guard's) left its motion aborted: recover, go again
             self._call(self.robot.recover_from_errors)
             self._call(lambda: self.robot.move(home))
+        # the arm lags its finished trajectory by centimetres: a motion started before it is at rest at home
+        # begins with its lag's jerk, which the wrist reads as a force (it tripped a 9.5 N force limit)
+        self._settle_at(self._target[0], SETTLE_TOLERANCE)
         self.resetter.reset(self)
         self.poses.refresh()
         self._width = self.gripper_width()
