@@ -70,3 +70,27 @@ def run_json(argv, cwd):
 def test_an_unknown_judge_is_one_line(judge, tmp_path):
     code, lines = run_cli(["run", "peg-in-hole", "--judge", judge], tmp_path)
     assert code == 2 and len(lines) == 1 and "--judge" in lines[0]
+
+
+def test_a_real_cell_is_judged_by_its_senses_and_refuses_the_truth(tmp_path):
+    """The backend declares whether it senses a ground truth: a simulator does, a real Franka does not."""
+    import yaml
+
+    from tasktune.cell.registry import CellChoice
+    from tasktune.task.execution import default_judge
+
+    assert [default_judge(name) for name in ("pybullet", "franka-sim", "franka")] == ["truth", "truth", "observable"]
+    detections = tmp_path / "poses.json"
+    detections.write_text(json.dumps({"objects": {"peg": {"position": [0.5, -0.15, 0.0]},
+                                                  "hole": {"position": [0.5, 0.15, 0.07]}}}))
+    cell_file = tmp_path / "cell.yaml"
+    cell_file.write_text(yaml.safe_dump({"robot": "127.0.0.9", "sources": {"poses": "file", "reset": "prompt",
+                                                                           "poses_file": str(detections)}}))
+    dry = CellChoice.of("franka", cell_file=str(cell_file), dry_run=True)
+    with Executor(TASK, cell=dry) as executor:
+        assert executor.judge == "observable"
+    argv = ["run", "peg-in-hole", "--cell", "franka", "--cell-file", str(cell_file), "--dry-run", "--json"]
+    _, out = run_json(argv, tmp_path)
+    assert json.loads(out)["commands"][0].startswith("move through")
+    code, lines = run_cli(argv + ["--judge", "truth"], tmp_path)
+    assert code == 2 and len(lines) == 1 and "senses no ground truth" in lines[0]

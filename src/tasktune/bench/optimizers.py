@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..cell.registry import DEFAULT
 from ..errors import TaskTuneError
 from ..optim.evaluators import PoolEvaluator, per_process_evaluator
 from ..optim.plan import Entry, parse_entry, plan
@@ -29,6 +30,7 @@ from ..optim.session import optimize
 from ..paths import RESULTS
 from ..spec.loader import load_task
 from ..spec.scenario import scenarios
+from ..task.execution import default_judge
 from .intervals import median_text, rate_text
 from .rows import complete_lines, finished_text, matches
 
@@ -171,7 +173,7 @@ def run_benchmark(entries: list[str], runs: int = 20, budget: int = 500, seed: i
              for i in range(runs)}
     out.mkdir(parents=True, exist_ok=True)
     csv_path = out / "runs.csv"
-    judge = (cell.judge if cell is not None else None) or "truth"
+    judge = (cell.judge if cell is not None else None) or default_judge(cell.name if cell is not None else DEFAULT)
     same = {"scenario_seed": seed, "budget": budget, "task": task_name, "task_hash": task.content_hash, "judge": judge}
     existing = read_rows(csv_path)
     if (other := next((row_judge(r) for r in existing if row_judge(r) != judge), None)) is not None:

@@ -116,6 +116,7 @@ class Cell(Protocol):
     name: str
     spec: TaskSpec
     truth: Truth | None  # None on a real cell
+    senses_truth: bool  # declared by the backend's class: its default judge, known before a cell is opened
     errors: tuple[type[Exception], ...]  # what a refused command raises: that execution fails, no other
 
     def reset(self, displacement: dict[str, tuple[float, float]] | None = None, watched: bool = False) -> None: ...

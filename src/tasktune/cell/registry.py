@@ -60,6 +60,11 @@ def describe(name: str) -> str:
     return doc.strip().splitlines()[0] if doc.strip() else ""
 
 
+def senses_truth(name: str) -> bool:
+    """Whether the backend has a ground truth to judge by (a simulator), as its class declares."""
+    return bool(_backends()[check(name)].load().senses_truth)
+
+
 def open_cell(name: str, spec: TaskSpec, **options: Any):
     """A cell of backend `name` for a task (options: gui, visual, and the backend's own)."""
     return _backends()[check(name)].load()(spec, **options)

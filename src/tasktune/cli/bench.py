@@ -67,10 +67,11 @@ def bench_optimizers(
     from ..bench.optimizers import default_action_models, default_entries, default_out, run_benchmark
     from ..optim import registry
     from ..spec.loader import load_task
+    from ..task.execution import default_judge
     from .present import console
 
     entries = list(listed(optimizers_ or default_entries(task), "--optimizers"))
-    judge = judge or ("observable" if cell == "franka" else None)  # a real cell senses no truth: rows say so
+    judge = judge or default_judge(cell)  # a real cell senses no truth: its rows say so
     if not action_models_ and any(e.startswith("parts+") for e in entries):
         action_models_ = [default_action_models(task)]
     report = run_benchmark(entries, runs=runs, budget=budget, seed=seed, workers=workers,

@@ -10,6 +10,7 @@ import numpy as np
 import py_trees
 from py_trees.common import Status
 
+from ..cell import registry
 from ..cell.registry import DEFAULT, CellChoice, open_cell
 from ..errors import ParameterError
 from ..judge.observable import ObservedView
@@ -25,14 +26,20 @@ from .tree import build_tree
 _namespaces = itertools.count()
 
 
+def default_judge(cell_name: str) -> str:
+    """A simulator's truth, a real cell's senses: as the backend declares (`senses_truth`), so a benchmark
+    names its judge before it opens a cell."""
+    return "truth" if registry.senses_truth(cell_name) else "observable"
+
+
 def judge_kind(judge: str | None, cell) -> str:
-    """The judge asked for, checked against the cell: a real cell has no truth to read. By default a
-    simulator's truth, a real cell's senses."""
+    """The judge asked for (by default the backend's), checked against the cell: a real cell has no truth
+    to read."""
     if judge is None:
-        return "truth" if cell.truth is not None else "observable"
+        return "truth" if cell.senses_truth else "observable"
     if judge not in JUDGES:
         raise ParameterError(f"--judge: expected one of {', '.join(JUDGES)}, got '{judge}'")
-    if judge == "truth" and cell.truth is None:
+    if judge == "truth" and not cell.senses_truth:
         raise ParameterError(f"--judge truth: the {cell.name} cell senses no ground truth (use --judge observable)")
     return judge
 

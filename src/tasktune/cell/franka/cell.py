@@ -73,6 +73,7 @@ class FrankaCell:
 
     name = "franka"
     error_label = "robot"  # how a refused command reads in a failure
+    senses_truth = False  # a real cell: judged by what it senses
     defaults: dict = {}  # the backend's cell-file defaults
     built_in_sources: dict = {}  # the backend's own sources, by kind
 

@@ -122,6 +122,7 @@ class FrankaSimCell(FrankaCell):
     """franky-sim's MuJoCo Franka, embedded and driven through franky over the libfranka protocol."""
 
     name = "franka-sim"
+    senses_truth = True  # MuJoCo's poses and contacts
     defaults = {"sources": {"wrench": "franka", "poses": "sim", "reset": "sim"}}
     built_in_sources = {"poses": {"sim": SimPoses}, "reset": {"sim": SimReset}}
 

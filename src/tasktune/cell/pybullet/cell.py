@@ -54,6 +54,7 @@ class PyBulletCell:
     physics is the same without them (tested)."""
 
     name = "pybullet"
+    senses_truth = True  # the simulator's poses and contacts
     errors = (pb.error, CellError)  # what a refused command raises: the execution fails, the process goes on
 
     def __init__(self, spec: TaskSpec, gui: bool = False, visual: bool = False):
