@@ -4,6 +4,9 @@ import pytest
 
 # Network tests stay on loopback: Ray reads this when it is first imported, by any test
 os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
+# One OpenMP thread per process (this one and every process it starts): two test workers on two cores
+# whose torch threads spin-wait on a contended core took 10 times as long (a GP test: 9 s, then 104 s)
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 from tasktune.task.execution import Executor
 from tools import ON_CI, missing, require_command

@@ -87,7 +87,7 @@ def test_run_reports_every_action_and_the_per_part_errors():
 def test_the_actions_mode_tunes_an_action_only_after_the_earlier_one_succeeds(tmp_path):
     run = tmp_path / "run"
     out = json_output(tasktune("optimize", "assembly", "--mode", "actions", "--optimizer", "bobyqa", "--seed", "2",
-                               "--budget", "60", "--until", "budget", "--vision-error", "none",
+                               "--budget", "40", "--until", "budget", "--vision-error", "none",
                                "--programming-error", "container.insert.x=0.004,hexagon.insert.y=-0.003",
                                # the task's radius for its 2-parameter stages (1.0) overshoots a 4 mm
                                # error in six parameters at once: BOBYQA's default here

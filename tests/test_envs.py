@@ -52,8 +52,9 @@ def test_same_seed_same_episode(env_id):
         return np.concatenate(trace)
 
     steps = 5 if env_id in FICTITIOUS else 2
-    assert np.array_equal(rollout(3, steps), rollout(3, steps))
-    assert not np.array_equal(rollout(3, steps), rollout(4, steps))
+    first = rollout(3, steps)
+    assert np.array_equal(first, rollout(3, steps))
+    assert not np.array_equal(first, rollout(4, steps))
 
 
 def test_the_reward_is_eq6_plus_the_offset_and_eq6_stays_in_info():

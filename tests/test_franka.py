@@ -111,7 +111,7 @@ def test_a_killed_optimization_on_franka_sim_resumes_to_success_with_every_execu
     run = tmp_path / "run"
     args = ["optimize", "peg-in-hole", "--cell", "franka-sim", "--judge", "observable", "--vision-error", "none",
             "--programming-error", "insert.x=0.003", "--budget", "12", "--out", str(run)]
-    kill_when(args, lambda: len(log_lines(run)) >= 3, timeout=240)
+    kill_when(args, lambda: len(log_lines(run)) >= 3, timeout=240, niceness=0)
     before = len(log_lines(run)) - 1
     code, out, err = tasktune_in_process(["optimize", "--resume", str(run), "--json"], tmp_path)
     assert code == 0, err

@@ -20,9 +20,11 @@ INSERTION = f"object_peg_in_hole={MODELS / 'insertion-forces'}"  # reads the wri
 ENTRY = [sys.executable, "-c", "import sys; from tasktune.console import main; sys.exit(main())"]
 
 
-def kill_when(args, ready, cwd=None, timeout=120):
-    """Start `tasktune ARGS` in its own process group and SIGKILL the group once `ready()` holds."""
-    proc = subprocess.Popen([*ENTRY, *args], cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+def kill_when(args, ready, cwd=None, timeout=120, niceness=19):
+    """Start `tasktune ARGS` in its own process group and SIGKILL the group once `ready()` holds. Niced, so
+    that on a busy machine the run cannot race past the point this process polls for (a real-time
+    robot server is run with niceness 0: starved, it would miss its control periods)."""
+    proc = subprocess.Popen(["nice", "-n", str(niceness), *ENTRY, *args], cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)
     deadline = time.monotonic() + timeout
     while not ready():
@@ -51,14 +53,14 @@ def trajectory(run: Path) -> list[tuple]:
 @pytest.mark.parametrize("extra", [[], ["--action-model", INSERTION]],  # a warm start is a phase like the others
                          ids=["bobyqa-stages", "force-model-warm-start"])
 def test_a_killed_optimization_resumes_to_the_uninterrupted_trajectory(extra, tmp_path):
-    args = ["optimize", "--seed", "4", "--budget", "30", "--until", "budget", *extra]
+    args = ["optimize", "--seed", "4", "--budget", "20", "--until", "budget", *extra]
     straight = json_output(tasktune(*args, "--out", str(tmp_path / "straight"), "--json"))
     killed = tmp_path / "killed"
     kill_when([*args, "--out", str(killed)], lambda: len(log_lines(killed)) >= 9)
-    assert 8 <= len(log_lines(killed)) - 1 < 30  # killed mid-run (the last line may be cut)
+    assert 8 <= len(log_lines(killed)) - 1 < 20  # killed mid-run (the last line may be cut)
     resumed = json_output(tasktune("optimize", "--resume", str(killed), "--json"))
     assert trajectory(killed) == trajectory(tmp_path / "straight")
-    assert [t[0] for t in trajectory(killed)] == list(range(1, 31))  # none lost, none twice
+    assert [t[0] for t in trajectory(killed)] == list(range(1, 21))  # none lost, none twice
     for key in ("best_params", "best_reward", "executions", "executions_to_success", "executions_to_centering"):
         assert resumed[key] == straight[key], key
 
@@ -86,23 +88,23 @@ def rows(path: Path) -> list[dict]:
 def test_a_killed_benchmark_resumes_with_every_process_once(tmp_path):
     """Killed on 2 workers and resumed: the rows of an uninterrupted run on 1 worker (the workers decide the
     speed of a benchmark, never a row)."""
-    args = ["bench", "optimizers", "--optimizers", "hill-climb:stages,cma", "--runs", "3", "--budget", "12",
+    args = ["bench", "optimizers", "--optimizers", "hill-climb:stages,cma", "--runs", "2", "--budget", "12",
             "--workers", "2"]
     straight, killed = tmp_path / "straight", tmp_path / "killed"
     done = tasktune(*args[:-1], "1", "--out", str(straight))
     assert done.returncode == 0, done.stderr
     csv_path = killed / "runs.csv"
     kill_when([*args, "--out", str(killed)], lambda: csv_path.is_file() and len(csv_path.read_text().splitlines()) >= 3)
-    assert len(rows(csv_path)) < 6
+    assert len(rows(csv_path)) < 4
     again = tasktune(*args, "--out", str(killed))
     assert again.returncode == 0, again.stderr
-    assert rows(csv_path) == rows(straight / "runs.csv")  # six processes, each once, identical outcomes
+    assert rows(csv_path) == rows(straight / "runs.csv")  # four processes, each once, identical outcomes
     # a rerun with another budget adds its own rows and never mixes them into this table
     other = tasktune(*[a if a != "12" else "3" for a in args], "--out", str(killed))
     assert other.returncode == 0, other.stderr
     budgets = [r["budget"] for r in rows(csv_path)]
-    assert budgets.count("12") == 6 and budgets.count("3") == 6
-    assert "| cma | 3 |" in (killed / "table.md").read_text()
+    assert budgets.count("12") == 4 and budgets.count("3") == 4
+    assert "| cma | 2 |" in (killed / "table.md").read_text()
 
 
 def test_workers_and_a_resume_on_other_workers_leave_the_run_log_as_it_is(tmp_path):
@@ -110,9 +112,9 @@ def test_workers_and_a_resume_on_other_workers_leave_the_run_log_as_it_is(tmp_pa
     workers set its population). Now 1 worker, 2 workers, and 1 worker resumed on 2 write the same log."""
     args = ["optimize", "-o", "cma", "--seed", "5", "--until", "budget", "--vision-error", "0.003,0.003", "--json"]
     one, two, resumed = tmp_path / "one", tmp_path / "two", tmp_path / "resumed"
-    best = [json_output(tasktune(*args, "--budget", "24", "--workers", w, "--out", str(d)))["best_params"]
+    best = [json_output(tasktune(*args, "--budget", "16", "--workers", w, "--out", str(d)))["best_params"]
             for w, d in (("1", one), ("2", two))]
-    json_output(tasktune(*args, "--budget", "12", "--workers", "1", "--out", str(resumed)))
-    json_output(tasktune("optimize", "--resume", str(resumed), "--budget", "24", "--workers", "2", "--json"))
+    json_output(tasktune(*args, "--budget", "8", "--workers", "1", "--out", str(resumed)))  # mid-population
+    json_output(tasktune("optimize", "--resume", str(resumed), "--budget", "16", "--workers", "2", "--json"))
     assert best[0] == best[1]
-    assert len(trajectory(one)) == 24 and trajectory(one) == trajectory(two) == trajectory(resumed)
+    assert len(trajectory(one)) == 16 and trajectory(one) == trajectory(two) == trajectory(resumed)

@@ -90,7 +90,9 @@ def test_two_workers_record_the_same_file(serial, tmp_path):
 
 def test_a_recording_killed_with_sigkill_resumes_to_the_same_file(serial, tmp_path):
     killed = tmp_path / "killed.h5"
-    proc = subprocess.Popen([*ENTRY, "record", "insertion", "--set", SMALL[0], "--out", str(killed), "--json"],
+    # niced: on a busy machine the recording must not race past the 8 points this process polls for
+    proc = subprocess.Popen(["nice", "-n", "19", *ENTRY, "record", "insertion", "--set", SMALL[0], "--out", str(killed),
+                             "--json"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.monotonic() + 120
 
