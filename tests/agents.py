@@ -24,9 +24,12 @@ def rollouts(agent, env_id: str, env_kwargs: dict, max_steps: int, episodes: int
     return out
 
 
-def assert_report_of(report: dict, episodes: list[tuple[bool, int]]) -> None:
-    """An evaluation report's numbers, from episodes rolled out independently."""
+def assert_report_of(report: dict, episodes: list[tuple[bool, int]], cap: int) -> None:
+    """An evaluation report's numbers, from episodes rolled out independently (a failure counted at `cap`
+    steps in the median that counts failures)."""
     solved = [steps for ok, steps in episodes if ok]
+    assert report["required_steps_median_counting_failures"] == float(np.median([s if ok else cap
+                                                                                 for ok, s in episodes]))
     assert report["episodes"] == len(episodes)
     assert report["success_rate"] == pytest.approx(len(solved) / len(episodes))
     assert report["success_rate_within_5"] == pytest.approx(sum(s <= 5 for s in solved) / len(episodes))

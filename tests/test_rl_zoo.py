@@ -51,6 +51,6 @@ def test_bench_zoo_trains_and_evaluates_each_seed(tmp_path):
     block = yaml.safe_load(zoo_file().read_text())["tasktune/Position-v0"]
     assert_trained_from_the_shipped_file(agent, 1100, block["learning_starts"])
     assert agent._n_updates > 0  # past learning_starts: it learned
-    assert_report_of(run, rollouts(agent, "tasktune/Position-v0", {"vision_error": False}, 20, 3, 101_000))
+    assert_report_of(run, rollouts(agent, "tasktune/Position-v0", {"vision_error": False}, 20, 3, 101_000), 20)
     assert report["success_rate_mean"] == report["success_rate_min"] == run["success_rate"]
     assert report["markdown"].splitlines()[2].startswith(f"| 1 | {100 * run['success_rate']:.1f} % of 3 |")

@@ -141,7 +141,8 @@ def test_evaluation_is_seeded_and_consistent(run_dir):
     report = evaluate(run_dir, episodes=6, seed=3)
     assert report == evaluate(run_dir, episodes=6, seed=3)
     agent, config = load_run(run_dir)
-    assert_report_of(report, rollouts(agent, config.env_id, dict(config.env_kwargs), config.max_steps, 6, 3))
+    assert_report_of(report, rollouts(agent, config.env_id, dict(config.env_kwargs), config.max_steps, 6, 3),
+                     config.max_steps)
     assert report["env_id"] == "tasktune/Position-v0" and report["seed"] == 3
 
 
@@ -158,7 +159,8 @@ def test_cli_evaluate_plot_and_rl_optimizer(run_dir, tmp_path):
 
     out = json_output(tasktune("evaluate", str(run_dir), "--episodes", "3", "--json"))
     agent, config = load_run(run_dir)
-    assert_report_of(out, rollouts(agent, config.env_id, dict(config.env_kwargs), config.max_steps, 3, 12345))
+    assert_report_of(out, rollouts(agent, config.env_id, dict(config.env_kwargs), config.max_steps, 3, 12345),
+                     config.max_steps)
     proc = tasktune("plot", str(run_dir))
     assert proc.returncode == 0, proc.stderr
     assert "".join(proc.stdout.split()) == str(run_dir / "learning.png")  # the console wraps a long path
@@ -185,7 +187,7 @@ def test_evaluate_sim_runs_the_model_in_pybullet(shipped_in_pybullet):
     """`evaluate --sim`: the episodes execute in the PyBullet twin, and the report is theirs."""
     out = json_output(tasktune("evaluate", str(SHIPPED), "--sim", "--episodes", "2", "--json"))
     assert out["env_id"] == "tasktune/PositionSim-v0" and out["vision_error"] is False
-    assert_report_of(out, shipped_in_pybullet)
+    assert_report_of(out, shipped_in_pybullet, load_run(SHIPPED)[1].max_steps)
     assert out["model"] == str(SHIPPED / "best_model.zip")
 
 
@@ -206,11 +208,16 @@ def test_bench_rl_reports_table_2_for_a_model(shipped_in_pybullet, tmp_path):
         episodes = rollouts(agent, config.env_id, {**config.env_kwargs, "vision_error": vision}, config.max_steps, 4,
                             12345)
         assert row[key] == pytest.approx(sum(ok for ok, _ in episodes) / 4)
+        counted = "required_steps_median_counting_failures"
+        assert row[("vision_" if vision else "") + counted] == np.median([s if ok else config.max_steps
+                                                                         for ok, s in episodes])
     assert row["programming_error_goal"] == (row["success_rate"] >= 0.95)
     assert row["vision_error_goal"] == (row["success_rate_with_vision_error"] >= 0.95)
     solved = [steps for ok, steps in shipped_in_pybullet if ok]
     assert row["sim_success_rate"] == pytest.approx(len(solved) / 2)
     assert row["sim_required_steps_max"] == (max(solved) if solved else None)
+    assert row["sim_required_steps_median_counting_failures"] == np.median(
+        [s if ok else config.max_steps for ok, s in shipped_in_pybullet])
     table = (tmp_path / "rl.md").read_text()
     assert table == out["table"] + "\n" and table.splitlines()[2].startswith("| position | ")
 

@@ -43,23 +43,32 @@ def model_indices(run_dir: Path, episodes: int = 200, sim_episodes: int = 0) -> 
         "required_steps_median": plain["required_steps_median"],
         "required_steps_mean": plain["required_steps_mean"],
         "required_steps_max": plain["required_steps_max"],
+        "step_cap": plain["step_cap"],
+        "required_steps_median_counting_failures": plain["required_steps_median_counting_failures"],
+        "vision_required_steps_median": vision["required_steps_median"],
+        "vision_required_steps_median_counting_failures": vision["required_steps_median_counting_failures"],
     }
     if sim_episodes and config.env_id in SIM_TWINS:
         sim = evaluate(run_dir, episodes=sim_episodes, sim=True)
         row.update(sim_success_rate=sim["success_rate"], sim_success_within_5=sim["success_rate_within_5"],
                    sim_required_steps_median=sim["required_steps_median"],
-                   sim_required_steps_max=sim["required_steps_max"], sim_vision_error=sim["vision_error"])
+                   sim_required_steps_max=sim["required_steps_max"], sim_vision_error=sim["vision_error"],
+                   sim_step_cap=sim["step_cap"],
+                   sim_required_steps_median_counting_failures=sim["required_steps_median_counting_failures"])
     return row
 
 
 def table(rows: list[dict]) -> str:
     lines = ["| model | simulation time | learning steps | learning time | programming-error goal | "
-             "vision-error goal | required steps (median / mean / max) | in PyBullet |",
-             "|---|---|---|---|---|---|---|---|"]
+             "vision-error goal | required steps (median / mean / max) | with vision error (median: of the "
+             "successes / failures counted at the cap) | in PyBullet |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         sim = (f"{percent(r['sim_success_rate'])} success ({percent(r['sim_success_within_5'])} within 5), "
                f"median {r['sim_required_steps_median']}, max {r['sim_required_steps_max']}"
-               if "sim_success_rate" in r else "-")
+               + counting_failures(r, "sim_") if "sim_success_rate" in r else "-")
+        vision = "-" if "vision_required_steps_median" not in r else \
+            f"{_number(r['vision_required_steps_median'])} / {r['vision_required_steps_median_counting_failures']:g}"
         time = f"{r['learning_time_s'] / 60:.1f} min" if r["learning_time_s"] else "-"
         steps = "-" if r["required_steps_median"] is None else \
             f"{r['required_steps_median']:g} / {r['required_steps_mean']:.2f} / {r['required_steps_max']}"
@@ -67,8 +76,18 @@ def table(rows: list[dict]) -> str:
             f"| {r['model']} | {r['simulation_time_s'] / 60:.1f} min | {r['learning_steps'] or 'not reached'} | "
             f"{time} | {'yes' if r['programming_error_goal'] else 'no'} ({percent(r['success_rate'])}) | "
             f"{'yes' if r['vision_error_goal'] else 'no'} ({percent(r['success_rate_with_vision_error'])}) | "
-            f"{steps} | {sim} |")
+            f"{steps}{counting_failures(r)} | {vision} | {sim} |")
     return "\n".join(lines)
+
+
+def counting_failures(row: dict, prefix: str = "") -> str:
+    """The median with every failed episode counted at its step cap (rows measured before it: nothing)."""
+    median = row.get(f"{prefix}required_steps_median_counting_failures")
+    return "" if median is None else f" ({median:g} with failures counted at {row[f'{prefix}step_cap']})"
+
+
+def _number(value) -> str:
+    return "-" if value is None else f"{value:g}"
 
 
 def merge_report(path: Path, rows: list[dict]) -> dict:

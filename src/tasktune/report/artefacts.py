@@ -21,6 +21,7 @@ from .. import paths
 from ..bench.intervals import median_interval
 from ..bench.optimizers import ACTION_MODELS, _counts, entry_order, parse_rows, row_judge, summary_table
 from ..bench.recordings import PAPER_MINUTES
+from ..bench.rl_models import counting_failures
 from ..errors import TaskTuneError
 from ..forces.recording import open_recording, read_header
 from . import paper
@@ -182,7 +183,7 @@ def table2(root: Path) -> tuple[list[dict], list[Missing]]:
             steps = r.get("learning_steps")
             required = ("-" if r.get("required_steps_median") is None else
                         f"median {r['required_steps_median']:g}, mean {r['required_steps_mean']:.2f}, "
-                        f"max {r['required_steps_max']}")
+                        f"max {r['required_steps_max']}" + counting_failures(r))
             row["ours"] = {
                 "simulation_time": _minutes(r.get("simulation_time_s")),
                 "learning_steps": f"{int(steps):,}" if steps else "not reached",
@@ -194,7 +195,7 @@ def table2(root: Path) -> tuple[list[dict], list[Missing]]:
             if "sim_success_rate" in r:
                 row["sim"] = (f"{_percent(r['sim_success_rate'])} success ({_percent(r['sim_success_within_5'])} "
                               f"within 5 steps), median {r['sim_required_steps_median']:g}, "
-                              f"max {r['sim_required_steps_max']} steps")
+                              f"max {r['sim_required_steps_max']} steps" + counting_failures(r, "sim_"))
                 row["sim_missing"] = None
             else:
                 row["sim"] = None

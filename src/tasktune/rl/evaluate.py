@@ -84,6 +84,7 @@ def evaluate_agent(agent, env_id: str, env_kwargs: dict[str, Any], max_steps: in
     successes = [ok for _, _, ok in episodes_run]
     env.close()
     solved = np.array([s for s, ok in zip(steps, successes) if ok])
+    cap = first + max_steps  # a failed episode spent every step it was allowed: counted there
     return {
         "env_id": env_id, "episodes": episodes, "seed": seed,
         "vision_error": env_kwargs.get("vision_error", False),
@@ -92,6 +93,9 @@ def evaluate_agent(agent, env_id: str, env_kwargs: dict[str, Any], max_steps: in
         "required_steps_mean": float(solved.mean()) if solved.size else None,
         "required_steps_median": float(np.median(solved)) if solved.size else None,
         "required_steps_max": int(solved.max()) if solved.size else None,
+        "step_cap": cap,
+        "required_steps_median_counting_failures": float(np.median([s if ok else cap
+                                                                    for s, ok in zip(steps, successes)])),
     }
 
 
