@@ -39,8 +39,8 @@ FORCE_MODEL = MODELS / "peg-in-hole-forces"
 
 def _row(part: str, cell: CellChoice, scenario: int, entry: str, summary) -> dict:
     to_success, total = summary.robot_time_to_success_s, sum(r.task.robot_time_s for r in summary.records)
-    return {"part": part, "cell": cell.name, "judge": cell.judge or default_judge(cell.name), "scenario": scenario, "entry": entry,
-            "success": summary.success, "executions": summary.executions,
+    return {"part": part, "cell": cell.name, "judge": cell.judge or default_judge(cell.name), "scenario": scenario,
+            "entry": entry, "success": summary.success, "executions": summary.executions,
             "executions_to_success": summary.executions_to_success,
             "robot_time_to_success_s": None if to_success is None else round(to_success, 2),
             "robot_time_s": round(total, 2)}

@@ -26,23 +26,26 @@ from .tree import build_tree
 _namespaces = itertools.count()
 
 
+def _judge_of(senses_truth: bool) -> str:
+    return "truth" if senses_truth else "observable"
+
+
 def default_judge(cell_name: str) -> str:
     """A simulator's truth, a real cell's senses: as the backend declares (`senses_truth`), so a benchmark
     names its judge before it opens a cell."""
-    return "truth" if registry.senses_truth(cell_name) else "observable"
+    return _judge_of(registry.senses_truth(cell_name))
 
 
 def judge_kind(judge: str | None, cell) -> str:
     """The judge asked for (by default the backend's), checked against the cell: a real cell has no truth
     to read."""
     if judge is None:
-        return "truth" if cell.senses_truth else "observable"
+        return _judge_of(cell.senses_truth)
     if judge not in JUDGES:
         raise ParameterError(f"--judge: expected one of {', '.join(JUDGES)}, got '{judge}'")
     if judge == "truth" and not cell.senses_truth:
         raise ParameterError(f"--judge truth: the {cell.name} cell senses no ground truth (use --judge observable)")
     return judge
-
 
 
 def ticking(root):
@@ -52,6 +55,7 @@ def ticking(root):
     while getattr(node, "current_child", None) is not None:
         node = node.current_child
     return node
+
 
 class Executor:
     """Executes one task, again and again, in its own cell (by default PyBullet's).
