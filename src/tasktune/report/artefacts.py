@@ -18,7 +18,7 @@ import numpy as np
 import yaml
 
 from .. import paths
-from ..bench.intervals import median_interval
+from ..bench.intervals import median_interval, percent
 from ..bench.optimizers import ACTION_MODELS, _counts, entry_order, parse_rows, row_judge, summary_table
 from ..bench.recordings import PAPER_MINUTES
 from ..bench.rl_models import counting_failures
@@ -126,12 +126,8 @@ def _minutes(seconds) -> str:
     return "-" if seconds in (None, "") else f"{float(seconds) / 60:.1f} min"
 
 
-def _percent(value) -> str:
-    return f"{100 * float(value):.0f} %"
-
-
 def _goal(met, rate) -> str:
-    return f"{'yes' if met else 'no'} ({_percent(rate)})"
+    return f"{'yes' if met else 'no'} ({percent(rate)})"
 
 
 def rl_rows(root: Path) -> tuple[dict[str, dict], Missing | None]:
@@ -193,7 +189,7 @@ def table2(root: Path) -> tuple[list[dict], list[Missing]]:
                 "required_steps": required,
             }
             if "sim_success_rate" in r:
-                row["sim"] = (f"{_percent(r['sim_success_rate'])} success ({_percent(r['sim_success_within_5'])} "
+                row["sim"] = (f"{percent(r['sim_success_rate'])} success ({percent(r['sim_success_within_5'])} "
                               f"within 5 steps), median {r['sim_required_steps_median']:g}, "
                               f"max {r['sim_required_steps_max']} steps" + counting_failures(r, "sim_"))
                 row["sim_missing"] = None
