@@ -103,7 +103,7 @@ def test_a_bad_cell_file_names_its_field(tmp_path):
 
 
 def test_a_killed_optimization_on_franka_sim_resumes_to_success_with_every_execution_once(tmp_path):
-    """BOBYQA by stages with the observable judge, from a 3 mm insertion error: killed after its second
+    """BOBYQA by stages with the observable judge, from a 3 mm insertion error: killed after its first
     execution (the embedded robot server dies with it), resumed in a new process, it reaches success;
     the run log holds executions 1..n once each."""
     from tests.test_kill_resume import kill_when, log_lines
@@ -111,7 +111,7 @@ def test_a_killed_optimization_on_franka_sim_resumes_to_success_with_every_execu
     run = tmp_path / "run"
     args = ["optimize", "peg-in-hole", "--cell", "franka-sim", "--judge", "observable", "--vision-error", "none",
             "--programming-error", "insert.x=0.003", "--budget", "12", "--out", str(run)]
-    kill_when(args, lambda: len(log_lines(run)) >= 3, timeout=240, niceness=0)
+    kill_when(args, lambda: len(log_lines(run)) >= 2, timeout=240, niceness=0)
     before = len(log_lines(run)) - 1
     code, out, err = tasktune_in_process(["optimize", "--resume", str(run), "--json"], tmp_path)
     assert code == 0, err

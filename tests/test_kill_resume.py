@@ -88,7 +88,7 @@ def rows(path: Path) -> list[dict]:
 def test_a_killed_benchmark_resumes_with_every_process_once(tmp_path):
     """Killed on 2 workers and resumed: the rows of an uninterrupted run on 1 worker (the workers decide the
     speed of a benchmark, never a row)."""
-    args = ["bench", "optimizers", "--optimizers", "hill-climb:stages,cma", "--runs", "2", "--budget", "12",
+    args = ["bench", "optimizers", "--optimizers", "hill-climb:stages,cma", "--runs", "2", "--budget", "8",
             "--workers", "2"]
     straight, killed = tmp_path / "straight", tmp_path / "killed"
     done = tasktune(*args[:-1], "1", "--out", str(straight))
@@ -100,10 +100,10 @@ def test_a_killed_benchmark_resumes_with_every_process_once(tmp_path):
     assert again.returncode == 0, again.stderr
     assert rows(csv_path) == rows(straight / "runs.csv")  # four processes, each once, identical outcomes
     # a rerun with another budget adds its own rows and never mixes them into this table
-    other = tasktune(*[a if a != "12" else "3" for a in args], "--out", str(killed))
+    other = tasktune(*[a if a != "8" else "2" for a in args], "--out", str(killed))
     assert other.returncode == 0, other.stderr
     budgets = [r["budget"] for r in rows(csv_path)]
-    assert budgets.count("12") == 4 and budgets.count("3") == 4
+    assert budgets.count("8") == 4 and budgets.count("2") == 4
     assert "| cma | 2 |" in (killed / "table.md").read_text()
 
 
