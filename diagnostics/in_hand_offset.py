@@ -1,0 +1,70 @@
+"""Diagnostic for the transfer to franka-sim (issue 19): where the peg sits in the hand, in PyBullet and in
+franka-sim, when the fingers have closed and when it hangs above the hole before the insertion.
+`python diagnostics/in_hand_offset.py [--runs 3] [--cells pybullet franka-sim]`
+
+An insertion offset tuned in one cell corrects that cell's in-hand offset; the other cell's differs by
+the difference printed here, and with 2 mm of clearance a difference beyond about a millimetre puts an
+answer that was off-centre in the first cell on the second cell's rim. The peg's base is read from each
+simulator's ground truth, the TCP from the cell (franky's measured pose in franka-sim), at the end of the
+task file's skills `close` and `move_above_hole`; offsets are world x / y in mm (the hand keeps its yaw).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from tasktune.spec.loader import load_task
+from tasktune.task.execution import Executor
+
+SKILLS = ("close", "move_above_hole")
+
+
+class InHand:
+    """Reads the peg's base against the TCP when a skill ends (the Executor's camera hook)."""
+
+    def __init__(self, cell):
+        self.cell, self.offsets = cell, {}
+
+    def attach(self, cell) -> None:
+        pass
+
+    def detach(self, cell) -> None:
+        pass
+
+    def skill_ended(self, name: str) -> None:
+        if name in SKILLS:
+            base, _ = self.cell.truth.current_frame("peg")
+            self.offsets[name] = (np.asarray(base[:2]) - self.cell.tcp()[0][:2]) * 1000
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=3)
+    parser.add_argument("--cells", nargs="+", default=["pybullet", "franka-sim"])
+    args = parser.parse_args()
+    task = load_task("peg-in-hole")
+    medians = {}
+    for name in args.cells:
+        with Executor(task, cell=name) as executor:
+            cell = executor.cell
+            if not hasattr(cell, "watch"):  # the Franka cell films nothing: the hook only needs skill ends
+                cell.watch = cell.unwatch = lambda camera: None
+            runs = []
+            for _ in range(args.runs):
+                probe = InHand(cell)
+                result = executor.execute(None, (0.0, 0.0), camera=probe)
+                runs.append([probe.offsets[s] for s in SKILLS])
+                print(f"{name}: success {result.success}; " + ", ".join(
+                    f"{s} ({o[0]:+.2f}, {o[1]:+.2f}) mm" for s, o in zip(SKILLS, runs[-1])))
+            medians[name] = np.median(np.array(runs), axis=0)
+    if len(medians) == 2:
+        (a, first), (b, second) = medians.items()
+        for k, skill in enumerate(SKILLS):
+            d = second[k] - first[k]
+            print(f"{skill}: {b} minus {a} (medians) ({d[0]:+.2f}, {d[1]:+.2f}) mm, {np.linalg.norm(d):.2f} mm")
+
+
+if __name__ == "__main__":
+    main()
