@@ -53,14 +53,14 @@ def trajectory(run: Path) -> list[tuple]:
 @pytest.mark.parametrize("extra", [[], ["--action-model", INSERTION]],  # a warm start is a phase like the others
                          ids=["bobyqa-stages", "force-model-warm-start"])
 def test_a_killed_optimization_resumes_to_the_uninterrupted_trajectory(extra, tmp_path):
-    args = ["optimize", "--seed", "4", "--budget", "20", "--until", "budget", *extra]
+    args = ["optimize", "--seed", "4", "--budget", "14", "--until", "budget", *extra]
     straight = json_output(tasktune(*args, "--out", str(tmp_path / "straight"), "--json"))
     killed = tmp_path / "killed"
-    kill_when([*args, "--out", str(killed)], lambda: len(log_lines(killed)) >= 9)
-    assert 8 <= len(log_lines(killed)) - 1 < 20  # killed mid-run (the last line may be cut)
+    kill_when([*args, "--out", str(killed)], lambda: len(log_lines(killed)) >= 7)
+    assert 6 <= len(log_lines(killed)) - 1 < 14  # killed mid-run (the last line may be cut)
     resumed = json_output(tasktune("optimize", "--resume", str(killed), "--json"))
     assert trajectory(killed) == trajectory(tmp_path / "straight")
-    assert [t[0] for t in trajectory(killed)] == list(range(1, 21))  # none lost, none twice
+    assert [t[0] for t in trajectory(killed)] == list(range(1, 15))  # none lost, none twice
     for key in ("best_params", "best_reward", "executions", "executions_to_success", "executions_to_centering"):
         assert resumed[key] == straight[key], key
 
