@@ -539,6 +539,7 @@ COMMANDS = {
         "--seeds": option("--seeds", ["0", "0,1"], ["x", ",", "-1"]),
         "--episodes": option("--episodes", ["3"], ["0", "x"]),
         "--out": option("--out", [f"zoo-{UNIQUE}"]), "--json": JSON,
+        "--reward-offset": option("--reward-offset", ["0", "-1.5"], ["x", "nan"]),
     }),
     "bench record": Command(args={
         "--task": option("--task", ["peg-in-hole"], ["nope"], fragment="nope"),

@@ -189,7 +189,8 @@ def test_missing_artefacts_say_what_produces_them(tmp_path):
     commands += [f"tasktune train {m['model']}" for m in paper.TABLE2]
     commands += ["tasktune bench sim", "tasktune bench soak", "tasktune bench zoo", "tasktune bench record",
                  "tasktune record grasp", "tasktune record insertion", "tasktune record peg-in-hole",
-                 "tasktune bench optimizers --task assembly --out benchmarks/results/optimizers-assembly"]
+                 "tasktune bench optimizers --task assembly --out benchmarks/results/optimizers-assembly",
+                 "tasktune bench zoo --reward-offset 0 --out benchmarks/results/rl_zoo-raw-eq6"]
     for command in commands:
         assert command in html, command
         assert command in markdown, command

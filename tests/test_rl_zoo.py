@@ -40,9 +40,13 @@ def test_bench_zoo_trains_and_evaluates_each_seed(tmp_path):
 
     out = tmp_path / "zoo"
     report = json_output(tasktune("bench", "zoo", "--steps", "1100", "--seeds", "1", "--episodes", "3",
-                                  "--out", str(out), "--json"))
+                                  "--reward-offset", "0", "--out", str(out), "--json"))
     assert json.loads((out / "report.json").read_text()) == report
     assert (report["env_id"], report["steps"], report["episodes"]) == ("tasktune/Position-v0", 1100, 3)
+    # the ablation of the reward offset: RL Zoo built its env with the raw eq. (6), as it recorded
+    (recorded,) = out.glob("logs/td3/*/tasktune-Position-v0/args.yml")
+    assert dict(yaml.unsafe_load(recorded.read_text()))["env_kwargs"] == {"reward_offset": 0.0}
+    assert report["reward_offset"] == 0.0
     (run,) = report["runs"]
     assert run["training_seed"] == 1 and run["evaluation_seed"] == 101_000
     model = Path(run["model"])
@@ -51,6 +55,7 @@ def test_bench_zoo_trains_and_evaluates_each_seed(tmp_path):
     block = yaml.safe_load(zoo_file().read_text())["tasktune/Position-v0"]
     assert_trained_from_the_shipped_file(agent, 1100, block["learning_starts"])
     assert agent._n_updates > 0  # past learning_starts: it learned
-    assert_report_of(run, rollouts(agent, "tasktune/Position-v0", {"vision_error": False}, 20, 3, 101_000), 20)
+    assert_report_of(run, rollouts(agent, "tasktune/Position-v0", {"vision_error": False, "reward_offset": 0.0},
+                                   20, 3, 101_000), 20)
     assert report["success_rate_mean"] == report["success_rate_min"] == run["success_rate"]
     assert report["markdown"].splitlines()[2].startswith(f"| 1 | {100 * run['success_rate']:.1f} % of 3 |")

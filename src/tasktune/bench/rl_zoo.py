@@ -17,6 +17,7 @@ from typing import Any
 from ..errors import TaskTuneError
 from .. import paths
 from ..rl.evaluate import evaluate_agent
+from ..rl.envs import REWARD_OFFSET
 from ..rl.ids import MAX_EPISODE_STEPS
 from ..rl.zoo import zoo_file
 
@@ -38,23 +39,28 @@ def train_with_zoo(env_id: str, steps: int, seed: int, log_folder: Path, extra: 
 
 
 def run_zoo_benchmark(steps: int = 30_000, seeds: tuple[int, ...] = (0, 1, 2), episodes: int = 200,
-                      out: Path = paths.ZOO) -> dict[str, Any]:
-    """Train tasktune/Position-v0 with RL Zoo once per seed, evaluate each on fresh episodes."""
+                      out: Path = paths.ZOO, reward_offset: float | None = None) -> dict[str, Any]:
+    """Train tasktune/Position-v0 with RL Zoo once per seed, evaluate each on fresh episodes.
+    `reward_offset`: the env's own (None) or another, passed to its constructor (0: the raw eq. (6),
+    the ablation of the offset)."""
     from stable_baselines3 import TD3
 
     env_id = "tasktune/Position-v0"
+    kwargs = {} if reward_offset is None else {"reward_offset": float(reward_offset)}
+    extra = ["--env-kwargs", *(f"{k}:{v!r}" for k, v in kwargs.items())] if kwargs else []
     runs = []
     for seed in seeds:
         started = time.perf_counter()
-        model = train_with_zoo(env_id, steps, seed, out / "logs")
+        model = train_with_zoo(env_id, steps, seed, out / "logs", extra)
         wall = time.perf_counter() - started
         agent = TD3.load(model, device="cpu")
-        report = evaluate_agent(agent, env_id, {"vision_error": False}, MAX_EPISODE_STEPS, episodes,
+        report = evaluate_agent(agent, env_id, {"vision_error": False, **kwargs}, MAX_EPISODE_STEPS, episodes,
                                 seed=100_000 + 1000 * seed)
         runs.append({**report, "training_seed": seed, "evaluation_seed": report.pop("seed"), "model": str(model),
                      "train_wall_time_s": round(wall, 1)})
     rates = [r["success_rate"] for r in runs]
     summary = {"env_id": env_id, "steps": steps, "episodes": episodes, "runs": runs,
+               "reward_offset": kwargs.get("reward_offset", REWARD_OFFSET),
                "success_rate_mean": sum(rates) / len(rates), "success_rate_min": min(rates)}
     summary["markdown"] = "\n".join(
         ["| training seed | success on fresh episodes | required steps (median / max) | training wall time |",

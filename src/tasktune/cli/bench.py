@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Optional
 
@@ -123,6 +124,8 @@ def bench_zoo(
     seeds: str = typer.Option("0,1,2", "--seeds", help="Comma-separated training seeds."),
     episodes: int = typer.Option(200, "--episodes", min=1, help="Fresh episodes per evaluation."),
     out: Path = typer.Option(paths.ZOO, "--out", callback=output_directory, help="Logs and report (report.json)."),
+    reward_offset: Optional[float] = typer.Option(
+        None, "--reward-offset", help="Added to eq. (6) (default: the env's own, -1); 0 trains on the raw eq. (6)."),
     json_out: JsonOut = False,
 ) -> None:
     """A standard client: RL Zoo trains tasktune/Position-v0 from the shipped file; success on fresh seeds."""
@@ -131,8 +134,10 @@ def bench_zoo(
     seed_list = listed(seeds, "--seeds")
     if not all(s.isdigit() for s in seed_list):
         raise TaskTuneError(f"--seeds: expected comma-separated non-negative integers, got '{seeds}'")
-    publish_report(run_zoo_benchmark(steps, tuple(int(s) for s in seed_list), episodes, out), out / "report.json",
-                   json_out)
+    if reward_offset is not None and not math.isfinite(reward_offset):
+        raise TaskTuneError(f"--reward-offset: expected a finite number, got {reward_offset}")
+    publish_report(run_zoo_benchmark(steps, tuple(int(s) for s in seed_list), episodes, out, reward_offset),
+                   out / "report.json", json_out)
 
 
 @bench_app.command("record")
