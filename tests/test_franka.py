@@ -106,7 +106,8 @@ def test_a_killed_optimization_on_franka_sim_resumes_to_success_with_every_execu
     """BOBYQA by stages with the observable judge, from a 3 mm insertion error: killed after its first
     execution (the embedded robot server dies with it), resumed in a new process, it reaches success;
     the run log holds executions 1..n once each."""
-    from tests.test_kill_resume import kill_when, log_lines
+    from cli_helpers import kill_when
+    from tests.test_kill_resume import log_lines
 
     run = tmp_path / "run"
     args = ["optimize", "peg-in-hole", "--cell", "franka-sim", "--judge", "observable", "--vision-error", "none",

@@ -4,37 +4,14 @@ and resumed; the result is what an uninterrupted run gives, with no execution lo
 
 import csv
 import json
-import os
-import signal
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import pytest
 
-from cli_helpers import assert_one_line_error, json_output, tasktune
+from cli_helpers import assert_one_line_error, json_output, kill_when, tasktune
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
 INSERTION = f"object_peg_in_hole={MODELS / 'insertion-forces'}"  # reads the wrist forces of every execution
-ENTRY = [sys.executable, "-c", "import sys; from tasktune.console import main; sys.exit(main())"]
-
-
-def kill_when(args, ready, cwd=None, timeout=120, niceness=19):
-    """Start `tasktune ARGS` in its own process group and SIGKILL the group once `ready()` holds. Niced, so
-    that on a busy machine the run cannot race past the point this process polls for (a real-time
-    robot server is run with niceness 0: starved, it would miss its control periods)."""
-    proc = subprocess.Popen(["nice", "-n", str(niceness), *ENTRY, *args], cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
-    deadline = time.monotonic() + timeout
-    while not ready():
-        assert proc.poll() is None, "the run ended before it could be killed"
-        assert time.monotonic() < deadline, "the run never got far enough to be killed"
-        time.sleep(0.01)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-
-
 def log_lines(run: Path) -> list[str]:
     path = run / "runlog.jsonl"
     return path.read_text().splitlines() if path.is_file() else []

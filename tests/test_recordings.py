@@ -2,11 +2,6 @@
 workers), the interpolation over offsets, and the physics behind it (the offset is the contact's)."""
 
 import json
-import os
-import signal
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import h5py
@@ -14,7 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from cli_helpers import assert_one_line_error, json_output, tasktune
+from cli_helpers import assert_one_line_error, json_output, kill_when, tasktune
 from tasktune.task.execution import Executor
 from tasktune.forces.field import ForceField
 from tasktune.forces.grid import Grid, execution_of
@@ -22,7 +17,6 @@ from tasktune.forces.recording import record
 from tasktune.spec.loader import load_task
 
 SMALL = ["forces.recordings.insertion.points=5"]  # 25 points, 1 cm apart
-ENTRY = [sys.executable, "-c", "import sys; from tasktune.console import main; sys.exit(main())"]
 
 
 def datasets(path: Path) -> dict[str, np.ndarray]:
@@ -90,12 +84,6 @@ def test_two_workers_record_the_same_file(serial, tmp_path):
 
 def test_a_recording_killed_with_sigkill_resumes_to_the_same_file(serial, tmp_path):
     killed = tmp_path / "killed.h5"
-    # niced: on a busy machine the recording must not race past the 8 points this process polls for
-    proc = subprocess.Popen(["nice", "-n", "19", *ENTRY, "record", "insertion", "--set", SMALL[0], "--out", str(killed),
-                             "--json"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.monotonic() + 120
-
     def done() -> int:
         try:
             with h5py.File(killed, "r", libver="latest", swmr=True) as f:
@@ -103,11 +91,8 @@ def test_a_recording_killed_with_sigkill_resumes_to_the_same_file(serial, tmp_pa
         except (OSError, KeyError):
             return 0
 
-    while done() < 8:
-        assert proc.poll() is None and time.monotonic() < deadline, "the recording ended before it was killed"
-        time.sleep(0.05)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
+    # niced: on a busy machine the recording must not race past the 8 points this process polls for
+    kill_when(["record", "insertion", "--set", SMALL[0], "--out", str(killed), "--json"], lambda: done() >= 8)
     assert 8 <= done() < 25
     resumed = json_output(tasktune("record", "--resume", str(killed), "--json"))
     assert resumed["complete"] and resumed["executed"] < 25 - 7

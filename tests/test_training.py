@@ -2,11 +2,6 @@
 uninterrupted run gives, evaluation, and the trained model as an optimizer and a warm start."""
 
 import json
-import os
-import signal
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +9,7 @@ import pytest
 import yaml
 
 from agents import assert_report_of, rollouts
-from cli_helpers import assert_one_line_error, json_output, tasktune
+from cli_helpers import assert_one_line_error, json_output, kill_when, tasktune
 from tasktune.errors import TaskTuneError
 from tasktune.rl.evaluate import evaluate, load_run
 from tasktune.rl.hyperparams import load_hyperparameters, parse_overrides
@@ -105,16 +100,9 @@ def test_a_training_killed_with_sigkill_resumes_to_the_same_model(tmp_path):
     same command resumes it. The result is the model of a run that was never interrupted."""
     args = ["train", "position", "--steps", "800", "--seed", "2", *sum((["--set", s] for s in TINY_SET), [])]
     killed = tmp_path / "killed"
-    proc = subprocess.Popen([sys.executable, "-c", "import sys; from tasktune.console import main; sys.exit(main())",
-                             *args, "--out", str(killed)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
-    deadline = time.monotonic() + 120
     pointer = killed / "checkpoints" / "LATEST"
-    while not (pointer.is_file() and int(pointer.read_text() or 0) >= 200):
-        assert proc.poll() is None and time.monotonic() < deadline, "training ended before it could be killed"
-        time.sleep(0.02)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
+    kill_when([*args, "--out", str(killed)], lambda: pointer.is_file() and int(pointer.read_text() or 0) >= 200,
+              niceness=0)
     assert not (killed / "model.zip").exists()  # it did not finish
     done = tasktune(*args, "--out", str(killed))
     assert done.returncode == 0, done.stderr
