@@ -541,6 +541,14 @@ COMMANDS = {
         "--out": option("--out", [f"zoo-{UNIQUE}"]), "--json": JSON,
         "--reward-offset": option("--reward-offset", ["0", "-1.5"], ["x", "nan"]),
     }),
+    "bench ablations": Command(args={
+        "--only": option("--only", ["container-memory", "container-memory,forces-joint-recording"],
+                         {"nope": "nope", ",": "--only"}),
+        "--steps": option("--steps", ["100"], ["0", "x"]),
+        "--seeds": option("--seeds", ["0", "0,1"], ["x", ",", "-1"]),
+        "--workers": option("--workers", ["1"], ["0", "x"]),
+        "--out": option("--out", [f"ablations-{UNIQUE}"]), "--json": JSON,
+    }),
     "bench record": Command(args={
         "--task": option("--task", ["peg-in-hole"], ["nope"], fragment="nope"),
         "--kinds": option("--kinds", ["insertion"], {",": "--kinds", "nope": "nope"}),

@@ -18,6 +18,7 @@ SIM_JSON = RESULTS / "sim.json"
 SOAK_JSON = RESULTS / "soak.json"
 ZOO = RESULTS / "rl_zoo"
 ZOO_RAW_EQ6 = RESULTS / "rl_zoo-raw-eq6"  # the ablation of the reward offset
+ABLATIONS = RESULTS / "ablations"  # the models' other ablations (bench ablations)
 RECORDINGS_JSON = RESULTS / "recordings.json"
 SCALING_JSON = RESULTS / "scaling.json"
 

@@ -140,6 +140,29 @@ def bench_zoo(
                    out / "report.json", json_out)
 
 
+@bench_app.command("ablations")
+def bench_ablations(
+    only: Optional[str] = typer.Option(None, "--only", help="Comma-separated ablations (default all: "
+                                       "container-memory, container-success-level, forces-joint-recording)."),
+    steps: int = typer.Option(30_000, "--steps", min=1, help="Learning steps of every training (the control's too)."),
+    seeds: str = typer.Option("0", "--seeds", help="Comma-separated training seeds."),
+    workers: int = typer.Option(2, "--workers", min=1, help="Trainings run in parallel (one CPU each)."),
+    out: Path = typer.Option(paths.ABLATIONS, "--out", callback=output_directory,
+                             help="Trainings, ablations.json and ablations.png."),
+    json_out: JsonOut = False,
+) -> None:
+    """Each model ablation trained beside a control with the shipped hyperparameters, same seeds and steps
+    (about 25 min for the defaults on 2 workers; a finished training is read, an interrupted one resumes)."""
+    from ..bench.ablations import ABLATIONS, run_ablations
+
+    names = listed(only, "--only") if only is not None else tuple(ABLATIONS)
+    seed_list = listed(seeds, "--seeds")
+    if not all(s.isdigit() for s in seed_list):
+        raise TaskTuneError(f"--seeds: expected comma-separated non-negative integers, got '{seeds}'")
+    show(run_ablations(names, steps, tuple(int(s) for s in seed_list), workers, out, progress=not json_out),
+         json_out, lambda r: r["markdown"])
+
+
 @bench_app.command("record")
 def bench_record(
     task: str = typer.Option("peg-in-hole", "--task", help=TASK_HELP),

@@ -4,7 +4,8 @@ Model-based derivative-free optimization is the standard tool for expensive low-
 black boxes: it interpolates a quadratic model through 2n+1 points (n+1 as `bobyqa-linear`) and
 steps within a trust region. Py-BOBYQA is a blocking solver that calls an objective function, so it runs in a
 helper thread whose objective waits for `tell`; the hand-over is strictly sequential, so runs
-stay deterministic. When the solver converges it restarts from the best point found.
+stay deterministic. When the solver converges it restarts from the best point found. Py-BOBYQA (which
+imports pandas and scipy.stats) is imported by the solver thread, not with the registry.
 """
 
 from __future__ import annotations
@@ -14,7 +15,6 @@ import queue
 import threading
 
 import numpy as np
-import pybobyqa
 
 from .base import Optimizer
 
@@ -55,6 +55,8 @@ class BOBYQA(Optimizer):
         """Solve, then restart around the best point. A restart that did not raise the best reward by
         `restart_gain` (2 mm of eq. 6 distance) doubles the next one's radius, so a local trap such
         as eq. (6)'s collision region (which pays for raising the grasp) is left, not polished."""
+        import pybobyqa
+
         base = self.options["rhobeg"]
         widest = max(base, 0.5 * float(np.min(self.upper - self.lower)))
         rho, best = base, np.inf

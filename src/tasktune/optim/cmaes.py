@@ -1,8 +1,9 @@
-"""CMA-ES (the `cma` package) in coordinates scaled by delta_max and centred on the start."""
+"""CMA-ES (the `cma` package) in coordinates scaled by delta_max and centred on the start. `cma` (which
+imports matplotlib and scipy.stats) is imported when a CMA-ES is made, not with the registry, so that a
+command that runs another optimizer does not pay for it."""
 
 from __future__ import annotations
 
-import cma
 import numpy as np
 
 from .base import Optimizer
@@ -30,6 +31,8 @@ class CMAES(Optimizer):
             opts["popsize"] = popsize
         # cma reads seed 0 as "random": the offset keeps every run reproducible. cma draws from
         # numpy's global generator; it gets a private state so interleaved optimizers stay apart.
+        import cma
+
         outside = np.random.get_state()
         self.es = cma.CMAEvolutionStrategy(np.zeros(space.dim), sigma0, opts)
         self._np_state = np.random.get_state()

@@ -1,14 +1,20 @@
-"""Optuna's TPE and Gaussian-process samplers behind the ask/tell protocol (maximize the reward)."""
+"""Optuna's TPE and Gaussian-process samplers behind the ask/tell protocol (maximize the reward). Optuna
+is imported when a sampler is made, not with the registry (a command that runs BOBYQA does not load it)."""
 
 from __future__ import annotations
 
 import warnings
-
-import optuna
+from functools import cache
 
 from .base import Optimizer
 
-optuna.logging.set_verbosity(optuna.logging.WARNING)
+
+@cache
+def _optuna():
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    return optuna
 
 
 class OptunaOptimizer(Optimizer):
@@ -16,6 +22,7 @@ class OptunaOptimizer(Optimizer):
 
     def __init__(self, space, start, seed=0, **options):
         super().__init__(space, start, seed, **options)
+        optuna = _optuna()
         self.distributions = {
             n: optuna.distributions.FloatDistribution(float(lo), float(hi))
             for n, lo, hi in zip(space.names, space.low, space.high)
@@ -23,9 +30,9 @@ class OptunaOptimizer(Optimizer):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
             self.study = optuna.create_study(direction="maximize", sampler=self.make_sampler())
-        self._trials: list[optuna.trial.Trial] = []
+        self._trials: list = []  # optuna.trial.Trial
 
-    def make_sampler(self) -> optuna.samplers.BaseSampler:  # pragma: no cover - overridden
+    def make_sampler(self):  # pragma: no cover - overridden
         raise NotImplementedError
 
     def _ask(self, n):
@@ -37,7 +44,7 @@ class OptunaOptimizer(Optimizer):
         return out
 
     def _tell_start(self, x, trial):
-        self.study.add_trial(optuna.trial.create_trial(
+        self.study.add_trial(_optuna().trial.create_trial(
             params=self.space.to_dict(x), distributions=self.distributions, value=trial.reward))
 
     def _tell(self, candidates, trials):
@@ -62,7 +69,7 @@ class TPE(OptunaOptimizer):
         return {"constant_liar": True}
 
     def make_sampler(self):
-        return optuna.samplers.TPESampler(seed=self.seed, **self.options)
+        return _optuna().samplers.TPESampler(seed=self.seed, **self.options)
 
 
 class GaussianProcess(OptunaOptimizer):
@@ -76,4 +83,4 @@ class GaussianProcess(OptunaOptimizer):
         super().__init__(space, start, seed, n_startup_trials=n_startup_trials)
 
     def make_sampler(self):
-        return optuna.samplers.GPSampler(seed=self.seed, **self.options)
+        return _optuna().samplers.GPSampler(seed=self.seed, **self.options)

@@ -432,6 +432,8 @@ OTHER_REPORTS = [
     ("A standard client: RL Zoo", paths.ZOO / "report.json", "tasktune bench zoo", None),
     ("Ablation: RL Zoo on the raw eq. (6), without the reward offset", paths.ZOO_RAW_EQ6 / "report.json",
      f"tasktune bench zoo --reward-offset 0 --out {paths.ZOO_RAW_EQ6}", None),
+    ("Ablations: each model's design choice against a control trained with the shipped hyperparameters",
+     paths.ABLATIONS / "ablations.json", "tasktune bench ablations", paths.ABLATIONS / "ablations.png"),
     ("Force recordings: wall time", paths.RECORDINGS_JSON, "tasktune bench record", None),
     ("The observable judge against the truth judge", paths.RESULTS / "judges.json", "tasktune bench judges", None),
     ("Transfer: PyBullet's answers in franka-sim (franky-sim's MuJoCo, through franky)",
