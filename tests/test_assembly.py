@@ -281,21 +281,28 @@ def test_an_earlier_part_seated_after_its_skill_gave_up_is_tuned_on():
 @pytest.mark.parametrize("grasp, vision, held", [
     ((0.0, 0.0), (0.0, 0.0), True),  # the nominal pick
     ((-0.002, 0.0), (0.002, 0.0), True),  # a 2 mm localization error, corrected by the grasp: centred
-    ((0.003, 0.0), (0.0, 0.0), True),  # 3 mm along the pads: held, turned past the fit's play
-    ((0.001, -0.002), (0.002, 0.0015), True),  # 3 mm off the true axis, partly from the vision error
-    ((0.0, 0.006), (0.0, 0.0), True),  # 6 mm across the pads: held, turned as they meet it
+    ((0.003, 0.0), (0.0, 0.0), True),  # 3 mm along the pads: held off-centre, not turned
+    ((0.001, -0.002), (0.002, 0.0015), True),  # 3 mm along, 0.5 mm across, partly from the vision error
+    ((0.0, 0.0015), (0.0, 0.0), True),  # 1.5 mm across the pads: turned as they meet it
+    ((0.0, 0.006), (0.0, 0.0), True),  # 6 mm across the pads: held, turned past the fit's play
     ((0.04, 0.0), (0.0, 0.0), False),  # pads 4 cm along: beside the 5 cm container, the stage still told how far
-], ids=["nominal", "corrected", "along", "partly-vision", "across", "beside"])
-def test_a_flat_sided_part_counts_as_aligned_only_when_picked_centred(assembly, grasp, vision, held):
-    """Pads closing off-centre on a flat face push the part round as they meet it; the pick stage's goal
-    for such a part is a pick within the fit's clearance (1 mm) of its true axis, and it is told how far
-    from that axis the pads closed, squared, held or not: d the horizontal distance from the commanded
-    grasp (detected container = true + localization error, plus the grasp offsets) to the true container,
-    computed here, the reward 1 - d^2 / 0.3 (eq. (6)'s saturation of d_hgo, 0.3 m: a range of [0.7, 1])."""
+], ids=["nominal", "corrected", "along", "partly-vision", "across", "far-across", "beside"])
+def test_a_flat_sided_part_counts_as_aligned_only_when_picked_centred_across_the_pads(assembly, grasp, vision,
+                                                                                       held):
+    """Pads closing off-centre across a flat part push it round as they meet it; along the pads they hold
+    it off-centre without turning it (diagnostics/grasp_turn.py). So the pick stage's goal for such a part
+    is a pick within the fit's clearance (1 mm) of its true axis across the pads (world y: the tool points
+    down, its fingers closing along y), and the stage is told how far from that axis the pads closed,
+    squared, held or not: d the horizontal distance from the commanded grasp (detected container = true +
+    localization error, plus the grasp offsets) to the true container, computed here, the reward
+    1 - d^2 / 0.3 (eq. (6)'s saturation of d_hgo, 0.3 m: a range of [0.7, 1])."""
     values = {"container.grasp.x": grasp[0], "container.grasp.y": grasp[1]}
     pick = assembly.execute(values, {"container": vision}, until_action=0).actions[0]
     d = float(np.hypot(grasp[0] + vision[0], grasp[1] + vision[1]))
-    assert pick.grasped == held and pick.aligned == (held and d <= 0.001)
+    across = abs(grasp[1] + vision[1])
+    assert pick.grasped == held and pick.aligned == (held and across <= 0.001)
+    if held and across < 0.001:  # held square: the turn it was given is within the fit's play (1.2 degrees)
+        assert abs(np.degrees(pick.state.grasp_yaw)) < 1.2
     assert pick.grasp_reward == pytest.approx(1 - d ** 2 / 0.3, abs=1e-9)
 
 

@@ -236,3 +236,30 @@ def test_the_programmed_entry_executes_the_operators_parameters_once():
     summary = optimize(plan(task, "peg-in-hole", parse_entry("programmed"), case, seed=0, budget=50), task)
     assert summary.executions == 1 and not summary.success
     assert summary.records[0].params == pytest.approx(case.programmed_parameters(task.space))
+
+
+def test_bobyqa_s_place_stage_seats_the_peg_at_its_first_model_step_when_told_the_squared_distance(monkeypatch):
+    """Table 3's third scenario (vision and programming errors), BOBYQA by stages: the pick holds the peg
+    at once; the place stage starts from it, executes its 2n + 1 = 7 design points less that one, and its
+    first model step seats the peg: execution 8. Told eq. (6)'s cone instead, the same run needs more."""
+    from tasktune.optim.bobyqa import BOBYQA
+    from tasktune.optim.evaluators import SerialEvaluator
+    from tasktune.optim.plan import parse_entry, plan
+    from tasktune.optim.run import Optimization
+    from tasktune.spec.loader import load_task
+    from tasktune.spec.scenario import scenarios
+
+    task = load_task("peg-in-hole")
+    case = scenarios(task, 3, 2024)[2]
+
+    def executions_to_success() -> int:
+        spec = plan(task, "peg-in-hole", parse_entry("bobyqa:stages"), case, seed=2, budget=40)
+        evaluator = SerialEvaluator(task)
+        try:
+            return Optimization(spec, evaluator, task=task).run().executions_to_success
+        finally:
+            evaluator.close()
+
+    assert executions_to_success() == 8
+    monkeypatch.setattr(BOBYQA, "fits_quadratic", property(lambda self: False))
+    assert executions_to_success() > 8

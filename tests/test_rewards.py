@@ -61,3 +61,36 @@ def test_eq6_is_the_paper_s_equation(grasped, collided, distances, expected):
 def test_eq7_is_the_paper_s_equation(known, d_correct, d_theoretical, expected):
     """Eq. (7) inside and outside the known range, and its saturations, as the paper writes it."""
     assert eq7_reward(known, d_correct, d_theoretical) == pytest.approx(expected)
+
+
+@pytest.mark.parametrize("grasped, collided, horizontal, vertical, expected", [
+    (True, False, 0.0, 0.0, 1.0),  # seated on the axis
+    (True, False, 0.01, 0.043, 1.0 - 0.043 - 0.01 ** 2 / 0.01),  # 1 cm off, on the rim 4.3 cm above the floor
+    (True, False, 0.005, 0.043, 1.0 - 0.043 - 0.005 ** 2 / 0.01),  # half as far: a quarter of the penalty
+    (False, False, 0.0, 0.0, -0.3 - 0.2),  # not held: eq. (6)'s own value (d_go 0.2)
+])
+def test_a_quadratic_model_s_place_stage_is_told_the_horizontal_distance_squared(grasped, collided, horizontal,
+                                                                                 vertical, expected):
+    """1 - vertical - horizontal^2 / 1 cm (eq. (6)'s horizontal distance at 1 cm), written out; what is
+    not held keeps eq. (6)."""
+    from tasktune.judge.rewards import place_reward
+
+    d = Distances.saturated(0.2, 0.1, 0.05, horizontal + vertical)
+    assert place_reward(grasped, collided, d, horizontal, vertical) == pytest.approx(expected, abs=1e-12)
+
+
+def test_the_squared_place_reward_is_told_only_to_a_quadratic_model_and_only_past_the_pick():
+    from tasktune.optim.base import Trial
+    from tasktune.optim.registry import make_optimizer
+    from tasktune.spec.loader import load_task
+
+    trial = Trial(reward=0.95, grasped=True, collided=False, centered=False, inserted=False, success=False,
+                  grasp_reward=0.99, place_reward=0.9)
+    assert trial.as_seen_by("success", quadratic=True).reward == 0.9
+    assert trial.as_seen_by("success").reward == 0.95  # the hill climber, CMA-ES, ...: eq. (6)
+    assert trial.as_seen_by("aligned", quadratic=True).reward == 0.99  # a pick stage: its grasp
+    assert Trial.from_dict(trial.as_dict()).place_reward == 0.9  # a resumed run tells it the same
+    space = load_task("peg-in-hole").space
+    kinds = {name: make_optimizer(name, space, space.to_vector(space.defaults), 0).fits_quadratic
+             for name in ("bobyqa", "bobyqa-linear", "hill-climb", "cma")}
+    assert kinds == {"bobyqa": True, "bobyqa-linear": False, "hill-climb": False, "cma": False}

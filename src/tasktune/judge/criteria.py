@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..spec.geometry import flat_normals
-from .rewards import REWARDS, Distances, grasp_reward
+from .rewards import REWARDS, Distances, grasp_reward, place_reward
 from .state import EndState
 
 
@@ -38,10 +38,12 @@ class Criteria:
     # and its symmetry (a square's turns repeat every 90 degrees); None: turning does not matter
     angular_play_deg: float | None = None
     sides: int = 4
-    # how far from the part's axis a pick may close for the part to count as aligned; None: anywhere.
-    # Pads that close off-centre on a flat face push the part round as they meet it (4 degrees at
-    # 4 mm, measured), and how much of that it keeps depends on the transport: only a centred pick
-    # reliably leaves the part square in the hand
+    # how far from the part's axis, across the pads, a pick may close for the part to count as aligned;
+    # None: anywhere. Pads that close off-centre across a flat part push it round as they meet it (the
+    # container 1, 2.5 and 4 degrees at 2, 4 and 8 mm; the square peg 0.8 to 2 degrees), and how much
+    # of that it keeps depends on the transport. Along the pads an offset turns neither (0.0 degrees
+    # at up to 8 mm, diagnostics/container_grasp.py and grasp_turn.py): the part is held off-centre,
+    # which the place stage corrects, so a pick is not asked to centre there
     grasp_tolerance: float | None = None
 
     # A flat face pressed against a flat wall gives way into it in PyBullet: the seated hexagon sat
@@ -79,6 +81,7 @@ class ActionOutcome:
     distances: Distances
     aligned: bool = False  # grasped, and turned in the hand no more than the fit allows
     grasp_reward: float | None = None  # what its pick stage is judged on (rewards.grasp_reward); None: eq. (6)
+    place_reward: float | None = None  # what a model-based place stage is judged on (rewards.place_reward)
     collisions: list[str] = field(default_factory=list)
     state: EndState | None = field(default=None, repr=False, compare=False)
 
@@ -97,6 +100,17 @@ def distances(state: EndState) -> Distances:
     return Distances.saturated(d_go, d_hgo, d_fo, d_ot)
 
 
+def across_the_pads(state: EndState) -> float:
+    """How far from the part's axis the fingers closed, across the pads (the whole horizontal distance
+    where the closing direction is not known); infinite where the gripper never closed at a grasp."""
+    if state.grasp_target is None:
+        return np.inf
+    delta = (state.grasp_target - state.object_centre)[:2]
+    if state.grasp_across is None:
+        return float(np.linalg.norm(delta))
+    return abs(float(np.dot(delta, state.grasp_across)))
+
+
 def judge(name: str, state: EndState, criteria: Criteria | None, reward: str = "eq6") -> ActionOutcome:
     """Flags, distances and reward of one action; `criteria` is None for an action without a target."""
     centered = inserted = False
@@ -108,12 +122,15 @@ def judge(name: str, state: EndState, criteria: Criteria | None, reward: str = "
     success = inserted if state.seat is not None else state.grasped
     aligned = state.grasped and (criteria is None or (
         criteria.turn_allowed(state.grasp_yaw)
-        and (criteria.grasp_tolerance is None or d.d_hgo <= criteria.grasp_tolerance)))
+        and (criteria.grasp_tolerance is None or across_the_pads(state) <= criteria.grasp_tolerance)))
     return ActionOutcome(
         name=name, grasped=state.grasped, collided=state.collided, centered=centered, inserted=inserted,
         success=success, reward=REWARDS[reward](state.grasped, state.collided, d), distances=d,
         collisions=list(state.collisions), state=state, aligned=aligned,
         grasp_reward=None if criteria is None or criteria.grasp_tolerance is None else grasp_reward(d),
+        place_reward=None if state.seat is None or reward != "eq6" else place_reward(
+            state.grasped, state.collided, d, float(np.linalg.norm(state.object_base[:2] - state.seat[:2])),
+            abs(float(state.object_base[2] - state.seat[2]))),
     )
 
 

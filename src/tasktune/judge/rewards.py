@@ -59,6 +59,20 @@ def grasp_reward(d: Distances) -> float:
     return 1.0 - d.d_hgo ** 2 / D_HGO_MAX
 
 
+PLACE_SCALE = 0.01  # m: the squared horizontal distance over it equals eq. (6)'s distance at 1 cm
+
+
+def place_reward(grasped: bool, collided: bool, d: Distances, horizontal: float, vertical: float) -> float:
+    """What a model-based optimizer's place stage is judged on: eq. (6) with the part's horizontal
+    distance to the seat's axis squared (h^2 / 1 cm, eq. (6)'s h at 1 cm). A part jammed on the rim
+    stands at one height whatever its offset, so eq. (6) is a cone there, which a quadratic model fits
+    badly; squared, it is the paraboloid that BOBYQA's model fits exactly, and its minimum, the seat's
+    axis, is a model step away from the design. A part not held is judged as eq. (6) judges it."""
+    if not grasped:
+        return eq6_reward(grasped, collided, d)
+    return 1.0 - float(np.clip(vertical, 0.0, D_OT_MAX)) - float(np.clip(horizontal, 0.0, D_OT_MAX)) ** 2 / PLACE_SCALE
+
+
 def eq7_reward(in_known_range: bool, d_correct: float, d_theoretical: float) -> float:
     """Eq. (7) of the force models: [0, 1] inside the recorded area, [-1, 0] outside."""
     if in_known_range:

@@ -23,6 +23,7 @@ class EndState:
     seat: np.ndarray | None = None  # where the base belongs (the target's floor centre); None: no target
     collisions: tuple[str, ...] = field(default_factory=tuple)
     grasp_yaw: float | None = None  # its yaw (radians) when first held clear of its support; None: not measured
+    grasp_across: np.ndarray | None = None  # the horizontal unit vector the fingers closed along; None: unknown
 
     def shifted(self, origin: np.ndarray) -> "EndState":
         """The same state with positions measured from `origin`."""
@@ -41,6 +42,7 @@ class ActionRecord:
     grasp_height: float | None = None  # that TCP's height above the object's detected frame
     grasped: bool = False
     grasp_yaw: float | None = None  # the object's yaw when first held clear of its support
+    grasp_across: np.ndarray | None = None  # the horizontal direction the fingers close along at the grasp
     stopped_at: np.ndarray | None = None  # the TCP where a depth-checked insertion stopped
     collided: bool = False
     collisions: list[str] = field(default_factory=list)

@@ -34,7 +34,7 @@ def end_state(truth: Truth, spec: ActionSpec, record: ActionRecord) -> EndState:
         grasped=record.grasped, collided=record.collided, grasp_target=record.grasp_target,
         object_centre=truth.start_frame(spec.object) + [0.0, 0.0, object_height(truth.object_spec(spec.object)) / 2],
         object_base=base, tilt_deg=truth.tilt_deg(spec.object), seat=seat, collisions=tuple(record.collisions),
-        grasp_yaw=record.grasp_yaw,
+        grasp_yaw=record.grasp_yaw, grasp_across=record.grasp_across,
     )
 
 

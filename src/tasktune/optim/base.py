@@ -34,6 +34,7 @@ class Trial:
     wall_time_s: float = 0.0
     aligned: bool | None = None  # grasped and turned no more than the fit allows; None (older logs): grasped
     grasp_reward: float | None = None  # what a pick stage is judged on; None (older logs, whole task): reward
+    place_reward: float | None = None  # what a model-based place stage is judged on; None: reward
     # the execution's force phases (phase -> (history, duration)), for the optimizers that read forces
     forces: dict | None = field(default=None, compare=False, repr=False)
     robot_time_s: float = 0.0  # the seconds of robot motion the execution took (the cell's clock)
@@ -44,8 +45,9 @@ class Trial:
         for name in ("grasped", "collided", "centered", "inserted", "success", "aligned"):
             object.__setattr__(self, name, bool(getattr(self, name)))
         object.__setattr__(self, "reward", float(self.reward))
-        if self.grasp_reward is not None:
-            object.__setattr__(self, "grasp_reward", float(self.grasp_reward))
+        for name in ("grasp_reward", "place_reward"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, float(getattr(self, name)))
         object.__setattr__(self, "wall_time_s", float(self.wall_time_s))
 
     def as_dict(self) -> dict[str, Any]:
@@ -71,13 +73,17 @@ class Trial:
                        result.success, failure, result.wall_time_s, result.aligned, robot_time_s=result.robot_time_s)
         a = result.actions[action]
         return cls(a.reward, a.grasped, a.collided, a.centered, a.inserted, a.success, failure,
-                   result.wall_time_s, a.aligned, a.grasp_reward, robot_time_s=result.robot_time_s)
+                   result.wall_time_s, a.aligned, a.grasp_reward, a.place_reward, robot_time_s=result.robot_time_s)
 
-    def as_seen_by(self, goal: str) -> "Trial":
+    def as_seen_by(self, goal: str, quadratic: bool = False) -> "Trial":
         """The trial a stage with `goal` is told: a pick stage (goal grasped or aligned) is judged on
-        its grasp (rewards.grasp_reward), every other stage on the action's eq. (6)."""
+        its grasp (rewards.grasp_reward), every other stage on the action's eq. (6), or, for an optimizer
+        that fits a `quadratic` model, on eq. (6) with the horizontal distance squared
+        (rewards.place_reward)."""
         if goal in ("grasped", "aligned") and self.grasp_reward is not None:
             return replace(self, reward=self.grasp_reward)
+        if quadratic and goal in ("centered", "success") and self.place_reward is not None:
+            return replace(self, reward=self.place_reward)
         return self
 
 
@@ -91,6 +97,9 @@ class Optimizer(ABC):
     # True when proposals do not depend on results (random search): a run may ask ahead of its workers
     # and stop at the first success, the same run whatever the batch
     feedback_free: bool = False
+    # True for a quadratic model (BOBYQA): a place stage tells it eq. (6) with the horizontal distance
+    # squared (rewards.place_reward), which its model fits exactly, instead of eq. (6)'s cone
+    fits_quadratic: bool = False
 
     @property
     def exhausted(self) -> bool:

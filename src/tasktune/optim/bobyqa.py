@@ -83,6 +83,13 @@ class BOBYQA(Optimizer):
         except _Stop:
             pass
 
+    @property
+    def fits_quadratic(self) -> bool:
+        """Powell's 2n+1 points fit a quadratic (a place stage tells it the squared distance); n+1 fit
+        only a plane, for which eq. (6)'s cone serves as well (on Table 3, 9 executions told the cone, 9.5 the
+        squared distance)."""
+        return not self.options["linear"]
+
     def _npt(self) -> int:
         """Interpolation points: Powell's 2n+1, or with `linear` the fewest a model needs, n+1. A stage of
         a peg-in-hole is nearly linear where it starts (its reward falls with the distance to the goal), so

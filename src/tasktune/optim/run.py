@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import time
 from contextlib import closing
+from functools import partial
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any, Callable, Literal
 
@@ -277,11 +278,14 @@ class Optimization:
         optimizer = make_optimizer(phase.optimizer, space, start, seed, self.spec.batch, **phase.options)
         batch = ask_size(optimizer, planned_batch(optimizer, self.spec.batch), getattr(self.evaluator, "workers", 1))
         action_name = None if action is None else self.task.spec.actions[action].name
+        # a quadratic model's stage (a place stage: the pick is tuned before it) is told the squared distance
+        seen = partial(Trial.as_seen_by, goal=goal, quadratic=optimizer.fits_quadratic and phase.mode == "stages")
         last = self.records[-1] if self.records else None
         if last is not None and last.action == action_name and last.params == params:
-            optimizer.tell(optimizer.ask(1), [last.trial.as_seen_by(goal)])  # the stage starts where the last one ended
+            optimizer.tell(optimizer.ask(1), [seen(last.trial)])  # the stage starts where the last one ended
         try:
-            return self._search(optimizer, space, params, batch, action, action_name, goal, limit, phase.patience)
+            return self._search(optimizer, space, params, batch, action, action_name, goal, limit, seen,
+                                phase.patience)
         finally:
             optimizer.close()
 
@@ -290,7 +294,7 @@ class Optimization:
         rewards = [r.trial.reward for r in self.records[first:]]
         return patience is not None and len(rewards) > patience and max(rewards[-patience:]) <= max(rewards[:-patience])
 
-    def _search(self, optimizer, space, params, batch, action, action_name, goal, limit, patience=None) -> bool:
+    def _search(self, optimizer, space, params, batch, action, action_name, goal, limit, seen, patience=None) -> bool:
         first = len(self.records)
         while not (self._finished(limit) or self._stalled(first, patience) or optimizer.exhausted):
             left = min(self.spec.budget, limit or self.spec.budget) - len(self.records)
@@ -310,7 +314,7 @@ class Optimization:
                             and not self._keeps_going(goal, action)):
                         break
             candidates, jobs, clipped = candidates[:len(outcomes)], jobs[:len(outcomes)], clipped[:len(outcomes)]
-            optimizer.tell(candidates, [judged.as_seen_by(goal) for judged, _ in outcomes])
+            optimizer.tell(candidates, [seen(judged) for judged, _ in outcomes])
             now = self._elapsed()  # a logged execution keeps the time it had when it was first run
             elapsed = [self._replay[k].elapsed_s if k < len(self._replay) else now
                        for k in range(len(self.records), len(self.records) + len(jobs))]

@@ -286,11 +286,13 @@ def _value_fields(skill) -> list[tuple[str, tuple]]:
 
 def action_stages(spec: TaskSpec, action_index: int) -> list[StageSpec]:
     """How an action is tuned piece by piece: declared stages, or pick then place. The pick stage goes
-    on until the part is held as its fit allows ("aligned"): pads that close off-centre on a flat-sided
+    on until the part is held as its fit allows ("aligned"): pads that close off-centre across a flat-sided
     part turn it in the hand, and past 2.3 degrees (a square with 1 mm a side) no place offset can seat
-    it; so "aligned" is a pick within the fit's clearance of the part's axis, the part turned by no more
-    than keeps half the clearance (1.2 degrees), and the pick stage is told how far off it closed
-    (rewards.grasp_reward). For a round part "aligned" is "grasped" (the paper's pick goal, eq. 6)."""
+    it; so "aligned" is a pick within the fit's clearance of the part's axis across the pads (along them
+    an offset turns nothing: the part is held off-centre, which the place stage corrects), the part
+    turned by no more than keeps half the clearance (1.2 degrees), and the pick stage is told how far
+    off it closed (rewards.grasp_reward). For a round part "aligned" is "grasped" (the paper's pick goal,
+    eq. 6)."""
     action = spec.actions[action_index]
     if action.stages is not None:
         return list(action.stages)

@@ -86,6 +86,8 @@ class MoveTo(Skill):
         waypoints, speeds = self._path(self.cell.commanded_tcp()[0], target)
         if ctx.action is not None and ctx.holding is None and self.grasp_approach:
             ctx.action.grasp_target = target
+            across = goal.apply([0.0, 1.0, 0.0])[:2]  # the fingers close along the tool's y
+            ctx.action.grasp_across = across / np.linalg.norm(across)
             if ctx.action_object is not None:
                 ctx.action.grasp_height = float(target[2] - ctx.detected_frame(ctx.action_object)[0][2])
         path = Path(tuple(waypoints), tuple(speeds), spec.max_acceleration, tuple(goal.as_quat()),
