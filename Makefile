@@ -18,7 +18,7 @@ demo: $(STAMP)
 	$(VENV)/bin/tasktune demo
 
 test: $(STAMP)
-	$(PY) -m pytest -q -n 2 --durations=15
+	$(PY) -m pytest -q -n 2 --dist worksteal --durations=15
 
 bench: $(STAMP)
 	$(VENV)/bin/tasktune bench sim

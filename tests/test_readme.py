@@ -24,6 +24,7 @@ ARTEFACTS = {
     "the baselines": lambda: json.loads((RESULTS / "baselines.json").read_text())["markdown"],
     "production": lambda: (RESULTS / "production" / "table.md").read_text(),
     "the transfer": lambda: (RESULTS / "transfer" / "table.md").read_text(),
+    "the ablations": lambda: json.loads((RESULTS / "ablations" / "ablations.json").read_text())["markdown"],
 }
 
 

@@ -124,7 +124,7 @@ def _spread(values: list[float]) -> str:
 
 def markdown(report: dict[str, Any]) -> str:
     seeds = report["seeds"]
-    over = f"median [min, max] over seeds {', '.join(map(str, seeds))}" if len(seeds) > 1 else f"seed {seeds[0]}"
+    over = f"median and range over seeds {', '.join(map(str, seeds))}" if len(seeds) > 1 else f"seed {seeds[0]}"
     lines = [f"| ablation | model | changed | success at the last evaluation: shipped / ablated | best evaluation: "
              f"shipped / ablated |", "|---|---|---|---|---|"]
     for r in report["rows"]:
@@ -140,7 +140,7 @@ def markdown(report: dict[str, Any]) -> str:
 
 
 def plot(report: dict[str, Any], path: Path) -> None:
-    """Each ablation's learning curve beside its control's (the median over seeds)."""
+    """Each ablation's learning curve beside its control's (the median over seeds, their range shaded)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -150,8 +150,9 @@ def plot(report: dict[str, Any], path: Path) -> None:
     fig, axes = plt.subplots(1, len(rows), figsize=(4.2 * len(rows), 3.4), squeeze=False)
     for ax, r in zip(axes[0], rows):
         for key, label in (("control", "shipped"), ("ablated", "ablated")):
-            ax.plot(r[key]["timesteps"], 100 * np.median(r[key]["success"], axis=0), marker="o", markersize=3,
-                    label=label)
+            steps, success = r[key]["timesteps"], 100 * np.asarray(r[key]["success"])
+            ax.plot(steps, np.median(success, axis=0), marker="o", markersize=3, label=label)
+            ax.fill_between(steps, success.min(axis=0), success.max(axis=0), alpha=0.15)
         ax.set_title(r["ablation"], fontsize=9)
         ax.set_xlabel("learning steps")
         ax.set_ylabel("success, %")

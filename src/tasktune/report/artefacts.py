@@ -307,9 +307,8 @@ def _scenario(row: dict) -> tuple:
 # same scenarios (for the assembly the optimizer and the stages come together: no BOBYQA by actions runs).
 DECOMPOSITION = {
     "peg-in-hole": [("the paper's TOF hill climber", "hill-climb"), ("the optimizer: BOBYQA", "bobyqa"),
-                    ("the decomposition: by stages", "bobyqa:stages"),
-                    ("the design: n+1 points", "bobyqa-linear:stages"),
-                    ("the learning: the Position model's warm start", "rl+bobyqa-linear:stages")],
+                    ("the decomposition: by stages (a place stage told the squared distance)", "bobyqa:stages"),
+                    ("the learning: the Position model's warm start", "rl+bobyqa:stages")],
     "assembly": [("the TOF hill climber by actions", "hill-climb:actions"),
                  ("the optimizer and the stages: BOBYQA by stages", "bobyqa:stages"),
                  ("the learning: the parts' insertion models", "parts+bobyqa:stages")],
