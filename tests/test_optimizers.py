@@ -243,9 +243,8 @@ def test_bobyqa_s_place_stage_seats_the_peg_at_its_first_model_step_when_told_th
     at once; the place stage starts from it, executes its 2n + 1 = 7 design points less that one, and its
     first model step seats the peg: execution 8. Told eq. (6)'s cone instead, the same run needs more."""
     from tasktune.optim.bobyqa import BOBYQA
-    from tasktune.optim.evaluators import SerialEvaluator
     from tasktune.optim.plan import parse_entry, plan
-    from tasktune.optim.run import Optimization
+    from tasktune.optim.session import optimize
     from tasktune.spec.loader import load_task
     from tasktune.spec.scenario import scenarios
 
@@ -253,12 +252,8 @@ def test_bobyqa_s_place_stage_seats_the_peg_at_its_first_model_step_when_told_th
     case = scenarios(task, 3, 2024)[2]
 
     def executions_to_success() -> int:
-        spec = plan(task, "peg-in-hole", parse_entry("bobyqa:stages"), case, seed=2, budget=40)
-        evaluator = SerialEvaluator(task)
-        try:
-            return Optimization(spec, evaluator, task=task).run().executions_to_success
-        finally:
-            evaluator.close()
+        return optimize(plan(task, "peg-in-hole", parse_entry("bobyqa:stages"), case, seed=2, budget=40),
+                        task).executions_to_success
 
     assert executions_to_success() == 8
     monkeypatch.setattr(BOBYQA, "fits_quadratic", property(lambda self: False))

@@ -16,6 +16,14 @@ from .options import (Cell, Judge, JsonOut, Ray, RayAddress, SET_HELP, TASK_HELP
 bench_app = typer.Typer(no_args_is_help=True, help="Benchmarks (speed, agreement, optimizers, models, soak).")
 
 
+def seed_list(text: str, option: str = "--seeds") -> tuple[int, ...]:
+    """Comma-separated training seeds: non-negative integers, at least one."""
+    items = listed(text, option)
+    if not all(s.isdigit() for s in items):
+        raise TaskTuneError(f"{option}: expected comma-separated non-negative integers, got '{text}'")
+    return tuple(int(s) for s in items)
+
+
 def listed(text: str, option: str, allowed: tuple[str, ...] | None = None) -> tuple[str, ...]:
     """A comma-separated option, at least one item, each allowed."""
     items = tuple(item.strip() for item in text.split(",") if item.strip())
@@ -131,13 +139,10 @@ def bench_zoo(
     """A standard client: RL Zoo trains tasktune/Position-v0 from the shipped file; success on fresh seeds."""
     from ..bench.rl_zoo import run_zoo_benchmark
 
-    seed_list = listed(seeds, "--seeds")
-    if not all(s.isdigit() for s in seed_list):
-        raise TaskTuneError(f"--seeds: expected comma-separated non-negative integers, got '{seeds}'")
+    chosen = seed_list(seeds)
     if reward_offset is not None and not math.isfinite(reward_offset):
         raise TaskTuneError(f"--reward-offset: expected a finite number, got {reward_offset}")
-    publish_report(run_zoo_benchmark(steps, tuple(int(s) for s in seed_list), episodes, out, reward_offset),
-                   out / "report.json", json_out)
+    publish_report(run_zoo_benchmark(steps, chosen, episodes, out, reward_offset), out / "report.json", json_out)
 
 
 @bench_app.command("ablations")
@@ -156,11 +161,8 @@ def bench_ablations(
     from ..bench.ablations import ABLATIONS, run_ablations
 
     names = listed(only, "--only") if only is not None else tuple(ABLATIONS)
-    seed_list = listed(seeds, "--seeds")
-    if not all(s.isdigit() for s in seed_list):
-        raise TaskTuneError(f"--seeds: expected comma-separated non-negative integers, got '{seeds}'")
-    show(run_ablations(names, steps, tuple(int(s) for s in seed_list), workers, out, progress=not json_out),
-         json_out, lambda r: r["markdown"])
+    show(run_ablations(names, steps, seed_list(seeds), workers, out, progress=not json_out), json_out,
+         lambda r: r["markdown"])
 
 
 @bench_app.command("record")

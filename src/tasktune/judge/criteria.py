@@ -42,7 +42,7 @@ class Criteria:
     # None: anywhere. Pads that close off-centre across a flat part push it round as they meet it (the
     # container 1, 2.5 and 4 degrees at 2, 4 and 8 mm; the square peg 0.8 to 2 degrees), and how much
     # of that it keeps depends on the transport. Along the pads an offset turns neither (0.0 degrees
-    # at up to 8 mm, diagnostics/container_grasp.py and grasp_turn.py): the part is held off-centre,
+    # at up to 8 mm, diagnostics/grasp_turn.py): the part is held off-centre,
     # which the place stage corrects, so a pick is not asked to centre there
     grasp_tolerance: float | None = None
 
@@ -92,12 +92,16 @@ def distances(state: EndState) -> Distances:
         d_go, d_hgo, d_fo = np.linalg.norm(delta), np.linalg.norm(delta[:2]), state.grasp_target[2]
     else:  # never reached a grasp: as far as it gets
         d_go, d_hgo, d_fo = np.inf, np.inf, 0.0
-    d_ot = 0.0
-    if state.seat is not None:
-        # The path still to travel, not the straight line: that would hide the horizontal error of
-        # a peg jammed on the rim under its 7 cm height (rewards within 0.002 over +-12 mm).
-        d_ot = float(np.linalg.norm(state.object_base[:2] - state.seat[:2]) + abs(state.object_base[2] - state.seat[2]))
+    # The path still to travel, not the straight line: that would hide the horizontal error of a peg
+    # jammed on the rim under its 7 cm height (rewards within 0.002 over +-12 mm).
+    d_ot = float(sum(to_seat(state))) if state.seat is not None else 0.0
     return Distances.saturated(d_go, d_hgo, d_fo, d_ot)
+
+
+def to_seat(state: EndState) -> tuple[float, float]:
+    """How far the object's base still is from its seat: horizontally to the seat's axis, and vertically."""
+    return (float(np.linalg.norm(state.object_base[:2] - state.seat[:2])),
+            float(abs(state.object_base[2] - state.seat[2])))
 
 
 def across_the_pads(state: EndState) -> float:
@@ -129,8 +133,7 @@ def judge(name: str, state: EndState, criteria: Criteria | None, reward: str = "
         collisions=list(state.collisions), state=state, aligned=aligned,
         grasp_reward=None if criteria is None or criteria.grasp_tolerance is None else grasp_reward(d),
         place_reward=None if state.seat is None or reward != "eq6" else place_reward(
-            state.grasped, state.collided, d, float(np.linalg.norm(state.object_base[:2] - state.seat[:2])),
-            abs(float(state.object_base[2] - state.seat[2]))),
+            state.grasped, state.collided, d, *to_seat(state)),
     )
 
 
