@@ -7,6 +7,7 @@ import pytest
 
 from tasktune.optim import registry
 from tasktune.optim.base import Trial
+from tasktune.optim.bobyqa import BOBYQA
 from tasktune.optim.registry import make_optimizer, planned_batch
 from tasktune.spec.params import Parameter, ParameterSpace
 
@@ -238,11 +239,11 @@ def test_the_programmed_entry_executes_the_operators_parameters_once():
     assert summary.records[0].params == pytest.approx(case.programmed_parameters(task.space))
 
 
-def test_bobyqa_s_place_stage_seats_the_peg_at_its_first_model_step_when_told_the_squared_distance(monkeypatch):
+def test_bobyqa_s_place_stage_seats_the_peg_at_its_step_of_known_curvature(monkeypatch):
     """Table 3's third scenario (vision and programming errors), BOBYQA by stages: the pick holds the peg
-    at once; the place stage starts from it, executes its 2n + 1 = 7 design points less that one, and its
-    first model step seats the peg: execution 8. Told eq. (6)'s cone instead, the same run needs more."""
-    from tasktune.optim.bobyqa import BOBYQA
+    at once; the place stage starts from it, executes its design points along insert.x and insert.y, and
+    the step to the top of the squared distance's paraboloid seats the peg: execution 4. Without that step,
+    Powell's own 2n + 1 = 7 design points and a model step: execution 8; told eq. (6)'s cone, more."""
     from tasktune.optim.plan import parse_entry, plan
     from tasktune.optim.session import optimize
     from tasktune.spec.loader import load_task
@@ -255,6 +256,36 @@ def test_bobyqa_s_place_stage_seats_the_peg_at_its_first_model_step_when_told_th
         return optimize(plan(task, "peg-in-hole", parse_entry("bobyqa:stages"), case, seed=2, budget=40),
                         task).executions_to_success
 
+    assert executions_to_success() == 4
+    monkeypatch.setattr(BOBYQA, "_curvature_step", lambda self: None)
     assert executions_to_success() == 8
     monkeypatch.setattr(BOBYQA, "fits_quadratic", property(lambda self: False))
     assert executions_to_success() > 8
+
+
+@pytest.mark.parametrize("curvature, steps", [(100.0, True), (None, False)])
+def test_bobyqa_steps_to_a_known_paraboloid_s_top_after_one_design_point_per_horizontal_axis(curvature, steps):
+    """Told a squared horizontal distance of known curvature, the 4th candidate (start, +x, +y, step) is
+    the paraboloid's top, computed here from the geometry; the solver then asks for its own next design
+    point (+z) as if the step had not been taken. Told rewards of unknown curvature, no step: the 4th
+    candidate is Powell's +z design point."""
+    space = ParameterSpace([Parameter(f"insert.{a}", 0.0, -0.04, 0.04, 0.01) for a in "xyz"])
+    top = np.array([0.0123, -0.0071])
+    optimizer = BOBYQA(space, [0.0, 0.0, 0.0], seed=0)
+    optimizer.horizontal = np.array([True, True, False])
+    asked = []
+    try:
+        for _ in range(5):
+            x = optimizer.ask(1)[0]
+            asked.append(x)
+            reward = 0.9 - 100.0 * float(np.sum((x[:2] - top) ** 2))  # 1 - ... of a part 10 cm above its seat
+            optimizer.tell([x], [Trial(reward, True, False, False, False, False, curvature=curvature)])
+    finally:
+        optimizer.close()
+    rho = 0.5 * 0.01  # Powell's design: rhobeg (0.5 delta_max) along +x, +y, +z
+    assert asked[1] == pytest.approx([rho, 0, 0]) and asked[2] == pytest.approx([0, rho, 0])
+    if steps:
+        assert asked[3] == pytest.approx([*top, 0.0], abs=1e-9)
+        assert asked[4] == pytest.approx([0, 0, rho])
+    else:
+        assert asked[3] == pytest.approx([0, 0, rho])

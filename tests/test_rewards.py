@@ -80,6 +80,7 @@ def test_a_quadratic_model_s_place_stage_is_told_the_horizontal_distance_squared
 
 
 def test_the_squared_place_reward_is_told_only_to_a_quadratic_model_and_only_past_the_pick():
+    """And each squared reward is told with its curvature, which a model-based step relies on."""
     from tasktune.optim.base import Trial
     from tasktune.optim.registry import make_optimizer
     from tasktune.spec.loader import load_task
@@ -89,6 +90,10 @@ def test_the_squared_place_reward_is_told_only_to_a_quadratic_model_and_only_pas
     assert trial.as_seen_by("success", quadratic=True).reward == 0.9
     assert trial.as_seen_by("success").reward == 0.95  # the hill climber, CMA-ES, ...: eq. (6)
     assert trial.as_seen_by("aligned", quadratic=True).reward == 0.99  # a pick stage: its grasp
+    # with the squared rewards' curvature per m^2 of horizontal distance, read off their formulas: 1/0.3, 1/1 cm
+    assert trial.as_seen_by("aligned").curvature == pytest.approx(1 / 0.3)
+    assert trial.as_seen_by("success", quadratic=True).curvature == pytest.approx(1 / 0.01)
+    assert trial.as_seen_by("success").curvature is None and "curvature" not in trial.as_dict()
     assert Trial.from_dict(trial.as_dict()).place_reward == 0.9  # a resumed run tells it the same
     space = load_task("peg-in-hole").space
     kinds = {name: make_optimizer(name, space, space.to_vector(space.defaults), 0).fits_quadratic

@@ -129,3 +129,14 @@ def test_a_parameter_set_in_exponent_notation_is_a_number(value):
     1.1 reads '1e-3' as a string, and the parameter was refused with "expected a number, got '1e-3'")."""
     assert load_task("peg-in-hole", [f"grasp.x={value}"]).space["grasp.x"].default == pytest.approx(float(value))
     assert load_task("peg-in-hole", ["objects.hole.radius=32e-3"]).spec.objects["hole"].radius == pytest.approx(0.032)
+
+
+def test_the_horizontal_offsets_are_the_x_and_y_of_the_moves_to_the_part_and_its_target():
+    """What a step of known curvature moves: the pick's and the place's x and y, never a height or the
+    retreat's tcp-relative offset; in the assembly, each action's own part's."""
+    from tasktune.spec.loader import horizontal_offsets
+
+    assert horizontal_offsets(load_task("peg-in-hole").spec, 0) == {"grasp.x", "grasp.y", "insert.x", "insert.y"}
+    assembly = load_task("assembly").spec
+    assert horizontal_offsets(assembly, 1) == {"hexagon.grasp.x", "hexagon.grasp.y", "hexagon.insert.x",
+                                                "hexagon.insert.y"}

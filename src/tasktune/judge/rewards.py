@@ -59,6 +59,8 @@ def grasp_reward(d: Distances) -> float:
     return 1.0 - d.d_hgo ** 2 / D_HGO_MAX
 
 
+GRASP_CURVATURE = 1.0 / D_HGO_MAX  # grasp_reward's, per m^2 of the pick's horizontal distance
+
 PLACE_SCALE = 0.01  # m: the squared horizontal distance over it equals eq. (6)'s distance at 1 cm
 
 
@@ -71,6 +73,9 @@ def place_reward(grasped: bool, collided: bool, d: Distances, horizontal: float,
     if not grasped:
         return eq6_reward(grasped, collided, d)
     return 1.0 - float(np.clip(vertical, 0.0, D_OT_MAX)) - float(np.clip(horizontal, 0.0, D_OT_MAX)) ** 2 / PLACE_SCALE
+
+
+PLACE_CURVATURE = 1.0 / PLACE_SCALE  # place_reward's, per m^2 of the part's horizontal distance
 
 
 def eq7_reward(in_known_range: bool, d_correct: float, d_theoretical: float) -> float:

@@ -17,6 +17,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ..judge.rewards import GRASP_CURVATURE, PLACE_CURVATURE
 from ..spec.params import ParameterSpace
 
 
@@ -38,6 +39,9 @@ class Trial:
     # the execution's force phases (phase -> (history, duration)), for the optimizers that read forces
     forces: dict | None = field(default=None, compare=False, repr=False)
     robot_time_s: float = 0.0  # the seconds of robot motion the execution took (the cell's clock)
+    # the told reward's known curvature in the horizontal distance (reward per m^2), set by as_seen_by
+    # for the squared rewards; None: unknown (eq. 6). Not logged: a replayed trial is told it again.
+    curvature: float | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:  # plain Python types, whatever produced them (JSON, numpy)
         if self.aligned is None:
@@ -51,7 +55,7 @@ class Trial:
         object.__setattr__(self, "wall_time_s", float(self.wall_time_s))
 
     def as_dict(self) -> dict[str, Any]:
-        data = {k: getattr(self, k) for k in self.__dataclass_fields__ if k != "forces"}
+        data = {k: getattr(self, k) for k in self.__dataclass_fields__ if k not in ("forces", "curvature")}
         if self.forces is not None:
             data["forces"] = {p: [np.round(np.asarray(h, dtype=float), 4).tolist(), round(float(d), 6)]
                               for p, (h, d) in self.forces.items()}
@@ -79,11 +83,11 @@ class Trial:
         """The trial a stage with `goal` is told: a pick stage (goal grasped or aligned) is judged on
         its grasp (rewards.grasp_reward), every other stage on the action's eq. (6), or, for an optimizer
         that fits a `quadratic` model, on eq. (6) with the horizontal distance squared
-        (rewards.place_reward)."""
+        (rewards.place_reward). A squared reward's curvature is known, and told with it."""
         if goal in ("grasped", "aligned") and self.grasp_reward is not None:
-            return replace(self, reward=self.grasp_reward)
+            return replace(self, reward=self.grasp_reward, curvature=GRASP_CURVATURE)
         if quadratic and goal in ("centered", "success") and self.place_reward is not None:
-            return replace(self, reward=self.place_reward)
+            return replace(self, reward=self.place_reward, curvature=PLACE_CURVATURE)
         return self
 
 
@@ -122,6 +126,9 @@ class Optimizer(ABC):
         self.last_clipped: list[list[str]] = []
         self.best_x: np.ndarray | None = None
         self.best_trial: Trial | None = None
+        # the parameters that move the gripper or the part horizontally one-for-one (spec.horizontal_offsets):
+        # a told reward's known curvature in the horizontal distance is theirs
+        self.horizontal = np.zeros(space.dim, dtype=bool)
 
     # ------------------------------------------------------------------ protocol
 

@@ -41,6 +41,13 @@ class BOBYQA(Optimizer):
         self._restart_from = np.zeros(space.dim)
         self._thread: threading.Thread | None = None
         self._gave_up = False  # the solver found nothing new even at its widest radius
+        # the model step of known curvature (_curvature_step): the solver's first points, what each was told,
+        # and the solver's request held back while the step executes
+        self._design: list[bytes] = []
+        self._curvature: dict[bytes, float | None] = {}
+        self._stepped = False
+        self._held: np.ndarray | None = None
+        self._detour = False
 
     # ------------------------------------------------------------------ solver thread
 
@@ -106,26 +113,68 @@ class BOBYQA(Optimizer):
         if self._outstanding is not None:
             raise RuntimeError("BOBYQA is sequential: tell the last candidate before asking again")
         while True:  # points it has already seen (its start, a restart's centre) are answered here
-            z = None if self._gave_up else self._requests.get()
+            if self._held is not None:
+                z, self._held = self._held, None
+            else:
+                z = None if self._gave_up else self._requests.get()
             if z is None:  # the solver gave up: sample around the best point instead
                 self._thread, self._gave_up = None, True
                 best = (self.best_x - self.start) / self.scale
                 z = np.clip(best + self.rng.normal(0.0, self.options["rhobeg"], self.space.dim), self.lower, self.upper)
                 break
             if z.tobytes() not in self._known:
+                if (step := self._curvature_step()) is not None:  # executed first; the solver's request waits
+                    self._held, self._detour, z = z, True, step
+                elif not self._stepped:
+                    self._design.append(z.tobytes())
                 break
+            if not self._stepped and z.tobytes() not in self._design:
+                self._design.append(z.tobytes())
             self._replies.put(self._known[z.tobytes()])
         self._outstanding = z
         return [self.start + self.scale * z]
 
+    def _curvature_step(self) -> np.ndarray | None:
+        """When every point the solver has asked for so far was told a squared horizontal distance of known
+        curvature k (a pick or place stage's reward), the paraboloid's top follows from fewer points than
+        the solver's 2n+1: reward = c + g.z - k * sum((scale * z)^2) over the horizontal parameters, and c
+        and g are determined once the points span the horizontal axes (and any other axis they vary). The
+        step goes to the top, the other parameters staying where the solver started; the solver then goes
+        on as if it had not been taken, so a step that misses costs one execution. None: not now; it is
+        taken at most once per stage, before the solver's design has more than n+1 points."""
+        n, h = self.space.dim, self.horizontal
+        if self._stepped or not h.any():
+            return None
+        told = [self._curvature.get(b) for b in self._design]
+        if told[0] is None or any(k != told[0] for k in told) or len(self._design) > n + 1:
+            self._stepped = True  # not a known paraboloid, or the solver's design went past n+1 points
+            return None
+        z = np.array([np.frombuffer(b) for b in self._design])
+        varies = h | (np.ptp(z, axis=0) > 0)
+        columns = np.hstack([np.ones((len(z), 1)), z[:, varies]])
+        if len(z) < columns.shape[1] or np.linalg.matrix_rank(columns) < columns.shape[1]:
+            return None  # not determined yet: the solver's next design point is awaited
+        self._stepped = True
+        lifted = -np.array([self._known[b] for b in self._design]) + (told[0] * (self.scale * z) ** 2)[:, h].sum(axis=1)
+        slopes = np.zeros(n)
+        slopes[varies] = np.linalg.lstsq(columns, lifted, rcond=None)[0][1:]
+        step = z[0].copy()
+        step[h] = slopes[h] / (2.0 * told[0] * self.scale[h] ** 2)
+        step = np.clip(step, self.lower, self.upper)
+        return None if step.tobytes() in self._known else step
+
     def _tell_start(self, x, trial):
-        self._known[np.zeros(self.space.dim).tobytes()] = -trial.reward
+        start = np.zeros(self.space.dim).tobytes()
+        self._known[start], self._curvature[start] = -trial.reward, trial.curvature
 
     def _tell(self, candidates, trials):
         value = -trials[0].reward
         self._known[self._outstanding.tobytes()] = value
+        self._curvature[self._outstanding.tobytes()] = trials[0].curvature
         self._outstanding = None
-        if not self._gave_up:
+        if self._detour:  # the model step's result: the solver, still waiting on its own request, is not told
+            self._detour = False
+        elif not self._gave_up:
             self._replies.put(value)
 
     def close(self) -> None:

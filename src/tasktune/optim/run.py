@@ -19,10 +19,12 @@ from functools import partial
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any, Callable, Literal
 
+import numpy as np
+
 from ..cell.registry import CellChoice
 from ..errors import TaskTuneError
 from ..judge.criteria import goal_reached
-from ..spec.loader import TaskDefinition, action_stages, load_task, referenced_parameters
+from ..spec.loader import TaskDefinition, action_stages, horizontal_offsets, load_task, referenced_parameters
 from ..spec.scenario import Scenario
 from ..spec.schema import StageSpec
 from .base import Trial
@@ -276,6 +278,9 @@ class Optimization:
         start = space.to_vector(params)
         seed = self.spec.seed + (action or 0) + 100 * len(self.records)
         optimizer = make_optimizer(phase.optimizer, space, start, seed, self.spec.batch, **phase.options)
+        if action is not None:
+            horizontal = horizontal_offsets(self.task.spec, action)
+            optimizer.horizontal = np.array([n in horizontal for n in names], dtype=bool)
         batch = ask_size(optimizer, planned_batch(optimizer, self.spec.batch), getattr(self.evaluator, "workers", 1))
         action_name = None if action is None else self.task.spec.actions[action].name
         # a quadratic model's stage (a place stage: the pick is tuned before it) is told the squared distance

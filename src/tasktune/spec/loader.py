@@ -311,6 +311,16 @@ def action_stages(spec: TaskSpec, action_index: int) -> list[StageSpec]:
     return [StageSpec(parameters=pick, goal="aligned"), StageSpec(parameters=place, goal="success")]
 
 
+def horizontal_offsets(spec: TaskSpec, action_index: int) -> set[str]:
+    """The parameters that move the gripper or the part horizontally one-for-one: the x and y offsets of
+    the action's moves to its part or its target (upright frames on the table). A pick or place reward
+    that is a squared horizontal distance is then a paraboloid of known curvature in them."""
+    action = spec.actions[action_index]
+    frames = {action.object, action.target} - {None}
+    return {v for skill in action.skills if isinstance(skill, MoveToSpec) and skill.frame in frames
+            for v in skill.offset[:2] if isinstance(v, str)}
+
+
 def referenced_parameters(spec: TaskSpec, action_index: int) -> list[str]:
     """The parameters an action tunes: its explicit list or those its skills reference."""
     action = spec.actions[action_index]
