@@ -53,9 +53,10 @@ def grasp_reward(d: Distances) -> float:
     """What the pick stage of a part that must enter its cavity square is judged on: how far from the
     part's axis the gripper closed (d_hgo), held or not, in [0.7, 1]. A pick stage does not tune the
     place, so where the part ended would only be noise to it; an off-centre pick turns a flat-sided
-    part in the hand. Squared, it is the quadratic that BOBYQA's model fits exactly: its pick stage of
-    the assembly's parts (x and y) takes 6-7 executions, its design and one step (the cone, 1 - d_hgo,
-    over x, y and z took 8-42)."""
+    part in the hand. Squared, it is a paraboloid of known curvature (GRASP_CURVATURE): BOBYQA's pick
+    stage of the assembly's parts (x and y) takes 4 executions, the start, one design point per axis
+    and the step to its top (Powell's full design and one model step: 6-7; the cone, 1 - d_hgo, over
+    x, y and z: 8-42)."""
     return 1.0 - d.d_hgo ** 2 / D_HGO_MAX
 
 
