@@ -263,15 +263,16 @@ def test_bobyqa_s_place_stage_seats_the_peg_at_its_step_of_known_curvature(monke
     assert executions_to_success() > 8
 
 
-@pytest.mark.parametrize("curvature, steps", [(100.0, True), (None, False)])
-def test_bobyqa_steps_to_a_known_paraboloid_s_top_after_one_design_point_per_horizontal_axis(curvature, steps):
+@pytest.mark.parametrize("curvature, start", [(100.0, (0.0, 0.0)), (None, (0.0, 0.0)), (100.0, (-0.038, 0.039))])
+def test_bobyqa_steps_to_a_known_paraboloid_s_top_after_one_design_point_per_horizontal_axis(curvature, start):
     """Told a squared horizontal distance of known curvature, the 4th candidate (start, +x, +y, step) is
-    the paraboloid's top, computed here from the geometry; the solver then asks for its own next design
-    point (+z) as if the step had not been taken. Told rewards of unknown curvature, no step: the 4th
-    candidate is Powell's +z design point."""
+    the paraboloid's top, computed here from the geometry, also from a start by the bounds (where Powell's
+    design point along y is shortened to fit); the solver then asks for its own next design point (+z) as
+    if the step had not been taken. Told rewards of unknown curvature, no step: the 4th candidate is
+    Powell's +z design point."""
     space = ParameterSpace([Parameter(f"insert.{a}", 0.0, -0.04, 0.04, 0.01) for a in "xyz"])
     top = np.array([0.0123, -0.0071])
-    optimizer = BOBYQA(space, [0.0, 0.0, 0.0], seed=0)
+    optimizer = BOBYQA(space, [*start, 0.0], seed=0)
     optimizer.horizontal = np.array([True, True, False])
     asked = []
     try:
@@ -282,10 +283,11 @@ def test_bobyqa_steps_to_a_known_paraboloid_s_top_after_one_design_point_per_hor
             optimizer.tell([x], [Trial(reward, True, False, False, False, False, curvature=curvature)])
     finally:
         optimizer.close()
-    rho = 0.5 * 0.01  # Powell's design: rhobeg (0.5 delta_max) along +x, +y, +z
-    assert asked[1] == pytest.approx([rho, 0, 0]) and asked[2] == pytest.approx([0, rho, 0])
-    if steps:
+    assert asked[1][1:] == pytest.approx([start[1], 0]) and asked[1][0] > start[0]  # Powell's +x, then +y
+    assert asked[2][0] == pytest.approx(start[0]) and asked[2][1] > start[1]
+    z_point = pytest.approx([*start, 0.5 * 0.01])  # Powell's +z: rhobeg, 0.5 delta_max
+    if curvature:
         assert asked[3] == pytest.approx([*top, 0.0], abs=1e-9)
-        assert asked[4] == pytest.approx([0, 0, rho])
+        assert asked[4] == z_point
     else:
-        assert asked[3] == pytest.approx([0, 0, rho])
+        assert asked[3] == z_point

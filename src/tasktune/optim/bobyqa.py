@@ -143,7 +143,7 @@ class BOBYQA(Optimizer):
         on as if it had not been taken, so a step that misses costs one execution. None: not now; it is
         taken at most once per stage, before the solver's design has more than n+1 points."""
         n, h = self.space.dim, self.horizontal
-        if self._stepped or not h.any():
+        if self._stepped or not h.any() or not self._design:  # (the solver may move its start off a bound)
             return None
         told = [self._curvature.get(b) for b in self._design]
         if told[0] is None or any(k != told[0] for k in told) or len(self._design) > n + 1:
