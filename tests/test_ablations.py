@@ -39,3 +39,8 @@ def test_bench_ablations_trains_the_ablation_beside_its_control_and_reports_thei
     again = json_output(tasktune(*args))  # finished trainings are read, not trained again
     assert again["rows"] == report["rows"]
     assert {d: (d / "evaluations.npz").stat().st_mtime_ns for d in stamps} == stamps
+
+    more = json_output(tasktune(*[a if a != "container-memory" else "container-success-level" for a in args]))
+    assert [r["ablation"] for r in more["rows"]] == ["container-memory", "container-success-level"]  # added to
+    assert more["rows"][0] == report["rows"][0]
+    assert {d: (d / "evaluations.npz").stat().st_mtime_ns for d in stamps} == stamps  # its control reused

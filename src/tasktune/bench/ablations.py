@@ -95,7 +95,10 @@ def run_ablations(names: tuple[str, ...] = tuple(ABLATIONS), steps: int = 30_000
                 bar.advance(task)
         finally:
             pool.close()
-    report = summarize(chosen, steps, seeds, out)
+    # the report keeps every ablation already finished here at these steps and seeds: --only adds to it
+    shown = [a for a in ABLATIONS.values() if a in chosen or all(
+        _finished(training_dir(out, a.model, variant, s), steps) for variant in (CONTROL, a.name) for s in seeds)]
+    report = summarize(shown, steps, seeds, out)
     report["markdown"] = markdown(report)
     (out / "ablations.json").write_text(json.dumps(report, indent=2))
     plot(report, out / "ablations.png")
