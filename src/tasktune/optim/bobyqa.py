@@ -42,12 +42,11 @@ class BOBYQA(Optimizer):
         self._thread: threading.Thread | None = None
         self._gave_up = False  # the solver found nothing new even at its widest radius
         # the model step of known curvature (_curvature_step): the solver's first points, what each was told,
-        # and the solver's request held back while the step executes
+        # and the solver's request held back while the step executes (set: the outstanding point is the step)
         self._design: list[bytes] = []
         self._curvature: dict[bytes, float | None] = {}
         self._stepped = False
         self._held: np.ndarray | None = None
-        self._detour = False
 
     # ------------------------------------------------------------------ solver thread
 
@@ -122,14 +121,14 @@ class BOBYQA(Optimizer):
                 best = (self.best_x - self.start) / self.scale
                 z = np.clip(best + self.rng.normal(0.0, self.options["rhobeg"], self.space.dim), self.lower, self.upper)
                 break
-            if z.tobytes() not in self._known:
-                if (step := self._curvature_step()) is not None:  # executed first; the solver's request waits
-                    self._held, self._detour, z = z, True, step
-                elif not self._stepped:
-                    self._design.append(z.tobytes())
+            new = z.tobytes() not in self._known
+            if new and (step := self._curvature_step()) is not None:  # executed first; the solver's request waits
+                self._held, z = z, step
                 break
             if not self._stepped and z.tobytes() not in self._design:
                 self._design.append(z.tobytes())
+            if new:
+                break
             self._replies.put(self._known[z.tobytes()])
         self._outstanding = z
         return [self.start + self.scale * z]
@@ -172,9 +171,8 @@ class BOBYQA(Optimizer):
         self._known[self._outstanding.tobytes()] = value
         self._curvature[self._outstanding.tobytes()] = trials[0].curvature
         self._outstanding = None
-        if self._detour:  # the model step's result: the solver, still waiting on its own request, is not told
-            self._detour = False
-        elif not self._gave_up:
+        # a step's result is not the solver's: it still waits on its own request (held)
+        if self._held is None and not self._gave_up:
             self._replies.put(value)
 
     def close(self) -> None:
