@@ -25,7 +25,7 @@ class InHand:
     """Reads the peg's base against the TCP when a skill ends (the Executor's camera hook)."""
 
     def __init__(self, cell):
-        self.cell, self.offsets = cell, {}
+        self.cell, self.offsets, self.tilts = cell, {}, {}
 
     def attach(self, cell) -> None:
         pass
@@ -37,6 +37,7 @@ class InHand:
         if name in SKILLS:
             base, _ = self.cell.truth.current_frame("peg")
             self.offsets[name] = (np.asarray(base[:2]) - self.cell.tcp()[0][:2]) * 1000
+            self.tilts[name] = self.cell.truth.tilt_deg("peg")
 
 
 def main() -> None:
@@ -57,7 +58,8 @@ def main() -> None:
                 result = executor.execute(None, (0.0, 0.0), camera=probe)
                 runs.append([probe.offsets[s] for s in SKILLS])
                 print(f"{name}: success {result.success}; " + ", ".join(
-                    f"{s} ({o[0]:+.2f}, {o[1]:+.2f}) mm" for s, o in zip(SKILLS, runs[-1])))
+                    f"{s} ({o[0]:+.2f}, {o[1]:+.2f}) mm, tilted {probe.tilts[s]:.2f} deg"
+                    for s, o in zip(SKILLS, runs[-1])))
             medians[name] = np.median(np.array(runs), axis=0)
     if len(medians) == 2:
         (a, first), (b, second) = medians.items()

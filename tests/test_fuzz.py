@@ -549,6 +549,15 @@ COMMANDS = {
         "--workers": option("--workers", ["1"], ["0", "x"]),
         "--out": option("--out", [f"ablations-{UNIQUE}"]), "--json": JSON,
     }),
+    "bench seeds": Command(args={
+        "--models": option("--models", ["position", "position,grasp-forces"], {"nope": "nope", ",": "--models"}),
+        "--seeds": option("--seeds", ["0", "0,1"], ["x", ",", "-1"]),
+        "--steps": option("--steps", ["100"], ["0", "x"]),
+        "--episodes": option("--episodes", ["3"], ["0", "x"]),
+        "--sim-episodes": option("--sim-episodes", ["0"], ["-1", "x"]),
+        "--workers": option("--workers", ["1"], ["0", "x"]),
+        "--out": option("--out", [f"seeds-{UNIQUE}"]), "--json": JSON,
+    }),
     "bench record": Command(args={
         "--task": option("--task", ["peg-in-hole"], ["nope"], fragment="nope"),
         "--kinds": option("--kinds", ["insertion"], {",": "--kinds", "nope": "nope"}),

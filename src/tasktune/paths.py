@@ -19,6 +19,8 @@ SOAK_JSON = RESULTS / "soak.json"
 ZOO = RESULTS / "rl_zoo"
 ZOO_RAW_EQ6 = RESULTS / "rl_zoo-raw-eq6"  # the ablation of the reward offset
 ABLATIONS = RESULTS / "ablations"  # the models' other ablations (bench ablations)
+DIFFICULTY_JSON = RESULTS / "difficulty.json"  # what makes each assembly insertion hard (bench difficulty)
+SEEDS = RESULTS / "seeds"  # the models' trainings over seeds (bench seeds)
 RECORDINGS_JSON = RESULTS / "recordings.json"
 SCALING_JSON = RESULTS / "scaling.json"
 

@@ -4,8 +4,7 @@ the same seeds, steps and code; both are judged by their evaluations during trai
 episodes with vision errors, as `tasktune train` evaluates every model). A reduced budget is enough
 where it shows the effect, and the report says which budget it used.
 
-Trainings resume from their checkpoints (an interrupted benchmark goes on where it stopped); a finished
-one is read, not redone. Only what the report needs ships: each training's config.yaml,
+Trainings resume from their checkpoints (trainings.py). Only what the report needs ships: each training's config.yaml,
 evaluations.npz and training_summary.json (checkpoints, models and logs stay local).
 """
 
@@ -19,11 +18,9 @@ from typing import Any
 import numpy as np
 
 from ..errors import TaskTuneError
-from ..optim.pools import processes
-from ..optim.progress import progress_bar
 from ..paths import ABLATIONS as OUT
 from ..rl.hyperparams import load_hyperparameters
-from ..rl.train import train
+from .trainings import Training, curve, finished, plot_curves, train_missing
 
 
 @dataclass(frozen=True)
@@ -46,30 +43,15 @@ ABLATIONS = {a.name: a for a in (
     Ablation("forces-joint-recording", "peg-in-hole-forces", {"source": "joint"},
              "Peg-in-hole forces on the joint 4-axis recording instead of the grasp and insertion recordings "
              "composed"),
+    Ablation("position-reward-offset", "position", {"reward_offset": 0.0},
+             "the Position model on the paper's raw eq. (6), without the reward offset of -1 that makes every "
+             "step before success cost"),
 )}
 CONTROL = "shipped"  # the variant trained with the shipped hyperparameters
 
 
 def training_dir(out: Path, model: str, variant: str, seed: int) -> Path:
     return out / model / f"{variant}-s{seed}"
-
-
-def _finished(directory: Path, steps: int) -> bool:
-    summary = directory / "training_summary.json"
-    return summary.is_file() and json.loads(summary.read_text()).get("timesteps", 0) >= steps
-
-
-def _train(model: str, directory: str, steps: int, seed: int, overrides: dict[str, Any] | None) -> None:
-    """One training, in a worker process (no progress bar of its own: the benchmark shows one)."""
-    train(model, Path(directory), steps=steps, seed=seed, progress=False, overrides=overrides)
-
-
-def curve(directory: Path, steps: int) -> tuple[list[int], list[float]]:
-    """A training's evaluations up to `steps` (a longer training is cut there): the steps and the
-    success rate at each."""
-    data = np.load(directory / "evaluations.npz")
-    kept = data["timesteps"] <= steps
-    return [int(s) for s in data["timesteps"][kept]], [float(r) for r in data["successes"][kept].mean(axis=1)]
 
 
 def run_ablations(names: tuple[str, ...] = tuple(ABLATIONS), steps: int = 30_000, seeds: tuple[int, ...] = (0,),
@@ -83,21 +65,11 @@ def run_ablations(names: tuple[str, ...] = tuple(ABLATIONS), steps: int = 30_000
         for seed in seeds:
             jobs.setdefault((a.model, CONTROL, seed), None)
             jobs[(a.model, a.name, seed)] = a.overrides()
-    todo = [(key, o) for key, o in jobs.items() if not _finished(training_dir(out, *key), steps)]
-    with progress_bar("{task.description}", progress) as bar:
-        task = bar.add_task(f"trainings of {steps} steps", total=len(jobs), completed=len(jobs) - len(todo))
-        pool = processes(workers)
-        try:
-            futures = [pool.submit(_train, model, str(training_dir(out, model, variant, seed)), steps, seed, o)
-                       for (model, variant, seed), o in todo]
-            for future in futures:
-                future.result()
-                bar.advance(task)
-        finally:
-            pool.close()
+    train_missing([Training(model, training_dir(out, model, variant, seed), steps, seed, o)
+                   for (model, variant, seed), o in jobs.items()], workers, progress)
     # the report keeps every ablation already finished here at these steps and seeds: --only adds to it
     shown = [a for a in ABLATIONS.values() if a in chosen or all(
-        _finished(training_dir(out, a.model, variant, s), steps) for variant in (CONTROL, a.name) for s in seeds)]
+        finished(training_dir(out, a.model, variant, s), steps) for variant in (CONTROL, a.name) for s in seeds)]
     report = summarize(shown, steps, seeds, out)
     report["markdown"] = markdown(report)
     (out / "ablations.json").write_text(json.dumps(report, indent=2))
@@ -137,31 +109,14 @@ def markdown(report: dict[str, Any]) -> str:
                      f"{_spread(r['ablated']['best'])} |")
     lines.append("")
     lines.append(f"Each training ran {report['steps']:,} learning steps ({over}), the shipped hyperparameters "
-                 "(control) beside one changed (ablated); success on fresh seeded episodes with vision errors, "
-                 "evaluated during training as `tasktune train` evaluates every model.")
+                 "(control) beside one changed (ablated); success on fresh seeded episodes of the model's own "
+                 "environment (vision errors where it trains with them), evaluated during training as `tasktune "
+                 "train` evaluates every model.")
     return "\n".join(lines)
 
 
 def plot(report: dict[str, Any], path: Path) -> None:
     """Each ablation's learning curve beside its control's (the median over seeds, their range shaded)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    rows = report["rows"]
-    fig, axes = plt.subplots(1, len(rows), figsize=(4.2 * len(rows), 3.4), squeeze=False)
-    for ax, r in zip(axes[0], rows):
-        for key, label in (("control", "shipped"), ("ablated", "ablated")):
-            steps, success = r[key]["timesteps"], 100 * np.asarray(r[key]["success"])
-            ax.plot(steps, np.median(success, axis=0), marker="o", markersize=3, label=label)
-            ax.fill_between(steps, success.min(axis=0), success.max(axis=0), alpha=0.15)
-        ax.set_title(r["ablation"], fontsize=9)
-        ax.set_xlabel("learning steps")
-        ax.set_ylabel("success, %")
-        ax.set_ylim(-3, 103)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    plot_curves([(r["ablation"], [(label, r[key]["timesteps"], r[key]["success"])
+                                  for key, label in (("control", "shipped"), ("ablated", "ablated"))])
+                 for r in report["rows"]], path)

@@ -43,3 +43,18 @@ def median_text(values: Sequence[float]) -> str:
     """'[4, 10]'."""
     low, high = median_interval(values)
     return f"[{low:g}, {high:g}]"
+
+
+def spread_text(figure: dict | None, scale: float = 1.0, unit: str = "") -> str:
+    """'99 % [97, 100]': a figure over seeds ({median, min, max}, as bench seeds keeps it), scaled."""
+    if figure is None:
+        return "-"
+    median, low, high = (scale * figure[k] for k in ("median", "min", "max"))
+    return f"{median:.3g}{unit} [{low:.3g}, {high:.3g}]"
+
+
+def steps_text(figure: dict, budget: int) -> str:
+    """'15,000 [12,500, > 30,000]': learning steps over seeds, a seed that never got there beyond its budget."""
+    def text(v: float) -> str:
+        return f"> {budget:,}" if v > budget else f"{v:,.0f}"
+    return f"{text(figure['median'])} [{text(figure['min'])}, {text(figure['max'])}]"

@@ -148,7 +148,8 @@ def bench_zoo(
 @bench_app.command("ablations")
 def bench_ablations(
     only: Optional[str] = typer.Option(None, "--only", help="Comma-separated ablations (default all: "
-                                       "container-memory, container-success-level, forces-joint-recording)."),
+                                       "container-memory, container-success-level, forces-joint-recording, "
+                                       "position-reward-offset)."),
     steps: int = typer.Option(30_000, "--steps", min=1, help="Learning steps of every training (the control's too)."),
     seeds: str = typer.Option("0", "--seeds", help="Comma-separated training seeds."),
     workers: int = typer.Option(2, "--workers", min=1, help="Trainings run in parallel (one CPU each)."),
@@ -157,12 +158,34 @@ def bench_ablations(
     json_out: JsonOut = False,
 ) -> None:
     """Each model ablation trained beside a control with the shipped hyperparameters, same seeds and steps
-    (about 25 min for the defaults on 2 workers; a finished training is read, an interrupted one resumes)."""
+    (about 30 min for the defaults on 2 workers; a finished training is read, an interrupted one resumes)."""
     from ..bench.ablations import ABLATIONS, run_ablations
 
     names = listed(only, "--only") if only is not None else tuple(ABLATIONS)
     show(run_ablations(names, steps, seed_list(seeds), workers, out, progress=not json_out), json_out,
          lambda r: r["markdown"])
+
+
+@bench_app.command("seeds")
+def bench_seeds(
+    models: str = typer.Option("position,grasp-forces,insertion-forces", "--models",
+                               help="Comma-separated models of rl/hyperparams.yaml."),
+    seeds: str = typer.Option("0,1,2", "--seeds", help="Comma-separated training seeds."),
+    steps: Optional[int] = typer.Option(None, "--steps", min=1, help="Learning steps of every training "
+                                        "(default: each model's own)."),
+    episodes: int = typer.Option(200, "--episodes", min=1, help="Fictitious episodes per evaluation."),
+    sim_episodes: int = typer.Option(100, "--sim-episodes", min=0, help="PyBullet episodes per seed (0: none)."),
+    workers: int = typer.Option(2, "--workers", min=1, help="Trainings run in parallel (one CPU each)."),
+    out: Path = typer.Option(paths.SEEDS, "--out", callback=output_directory,
+                             help="Trainings, seeds.json and seeds.png."),
+    json_out: JsonOut = False,
+) -> None:
+    """Each model trained with every seed and measured as `bench rl` does: its figures as median [min, max]
+    over seeds (about 35 min for the defaults on 2 workers; finished trainings and measurements are read)."""
+    from ..bench.seeds import run_seeds
+
+    show(run_seeds(listed(models, "--models"), seed_list(seeds), steps, episodes, sim_episodes, workers, out,
+                   progress=not json_out), json_out, lambda r: r["markdown"])
 
 
 @bench_app.command("record")
@@ -203,6 +226,18 @@ def bench_scaling(
     chosen = listed(backends, "--backends", ("pool", "ray"))
     publish_report(run_scaling(chosen, progress=not json_out, executions=executions, runs=runs, budget=budget,
                                points=points), out, json_out)
+
+
+@bench_app.command("difficulty")
+def bench_difficulty(
+    out: Path = typer.Option(paths.DIFFICULTY_JSON, "--out", callback=output_file, help="Where the report is written."),
+    json_out: JsonOut = False,
+) -> None:
+    """What makes each assembly insertion hard here, beside the paper's order: each part's success region and
+    what one look at its wrench tells, from the shipped recordings, with its model's figures (seconds)."""
+    from ..bench.difficulty import run_difficulty
+
+    publish_report(run_difficulty(), out, json_out)
 
 
 @bench_app.command("baselines")

@@ -18,7 +18,7 @@ import numpy as np
 import yaml
 
 from .. import paths
-from ..bench.intervals import median_interval, percent
+from ..bench.intervals import median_interval, percent, spread_text, steps_text
 from ..bench.optimizers import ACTION_MODELS, _counts, entry_order, parse_rows, row_judge, summary_table
 from ..bench.recordings import PAPER_MINUTES
 from ..bench.rl_models import counting_failures
@@ -154,8 +154,30 @@ def train_command(name: str) -> str:
     return f"tasktune train {name} --out models/{name}"
 
 
+def seeds_rows(root: Path) -> dict[str, dict]:
+    """bench seeds' rows by model: the figures over seeds that Table 2 adds beside the shipped model's."""
+    data = read_json(root / paths.SEEDS / "seeds.json")
+    return {r["model"]: r for r in data.get("rows", [])} if isinstance(data, dict) else {}
+
+
+def add_seeds(ours: dict, seeds: dict, sim: str | None) -> tuple[dict, str | None]:
+    """The shipped model's cells with the retrained seeds' median [min, max] after them."""
+    count = f"{len(seeds['seeds'])} seeds retrained"
+    ours = {**ours,
+            "learning_steps": f"{ours['learning_steps']}; {count}: "
+                              f"{steps_text(seeds['learning_steps'], seeds['steps'])}",
+            "programming_error_goal": f"{ours['programming_error_goal']}; {count}: "
+                                      f"{spread_text(seeds.get('success_rate'), 100, ' %')}",
+            "vision_error_goal": f"{ours['vision_error_goal']}; {count}: "
+                                 f"{spread_text(seeds.get('success_rate_with_vision_error'), 100, ' %')}"}
+    if sim and seeds.get("sim_success_rate"):
+        sim += f"; {count}: {spread_text(seeds['sim_success_rate'], 100, ' %')} success"
+    return ours, sim
+
+
 def table2(root: Path) -> tuple[list[dict], list[Missing]]:
     measured, missing_file = rl_rows(root)
+    over_seeds = seeds_rows(root)
     missing = [missing_file] if missing_file else []
     present = set(model_names(root))
     known = [p["model"] for p in paper.TABLE2]
@@ -196,6 +218,8 @@ def table2(root: Path) -> tuple[list[dict], list[Missing]]:
             else:
                 row["sim"] = None
                 row["sim_missing"] = Missing(f"PyBullet evaluation of '{name}'", bench_rl_command([name])).as_dict()
+            if name in over_seeds:
+                row["ours"], row["sim"] = add_seeds(row["ours"], over_seeds[name], row["sim"])
             row["missing"] = None
             row["stale"] = _stale(root, name, r)
             data = read_json(root / MODELS_DIR / name / "data.json")
@@ -433,6 +457,10 @@ OTHER_REPORTS = [
      f"tasktune bench zoo --reward-offset 0 --out {paths.ZOO_RAW_EQ6}", None),
     ("Ablations: each model's design choice against a control trained with the shipped hyperparameters",
      paths.ABLATIONS / "ablations.json", "tasktune bench ablations", paths.ABLATIONS / "ablations.png"),
+    ("Table 2 over training seeds: each model trained again with seeds 0, 1 and 2", paths.SEEDS / "seeds.json",
+     "tasktune bench seeds", paths.SEEDS / "seeds.png"),
+    ("The assembly's difficulty order: what makes each insertion hard here", paths.DIFFICULTY_JSON,
+     "tasktune bench difficulty", None),
     ("Force recordings: wall time", paths.RECORDINGS_JSON, "tasktune bench record", None),
     ("The observable judge against the truth judge", paths.RESULTS / "judges.json", "tasktune bench judges", None),
     ("Transfer: PyBullet's answers in franka-sim (franky-sim's MuJoCo, through franky)",

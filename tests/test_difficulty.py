@@ -1,0 +1,37 @@
+"""`tasktune bench difficulty`: the success region is the recording's seated points, and "one look" measures
+whether a wrench tells the offset: a recorded wrench does (its nearest wrench is an adjacent point), a wrench
+that does not depend on the offset does not."""
+
+import copy
+
+import numpy as np
+
+from cli_helpers import json_output, tasktune
+from tasktune.bench.difficulty import CONFUSED_MM, one_look_error
+from tasktune.forces.field import ForceField
+from tasktune.forces.recording import summarize
+from tasktune.rl.force_envs import shipped_recording
+
+
+def test_the_recorded_wrench_tells_the_offset_and_a_constant_one_does_not():
+    field = ForceField(shipped_recording("assembly", "container-insertion"))
+    recorded = one_look_error(field) * 1000
+    assert np.median(recorded) <= 1.0 + 1e-9 and np.mean(recorded > CONFUSED_MM) < 0.1
+
+    constant = copy.copy(field)
+    same = field(np.zeros(2))
+    constant.__class__ = type("Constant", (ForceField,), {"__call__": lambda self, offset: same})
+    blind = one_look_error(constant) * 1000
+    assert np.mean(blind > CONFUSED_MM) > 0.9  # every offset feels alike: the nearest wrench is anywhere
+
+
+def test_bench_difficulty_reports_each_parts_seated_region_from_its_recording(tmp_path):
+    out = tmp_path / "difficulty.json"
+    report = json_output(tasktune("bench", "difficulty", "--out", str(out), "--json"))
+    rows = {r["part"]: r for r in report["rows"]}
+    assert set(rows) >= {"container", "hexagon", "lid"}
+    for part in ("container", "hexagon", "lid"):
+        seated = summarize(shipped_recording("assembly", f"{part}-insertion"))["outcomes"]["success"]
+        assert rows[part]["success_region_mm2"] == seated * 1.0  # a 1 mm grid: one mm² per seated point
+        assert rows[part]["model"] == f"assembly-{part}-insertion"
+    assert out.is_file() and "| container |" in report["markdown"]
