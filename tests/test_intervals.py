@@ -6,7 +6,7 @@ from math import comb
 
 import numpy as np
 
-from tasktune.bench.intervals import median_interval, rate_interval, rate_text
+from tasktune.bench.intervals import median_interval, rate_cell, rate_interval, rate_text
 
 
 def test_wilson_interval_of_a_rate_including_the_edges():
@@ -28,3 +28,10 @@ def test_the_median_interval_is_the_order_statistics_with_95_percent_coverage():
     k = max(j for j in range(1, 11) if sum(comb(20, i) for i in range(j, 21 - j)) / 2 ** 20 >= 0.95)
     assert (low, high) == (ordered[k - 1], ordered[20 - k])
     assert median_interval([3.0, 5.0, 4.0]) == (3.0, 5.0)  # too few values for 95 %: their range
+
+
+def test_a_measured_rate_carries_its_wilson_interval_only_where_its_trials_are_known():
+    z = 1.959964
+    assert rate_cell(1.0, 200) == f"100 % [{100 * 200 / (200 + z * z):.0f}, 100]"  # Wilson's bound at 200 of 200
+    assert rate_cell(0.83, 100) == "83 % [74, 89]"
+    assert rate_cell(0.948, None) == "94.8 %"  # a row measured before the trials were kept: the rate alone

@@ -33,6 +33,14 @@ def percent(rate: float) -> str:
     return f"{round(100 * rate, 1):g} %"
 
 
+def rate_cell(rate: float, trials: int | None) -> str:
+    """A measured success rate, with its Wilson interval where the number of trials is known ('100 % [98, 100]')."""
+    if not trials:
+        return percent(rate)
+    low, high = rate_interval(round(rate * trials), trials)
+    return f"{percent(rate)} [{100 * low:.0f}, {100 * high:.0f}]"
+
+
 def rate_text(successes: int, trials: int) -> str:
     """'95 % [76, 99]'."""
     low, high = rate_interval(successes, trials)

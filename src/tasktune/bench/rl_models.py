@@ -9,7 +9,7 @@ from pathlib import Path
 from ..errors import TaskTuneError
 from ..rl.evaluate import evaluate, load_config
 from ..rl.ids import SIM_TWINS
-from .intervals import percent
+from .intervals import percent, rate_cell
 
 GOAL = 0.95  # success rate that counts as meeting a goal
 
@@ -33,6 +33,7 @@ def model_indices(run_dir: Path, episodes: int = 200, sim_episodes: int = 0) -> 
     vision = evaluate(run_dir, episodes=episodes, vision_error=True)
     row = {
         "model": run_dir.name,
+        "episodes": episodes,  # each success rate's trials, for its interval
         "simulation_time_s": simulation_time(run_dir),
         "learning_steps": summary.get("learning_steps"),
         "learning_time_s": summary.get("learning_time_s"),
@@ -50,7 +51,8 @@ def model_indices(run_dir: Path, episodes: int = 200, sim_episodes: int = 0) -> 
     }
     if sim_episodes and config.env_id in SIM_TWINS:
         sim = evaluate(run_dir, episodes=sim_episodes, sim=True)
-        row.update(sim_success_rate=sim["success_rate"], sim_success_within_5=sim["success_rate_within_5"],
+        row.update(sim_episodes=sim_episodes, sim_success_rate=sim["success_rate"],
+                   sim_success_within_5=sim["success_rate_within_5"],
                    sim_required_steps_median=sim["required_steps_median"],
                    sim_required_steps_max=sim["required_steps_max"], sim_vision_error=sim["vision_error"],
                    sim_step_cap=sim["step_cap"],
@@ -64,7 +66,8 @@ def table(rows: list[dict]) -> str:
              "successes / failures counted at the cap) | in PyBullet |",
              "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        sim = (f"{percent(r['sim_success_rate'])} success ({percent(r['sim_success_within_5'])} within 5), "
+        sim = (f"{rate_cell(r['sim_success_rate'], r.get('sim_episodes'))} success "
+               f"({percent(r['sim_success_within_5'])} within 5), "
                f"median {r['sim_required_steps_median']}, max {r['sim_required_steps_max']}"
                + counting_failures(r, "sim_") if "sim_success_rate" in r else "-")
         vision = "-" if "vision_required_steps_median" not in r else \
@@ -74,8 +77,10 @@ def table(rows: list[dict]) -> str:
             f"{r['required_steps_median']:g} / {r['required_steps_mean']:.2f} / {r['required_steps_max']}"
         lines.append(
             f"| {r['model']} | {r['simulation_time_s'] / 60:.1f} min | {r['learning_steps'] or 'not reached'} | "
-            f"{time} | {'yes' if r['programming_error_goal'] else 'no'} ({percent(r['success_rate'])}) | "
-            f"{'yes' if r['vision_error_goal'] else 'no'} ({percent(r['success_rate_with_vision_error'])}) | "
+            f"{time} | {'yes' if r['programming_error_goal'] else 'no'} "
+            f"({rate_cell(r['success_rate'], r.get('episodes'))}) | "
+            f"{'yes' if r['vision_error_goal'] else 'no'} "
+            f"({rate_cell(r['success_rate_with_vision_error'], r.get('episodes'))}) | "
             f"{steps}{counting_failures(r)} | {vision} | {sim} |")
     return "\n".join(lines)
 

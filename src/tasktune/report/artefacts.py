@@ -18,7 +18,7 @@ import numpy as np
 import yaml
 
 from .. import paths
-from ..bench.intervals import median_interval, percent, spread_text, steps_text
+from ..bench.intervals import median_interval, percent, rate_cell, spread_text, steps_text
 from ..bench.optimizers import ACTION_MODELS, _counts, entry_order, parse_rows, row_judge, summary_table
 from ..bench.recordings import PAPER_MINUTES
 from ..bench.rl_models import counting_failures
@@ -126,8 +126,8 @@ def _minutes(seconds) -> str:
     return "-" if seconds in (None, "") else f"{float(seconds) / 60:.1f} min"
 
 
-def _goal(met, rate) -> str:
-    return f"{'yes' if met else 'no'} ({percent(rate)})"
+def _goal(met, rate, trials=None) -> str:
+    return f"{'yes' if met else 'no'} ({rate_cell(rate, trials)})"
 
 
 def rl_rows(root: Path) -> tuple[dict[str, dict], Missing | None]:
@@ -206,12 +206,14 @@ def table2(root: Path) -> tuple[list[dict], list[Missing]]:
                 "simulation_time": _minutes(r.get("simulation_time_s")),
                 "learning_steps": f"{int(steps):,}" if steps else "not reached",
                 "learning_time": _minutes(r.get("learning_time_s")) if r.get("learning_time_s") else "-",
-                "programming_error_goal": _goal(r["programming_error_goal"], r["success_rate"]),
-                "vision_error_goal": _goal(r["vision_error_goal"], r["success_rate_with_vision_error"]),
+                "programming_error_goal": _goal(r["programming_error_goal"], r["success_rate"], r.get("episodes")),
+                "vision_error_goal": _goal(r["vision_error_goal"], r["success_rate_with_vision_error"],
+                                           r.get("episodes")),
                 "required_steps": required,
             }
             if "sim_success_rate" in r:
-                row["sim"] = (f"{percent(r['sim_success_rate'])} success ({percent(r['sim_success_within_5'])} "
+                row["sim"] = (f"{rate_cell(r['sim_success_rate'], r.get('sim_episodes'))} success "
+                              f"({percent(r['sim_success_within_5'])} "
                               f"within 5 steps), median {r['sim_required_steps_median']:g}, "
                               f"max {r['sim_required_steps_max']} steps" + counting_failures(r, "sim_"))
                 row["sim_missing"] = None
