@@ -540,6 +540,7 @@ COMMANDS = {
         "--episodes": option("--episodes", ["3"], ["0", "x"]),
         "--out": option("--out", [f"zoo-{UNIQUE}"]), "--json": JSON,
         "--reward-offset": option("--reward-offset", ["0", "-1.5"], ["x", "nan"]),
+        "--algo": option("--algo", ["td3", "sac"], {"ppo": "--algo"}),
     }),
     "bench ablations": Command(args={
         "--only": option("--only", ["container-memory", "container-memory,forces-joint-recording"],

@@ -59,3 +59,32 @@ def test_bench_zoo_trains_and_evaluates_each_seed(tmp_path):
                                    20, 3, 101_000), 20)
     assert report["success_rate_mean"] == report["success_rate_min"] == run["success_rate"]
     assert report["markdown"].splitlines()[2].startswith(f"| 1 | {100 * run['success_rate']:.1f} % of 3 |")
+
+
+def test_the_shipped_sac_file_is_the_settings_sac_shares_with_td3():
+    shipped = yaml.safe_load(zoo_file("sac").read_text())
+    assert shipped == zoo_hyperparameters("sac")
+    td3, sac = zoo_hyperparameters("td3")["tasktune/Position-v0"], shipped["tasktune/Position-v0"]
+    assert set(td3) - set(sac) == {"policy_delay", "noise_type", "noise_std"}  # TD3's own settings only
+    assert all(sac[k] == td3[k] for k in sac)
+
+
+def test_bench_zoo_trains_sac_from_its_generated_file(tmp_path):
+    """`bench zoo --algo sac`, small: RL Zoo's SAC trained from the shipped SAC file, its settings ours and its
+    entropy coefficient SB3's automatic one, past learning_starts."""
+    from stable_baselines3 import SAC
+
+    from cli_helpers import json_output, tasktune
+
+    out = tmp_path / "sac"
+    report = json_output(tasktune("bench", "zoo", "--algo", "sac", "--steps", "1100", "--seeds", "0", "--episodes",
+                                  "2", "--out", str(out), "--json"))
+    assert report["algo"] == "sac"
+    (run,) = report["runs"]
+    agent = SAC.load(run["model"], device="cpu")
+    block = yaml.safe_load(zoo_file("sac").read_text())["tasktune/Position-v0"]
+    assert agent.num_timesteps == 1100 and agent._n_updates > 0
+    settings = (agent.lr_schedule(1.0), agent.gamma, agent.batch_size, agent.tau, agent.buffer_size)
+    assert settings == tuple(block[k] for k in ("learning_rate", "gamma", "batch_size", "tau", "buffer_size"))
+    assert f"dict(net_arch={agent.policy.net_arch})" == block["policy_kwargs"]
+    assert agent.ent_coef == "auto" and agent.log_ent_coef is not None  # tuned, not fixed

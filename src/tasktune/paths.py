@@ -17,6 +17,7 @@ OPTIMIZERS = RESULTS / "optimizers"
 SIM_JSON = RESULTS / "sim.json"
 SOAK_JSON = RESULTS / "soak.json"
 ZOO = RESULTS / "rl_zoo"
+ZOO_SAC = RESULTS / "rl_zoo-sac"  # RL Zoo's SAC from its generated file
 ZOO_RAW_EQ6 = RESULTS / "rl_zoo-raw-eq6"  # the ablation of the reward offset
 ABLATIONS = RESULTS / "ablations"  # the models' other ablations (bench ablations)
 DIFFICULTY_JSON = RESULTS / "difficulty.json"  # what makes each assembly insertion hard (bench difficulty)

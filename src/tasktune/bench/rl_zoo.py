@@ -1,8 +1,8 @@
 """The environments trained by a standard client: RL Zoo (rl_zoo3) with the shipped hyperparameter
 file, the env's own reward, and our evaluation on fresh seeds (the same as `tasktune evaluate`).
 
-The RL Zoo file (tasktune/rl/rl_zoo_td3.yml) is our hyperparams.yaml translated to RL Zoo's keys;
-`zoo_hyperparameters` is that translation, and a test keeps the shipped file equal to it.
+The RL Zoo files (tasktune/rl/rl_zoo_td3.yml, rl_zoo_sac.yml) are our hyperparams.yaml translated to RL
+Zoo's keys; `zoo_hyperparameters` is that translation, and a test keeps the shipped files equal to it.
 """
 
 from __future__ import annotations
@@ -21,17 +21,18 @@ from ..rl.envs import REWARD_OFFSET
 from ..rl.ids import MAX_EPISODE_STEPS
 from ..rl.zoo import zoo_file
 
-def train_with_zoo(env_id: str, steps: int, seed: int, log_folder: Path, extra: list[str] | None = None) -> Path:
+def train_with_zoo(env_id: str, steps: int, seed: int, log_folder: Path, extra: list[str] | None = None,
+                   algo: str = "td3") -> Path:
     """Run `python -m rl_zoo3.train` on the shipped file; returns the saved model's path."""
-    command = [sys.executable, "-m", "rl_zoo3.train", "--algo", "td3", "--env", env_id, "--gym-packages", "tasktune",
-               "--conf-file", str(zoo_file()), "-n", str(steps), "--seed", str(seed), "-f", str(log_folder),
+    command = [sys.executable, "-m", "rl_zoo3.train", "--algo", algo, "--env", env_id, "--gym-packages", "tasktune",
+               "--conf-file", str(zoo_file(algo)), "-n", str(steps), "--seed", str(seed), "-f", str(log_folder),
                "--eval-freq", "-1", "--num-threads", "1", "--device", "cpu", "--vec-env", "dummy", "--verbose", "0",
                *(extra or [])]
     done = subprocess.run(command, capture_output=True, text=True)
     if done.returncode != 0:
         last = (done.stderr.strip().splitlines() or ["(no output)"])[-1]
         raise TaskTuneError(f"rl_zoo3.train failed: {last}")
-    models = sorted(log_folder.glob(f"td3/{env_id.replace('/', '-')}_*/*.zip"), key=lambda p: p.stat().st_mtime)
+    models = sorted(log_folder.glob(f"{algo}/{env_id.replace('/', '-')}_*/*.zip"), key=lambda p: p.stat().st_mtime)
     models = [m for m in models if not m.name.startswith("best_")]
     if not models:
         raise TaskTuneError(f"rl_zoo3.train saved no model under {log_folder}")
@@ -39,11 +40,11 @@ def train_with_zoo(env_id: str, steps: int, seed: int, log_folder: Path, extra: 
 
 
 def run_zoo_benchmark(steps: int = 30_000, seeds: tuple[int, ...] = (0, 1, 2), episodes: int = 200,
-                      out: Path = paths.ZOO, reward_offset: float | None = None) -> dict[str, Any]:
-    """Train tasktune/Position-v0 with RL Zoo once per seed, evaluate each on fresh episodes.
+                      out: Path = paths.ZOO, reward_offset: float | None = None, algo: str = "td3") -> dict[str, Any]:
+    """Train tasktune/Position-v0 with RL Zoo's `algo` once per seed, evaluate each on fresh episodes.
     `reward_offset`: the env's own (None) or another, passed to its constructor (0: the raw eq. (6),
     the ablation of the offset)."""
-    from stable_baselines3 import TD3
+    from stable_baselines3 import SAC, TD3
 
     env_id = "tasktune/Position-v0"
     kwargs = {} if reward_offset is None else {"reward_offset": float(reward_offset)}
@@ -51,15 +52,15 @@ def run_zoo_benchmark(steps: int = 30_000, seeds: tuple[int, ...] = (0, 1, 2), e
     runs = []
     for seed in seeds:
         started = time.perf_counter()
-        model = train_with_zoo(env_id, steps, seed, out / "logs", extra)
+        model = train_with_zoo(env_id, steps, seed, out / "logs", extra, algo)
         wall = time.perf_counter() - started
-        agent = TD3.load(model, device="cpu")
+        agent = {"td3": TD3, "sac": SAC}[algo].load(model, device="cpu")
         report = evaluate_agent(agent, env_id, {"vision_error": False, **kwargs}, MAX_EPISODE_STEPS, episodes,
                                 seed=100_000 + 1000 * seed)
         runs.append({**report, "training_seed": seed, "evaluation_seed": report.pop("seed"), "model": str(model),
                      "train_wall_time_s": round(wall, 1)})
     rates = [r["success_rate"] for r in runs]
-    summary = {"env_id": env_id, "steps": steps, "episodes": episodes, "runs": runs,
+    summary = {"env_id": env_id, "algo": algo, "steps": steps, "episodes": episodes, "runs": runs,
                "reward_offset": kwargs.get("reward_offset", REWARD_OFFSET),
                "success_rate_mean": sum(rates) / len(rates), "success_rate_min": min(rates)}
     summary["markdown"] = "\n".join(

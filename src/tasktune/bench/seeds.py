@@ -120,8 +120,9 @@ def markdown(report: dict[str, Any]) -> str:
     lines.append("")
     seeds = ", ".join(map(str, report["seeds"]))
     lines.append(f"The median over training seeds {seeds}, their range in brackets; fictitious success on "
-                 f"{report['episodes']} fresh episodes, PyBullet on {report['sim_episodes']} with the model's own "
-                 "vision errors (failed episodes counted at the step cap).")
+                 f"{report['episodes']} fresh episodes, PyBullet on {report['sim_episodes']} in each model's own "
+                 "environment (vision errors for the force models, none for Position), failed episodes counted at "
+                 "the step cap. Learning steps beyond the budget: never stayed at 100 %.")
     return "\n".join(lines)
 
 

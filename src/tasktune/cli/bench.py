@@ -131,18 +131,25 @@ def bench_zoo(
     steps: int = typer.Option(30_000, "--steps", min=1, help="Learning steps per RL Zoo training."),
     seeds: str = typer.Option("0,1,2", "--seeds", help="Comma-separated training seeds."),
     episodes: int = typer.Option(200, "--episodes", min=1, help="Fresh episodes per evaluation."),
-    out: Path = typer.Option(paths.ZOO, "--out", callback=output_directory, help="Logs and report (report.json)."),
+    out: Optional[Path] = typer.Option(None, "--out", callback=output_directory, help="Logs and report (report.json; "
+                                       f"default {paths.ZOO} for TD3, {paths.ZOO_SAC} for SAC)."),
     reward_offset: Optional[float] = typer.Option(
         None, "--reward-offset", help="Added to eq. (6) (default: the env's own, -1); 0 trains on the raw eq. (6)."),
+    algo: str = typer.Option("td3", "--algo", help="RL Zoo's algorithm: td3 or sac (each with its shipped file)."),
     json_out: JsonOut = False,
 ) -> None:
     """A standard client: RL Zoo trains tasktune/Position-v0 from the shipped file; success on fresh seeds."""
     from ..bench.rl_zoo import run_zoo_benchmark
+    from ..rl.zoo import ALGORITHMS
 
     chosen = seed_list(seeds)
     if reward_offset is not None and not math.isfinite(reward_offset):
         raise TaskTuneError(f"--reward-offset: expected a finite number, got {reward_offset}")
-    publish_report(run_zoo_benchmark(steps, chosen, episodes, out, reward_offset), out / "report.json", json_out)
+    if algo not in ALGORITHMS:
+        raise TaskTuneError(f"--algo: expected one of {', '.join(ALGORITHMS)}, got '{algo}'")
+    out = out or (paths.ZOO if algo == "td3" else paths.ZOO_SAC)
+    publish_report(run_zoo_benchmark(steps, chosen, episodes, out, reward_offset, algo), out / "report.json",
+                   json_out)
 
 
 @bench_app.command("ablations")
@@ -168,8 +175,8 @@ def bench_ablations(
 
 @bench_app.command("seeds")
 def bench_seeds(
-    models: str = typer.Option("position,grasp-forces,insertion-forces", "--models",
-                               help="Comma-separated models of rl/hyperparams.yaml."),
+    models: Optional[str] = typer.Option(None, "--models", help="Comma-separated models of rl/hyperparams.yaml "
+                                         "(default: all of them)."),
     seeds: str = typer.Option("0,1,2", "--seeds", help="Comma-separated training seeds."),
     steps: Optional[int] = typer.Option(None, "--steps", min=1, help="Learning steps of every training "
                                         "(default: each model's own)."),
@@ -180,11 +187,13 @@ def bench_seeds(
                              help="Trainings, seeds.json and seeds.png."),
     json_out: JsonOut = False,
 ) -> None:
-    """Each model trained with every seed and measured as `bench rl` does: its figures as median [min, max]
-    over seeds (about 35 min for the defaults on 2 workers; finished trainings and measurements are read)."""
+    """Each model trained with every seed and measured as `bench rl` does: each figure's median and range
+    over the seeds (all eight models: about 6 h on 2 workers; finished trainings and measurements are read)."""
     from ..bench.seeds import run_seeds
+    from ..rl.hyperparams import model_names
 
-    show(run_seeds(listed(models, "--models"), seed_list(seeds), steps, episodes, sim_episodes, workers, out,
+    chosen = listed(models, "--models") if models is not None else tuple(model_names())
+    show(run_seeds(chosen, seed_list(seeds), steps, episodes, sim_episodes, workers, out,
                    progress=not json_out), json_out, lambda r: r["markdown"])
 
 

@@ -455,6 +455,8 @@ OTHER_REPORTS = [
     ("One execution: speed and physics agreement", paths.SIM_JSON, "tasktune bench sim", None),
     ("Simulator faults: the soak test", paths.SOAK_JSON, "tasktune bench soak --executions 10000", None),
     ("A standard client: RL Zoo", paths.ZOO / "report.json", "tasktune bench zoo", None),
+    ("A standard client: RL Zoo's SAC, from the same typed hyperparameters", paths.ZOO_SAC / "report.json",
+     "tasktune bench zoo --algo sac", None),
     ("Ablation: RL Zoo on the raw eq. (6), without the reward offset", paths.ZOO_RAW_EQ6 / "report.json",
      f"tasktune bench zoo --reward-offset 0 --out {paths.ZOO_RAW_EQ6}", None),
     ("Ablations: each model's design choice against a control trained with the shipped hyperparameters",
