@@ -559,6 +559,9 @@ COMMANDS = {
         "--workers": option("--workers", ["1"], ["0", "x"]),
         "--out": option("--out", [f"seeds-{UNIQUE}"]), "--json": JSON,
     }),
+    "bench difficulty": Command(args={
+        "--out": option("--out", [f"difficulty-{UNIQUE}.json"]), "--json": JSON,
+    }),
     "bench record": Command(args={
         "--task": option("--task", ["peg-in-hole"], ["nope"], fragment="nope"),
         "--kinds": option("--kinds", ["insertion"], {",": "--kinds", "nope": "nope"}),

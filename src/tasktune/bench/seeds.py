@@ -40,9 +40,10 @@ def seed_dir(out: Path, model: str, seed: int) -> Path:
 
 
 def _indices(directory: Path, episodes: int, sim_episodes: int) -> dict[str, Any]:
-    """A seed's Table 2 row, measured once for these episode counts and kept beside its training."""
+    """A seed's Table 2 row, measured once for these episode counts and this training, kept beside it."""
     path = directory / INDICES
-    key = {"episodes": episodes, "sim_episodes": sim_episodes}
+    trained = json.loads((directory / "training_summary.json").read_text()).get("timesteps")
+    key = {"episodes": episodes, "sim_episodes": sim_episodes, "timesteps": trained}
     if path.is_file():
         kept = json.loads(path.read_text())
         if kept.get("measured_with") == key:
