@@ -20,7 +20,7 @@ import numpy as np
 
 from ..forces.field import ForceField
 from ..paths import RL_JSON
-from ..rl.force_envs import HISTORY_LENGTH, shipped_recording
+from ..rl.force_envs import HISTORY_LENGTH, shipped_recording, wrench_features
 
 # part -> its recording (task, kind) and its model; the peg's insertion for scale
 PARTS = {"container": ("assembly", "container-insertion", "assembly-container-insertion"),
@@ -33,21 +33,9 @@ CONFUSED_MM = 1.5  # a nearest wrench farther than the 8 adjacent points of the 
 
 
 def look_features(field: ForceField) -> np.ndarray:
-    """Every grid point's wrench histories as a force model sees them: resampled, divided by the recording's
-    per-channel spread, with each phase's relative duration (force_envs.py's features, noise-free)."""
-    at = np.linspace(0.0, 1.0, HISTORY_LENGTH)
-    rows = []
-    for offset in field.grid.offsets():
-        looked = field(offset)
-        parts = []
-        for phase in field.phases:
-            history = looked.histories[phase]
-            t = np.linspace(0.0, 1.0, len(history))
-            parts.append((np.stack([np.interp(at, t, history[:, k]) for k in range(6)], axis=1)
-                          / field.scales[phase]).ravel())
-            parts.append([looked.durations[phase] / field.typical_durations[phase]])
-        rows.append(np.concatenate(parts))
-    return np.array(rows)
+    """Every grid point's wrench histories as a force model sees them (force_envs.wrench_features, noise-free)."""
+    looks = [field(offset) for offset in field.grid.offsets()]
+    return np.array([wrench_features(field, look.histories, look.durations, HISTORY_LENGTH) for look in looks])
 
 
 def one_look_error(field: ForceField) -> np.ndarray:

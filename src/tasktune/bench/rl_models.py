@@ -95,6 +95,12 @@ def _number(value) -> str:
     return "-" if value is None else f"{value:g}"
 
 
+def replace_rows(kept: list[dict], rows: list[dict]) -> list[dict]:
+    """`kept` with each model's row replaced by its new one from `rows`, in their order; new models last."""
+    new = {r["model"]: r for r in rows}
+    return [new.pop(r.get("model"), r) for r in kept] + list(new.values())
+
+
 def merge_report(path: Path, rows: list[dict]) -> dict:
     """Update the report at `path` with `rows` (a model's new row replaces its old one, other models
     stay, in their order), and write it with its Markdown table beside it."""
@@ -104,8 +110,7 @@ def merge_report(path: Path, rows: list[dict]) -> dict:
             kept = list(json.loads(path.read_text())["models"])
         except (ValueError, KeyError, TypeError) as exc:
             raise TaskTuneError(f"{path}: not a report of `tasktune bench rl` ({exc})") from None
-    new = {r["model"]: r for r in rows}
-    merged = [new.pop(r.get("model"), r) for r in kept] + list(new.values())
+    merged = replace_rows(kept, rows)
     report = {"models": merged, "table": table(merged)}
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(report, indent=1))

@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import TaskTuneError
 from ..paths import SEEDS as OUT
 from ..rl.hyperparams import load_hyperparameters, model_names
-from .rl_models import model_indices
+from .rl_models import model_indices, replace_rows
 from .intervals import spread_text, steps_text
 from .trainings import Training, curve, in_workers, plot_curves, train_missing
 
@@ -75,9 +75,7 @@ def run_seeds(models: tuple[str, ...], seeds: tuple[int, ...] = (0, 1, 2), steps
 def _merged(out: Path, rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """The models measured now replace their old rows; the others' stay, so models can be run one by one."""
     path = out / "seeds.json"
-    kept = json.loads(path.read_text())["rows"] if path.is_file() else []
-    new = {r["model"]: r for r in rows}
-    return [new.pop(r["model"], r) for r in kept] + list(new.values())
+    return replace_rows(json.loads(path.read_text())["rows"] if path.is_file() else [], rows)
 
 
 def summarize(model: str, steps: int, per_seed: dict[int, dict[str, Any]], out: Path) -> dict[str, Any]:

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..optim.pools import processes
-from ..optim.progress import progress_bar
+from ..optim.progress import track
 from ..rl.train import train
 
 
@@ -37,18 +37,12 @@ def _train(model: str, directory: str, steps: int, seed: int, overrides: dict[st
 def in_workers(label: str, function, calls: list[tuple], workers: int, progress: bool) -> list[Any]:
     """`function(*call)` for every call, `workers` processes at once, under one progress bar; the results in
     the calls' order."""
-    with progress_bar("{task.description}", progress) as bar:
-        task = bar.add_task(label, total=len(calls))
-        pool = processes(workers)
-        try:
-            futures = [pool.submit(function, *call) for call in calls]
-            results = []
-            for future in futures:
-                results.append(future.result())
-                bar.advance(task)
-            return results
-        finally:
-            pool.close()
+    pool = processes(workers)
+    try:
+        futures = [pool.submit(function, *call) for call in calls]
+        return [future.result() for future in track(futures, label, progress)]
+    finally:
+        pool.close()
 
 
 def train_missing(trainings: list[Training], workers: int, progress: bool) -> None:

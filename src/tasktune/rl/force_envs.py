@@ -55,6 +55,21 @@ FEATURE_LIMIT = 10.0
 TASKS = {"grasp": "peg-in-hole", "insertion": "peg-in-hole", "peg-in-hole": "peg-in-hole"}  # else: the assembly
 
 
+def wrench_features(field: ForceField, histories: dict, durations: dict, history_length: int) -> np.ndarray:
+    """Each phase's wrench history resampled to `history_length` samples and divided by the recording's
+    per-channel spread, with the phase's duration over its typical one: what a force model observes of an
+    execution (before the clip to FEATURE_LIMIT)."""
+    parts = []
+    at = np.linspace(0.0, 1.0, history_length)
+    for phase in field.phases:
+        history = np.asarray(histories[phase], dtype=float)
+        t = np.linspace(0.0, 1.0, len(history))
+        resampled = np.stack([np.interp(at, t, history[:, k]) for k in range(6)], axis=1)
+        parts.append((resampled / field.scales[phase]).reshape(-1))
+        parts.append([durations[phase] / field.typical_durations[phase]])
+    return np.concatenate(parts)
+
+
 def shipped_recording(task: str, kind: str) -> Path:
     return Path(str(resources.files("tasktune").joinpath("recordings", f"{task}-{kind}.h5")))
 
@@ -301,15 +316,8 @@ class ForceEnv(gym.Env):
     # ------------------------------------------------------------------ what the model sees
 
     def features(self, histories: dict, durations: dict) -> np.ndarray:
-        parts = []
-        at = np.linspace(0.0, 1.0, self.history_length)
-        for phase in self.field.phases:
-            history = np.asarray(histories[phase], dtype=float)
-            t = np.linspace(0.0, 1.0, len(history))
-            resampled = np.stack([np.interp(at, t, history[:, k]) for k in range(6)], axis=1)
-            parts.append((resampled / self.field.scales[phase]).reshape(-1))
-            parts.append([durations[phase] / self.field.typical_durations[phase]])
-        return np.clip(np.concatenate(parts), -FEATURE_LIMIT, FEATURE_LIMIT).astype(np.float32)
+        return np.clip(wrench_features(self.field, histories, durations, self.history_length),
+                       -FEATURE_LIMIT, FEATURE_LIMIT).astype(np.float32)
 
     def observation_for(self, values: dict[str, float], forces: dict | None) -> np.ndarray:
         """What the model observes after an execution at `values` that measured `forces` (phase ->
