@@ -1,6 +1,8 @@
 """Diagnostic for the transfer to franka-sim (issue 19): where the peg sits in the hand, in PyBullet and in
 franka-sim, when the fingers have closed and when it hangs above the hole before the insertion.
-`python diagnostics/in_hand_offset.py [--runs 3] [--cells pybullet franka-sim]`
+`python diagnostics/in_hand_offset.py [--runs 3] [--cells pybullet franka-sim]`; with `--transfer DIR
+--scenarios 0,4`, the parameters `tasktune bench transfer` found for those scenarios (DIR/params-N.json,
+or params-centred-N.json with `--variant -centred`), each executed once on its vision error.
 
 An insertion offset tuned in one cell corrects that cell's in-hand offset; the other cell's differs by
 the difference printed here, and with 2 mm of clearance a difference beyond about a millimetre puts an
@@ -12,10 +14,13 @@ task file's skills `close` and `move_above_hole`; offsets are world x / y in mm 
 from __future__ import annotations
 
 import argparse
+import json
+from pathlib import Path
 
 import numpy as np
 
 from tasktune.spec.loader import load_task
+from tasktune.spec.scenario import scenarios
 from tasktune.task.execution import Executor
 
 SKILLS = ("close", "move_above_hole")
@@ -44,8 +49,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--cells", nargs="+", default=["pybullet", "franka-sim"])
+    parser.add_argument("--transfer", help="a `bench transfer` directory: execute its found parameters")
+    parser.add_argument("--scenarios", default="0", help="with --transfer: scenario numbers, comma-separated")
+    parser.add_argument("--variant", default="", help="with --transfer: '-centred' for those found with margins")
     args = parser.parse_args()
     task = load_task("peg-in-hole")
+    if args.transfer:
+        return transferred(task, args)
     medians = {}
     for name in args.cells:
         with Executor(task, cell=name) as executor:
@@ -66,6 +76,25 @@ def main() -> None:
         for k, skill in enumerate(SKILLS):
             d = second[k] - first[k]
             print(f"{skill}: {b} minus {a} (medians) ({d[0]:+.2f}, {d[1]:+.2f}) mm, {np.linalg.norm(d):.2f} mm")
+
+
+def transferred(task, args) -> None:
+    """Each scenario's found parameters, executed once in each cell: where the peg sat in the hand."""
+    from tasktune.bench.transfer import SCENARIO_SEED
+
+    cases = scenarios(task, 10, SCENARIO_SEED)
+    for name in args.cells:
+        with Executor(task, cell=name) as executor:
+            cell = executor.cell
+            if not hasattr(cell, "watch"):
+                cell.watch = cell.unwatch = lambda camera: None
+            for i in (int(n) for n in args.scenarios.split(",")):
+                params = json.loads((Path(args.transfer) / f"params{args.variant}-{i}.json").read_text())
+                probe = InHand(cell)
+                result = executor.execute(params, cases[i].localization(task), camera=probe)
+                print(f"{name}, scenario {i}: success {result.success} ({result.failure or 'no failure'}); " + ", ".join(
+                    f"{s} ({probe.offsets[s][0]:+.2f}, {probe.offsets[s][1]:+.2f}) mm, tilted {probe.tilts[s]:.2f} deg"
+                    for s in SKILLS))
 
 
 if __name__ == "__main__":

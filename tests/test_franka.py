@@ -145,4 +145,4 @@ def test_the_transfer_summary_counts_what_its_rows_say():
     (part,) = report["parts"]
     assert part["success_rate"] == 0.75 and part["executions_to_success_median"] == 6.0
     assert part["robot_time_to_success_median_s"] == 21.0
-    assert "| (b) BOBYQA by stages | franka-sim | observable | 4 | 75 % | 6.0 | 21.0 s |" in markdown(report)
+    assert "| (b) BOBYQA by stages | franka-sim | observable | 4 | 75 % [30, 95] | 6.0 | 21.0 s |" in markdown(report)

@@ -263,6 +263,35 @@ def test_bobyqa_s_place_stage_seats_the_peg_at_its_step_of_known_curvature(monke
     assert executions_to_success() > 8
 
 
+def test_bobyqa_asked_for_margins_ends_with_a_centred_pick_and_a_centred_peg():
+    """Transfer's margins (bench transfer's VARIANTS) on Table 3's first scenario, whose shipped answer
+    closes 7.3 mm off the peg's axis and seats it 1.4 mm off the hole's (both work in PyBullet, neither
+    in franka-sim): asked for a pick within 2 mm and a seat within 1 mm, BOBYQA by
+    stages ends where both hold, in PyBullet's ground truth (the fingers' closing point against the
+    true peg's axis; the seated peg's base against the hole's)."""
+    from tasktune.bench.transfer import CENTER_TOLERANCE, PICK_TOLERANCE, VARIANTS
+    from tasktune.optim.plan import parse_entry, plan
+    from tasktune.optim.session import optimize
+    from tasktune.spec.loader import load_task
+    from tasktune.spec.scenario import scenarios
+    from tasktune.task.execution import Executor
+
+    shipped = load_task("peg-in-hole")
+    case = scenarios(shipped, 1, 2024)[0]
+    for variant, task in (("", shipped), ("-centred", load_task("peg-in-hole", VARIANTS["-centred"]))):
+        summary = optimize(plan(task, "peg-in-hole", parse_entry("bobyqa:stages"), case, seed=0, budget=40), task)
+        assert summary.success
+        with Executor(shipped) as executor:
+            action = executor.execute(summary.best_params, case.localization(shipped)).actions[0]
+        pick_offset = action.distances.d_hgo
+        seat_offset = float(np.linalg.norm(action.state.object_base[:2] - action.state.seat[:2]))
+        assert action.success
+        if variant:
+            assert pick_offset <= PICK_TOLERANCE and seat_offset <= CENTER_TOLERANCE
+        else:
+            assert pick_offset > PICK_TOLERANCE and seat_offset > CENTER_TOLERANCE  # what the margins change
+
+
 @pytest.mark.parametrize("curvature, start", [(100.0, (0.0, 0.0)), (None, (0.0, 0.0)), (100.0, (-0.038, 0.039))])
 def test_bobyqa_steps_to_a_known_paraboloid_s_top_after_one_design_point_per_horizontal_axis(curvature, start):
     """Told a squared horizontal distance of known curvature, the 4th candidate (start, +x, +y, step) is

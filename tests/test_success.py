@@ -116,3 +116,28 @@ def test_a_flat_part_pressed_into_its_wall_is_still_centred_but_not_one_beside_i
     assert hexagon.offset_within(0.0013 * along)
     assert not hexagon.offset_within(0.0016 * along)
     assert not Criteria(clearance=0.001).offset_within(np.array([0.0012, 0.0]))
+
+
+@pytest.mark.parametrize("grasp, vision, tolerance", [
+    ((0.0, 0.0), (0.0, 0.0), 0.002),  # the nominal pick
+    ((0.003, 0.0), (0.0, 0.0), 0.002),  # 3 mm along the pads: held, but not where it was asked to close
+    ((-0.001, 0.0), (0.0025, 0.0), 0.002),  # a 2.5 mm vision error, 1 mm of it corrected: 1.5 mm off
+    ((0.003, 0.0), (0.0, 0.0), None),  # no pick tolerance: any hold is aligned (the shipped task)
+], ids=["nominal", "along", "partly-corrected", "anywhere"])
+def test_a_pick_asked_to_centre_is_aligned_only_within_its_tolerance(grasp, vision, tolerance):
+    """A task file's pick_tolerance (bench transfer's centred pick): the pick of a round peg counts as
+    aligned only where the fingers closed within it of the true peg's axis, horizontally, and the pick
+    stage is then told how far (grasp_reward, 1 - d^2 / 0.3)."""
+    from tasktune.spec.loader import load_task
+    from tasktune.task.execution import Executor
+
+    overrides = [] if tolerance is None else [f"actions.0.success.pick_tolerance={tolerance}"]
+    with Executor(load_task("peg-in-hole", overrides)) as executor:
+        pick = executor.execute({"grasp.x": grasp[0], "grasp.y": grasp[1]}, vision).actions[0]
+    d = float(np.hypot(grasp[0] + vision[0], grasp[1] + vision[1]))
+    assert pick.grasped
+    assert pick.aligned == (tolerance is None or d <= tolerance)
+    if tolerance is None:
+        assert pick.grasp_reward is None  # a round part's pick: eq. (6), as the paper's
+    else:
+        assert pick.grasp_reward == pytest.approx(1 - d ** 2 / 0.3, abs=1e-9)

@@ -18,6 +18,9 @@ def test_set_overrides_a_parameter_and_a_field():
     assert task.space["grasp.x"].default == 0.004
     assert task.spec.objects["hole"].radius == 0.031
     assert task.spec.physics.solver_iterations == 80
+    centred = load_task("peg-in-hole", ["actions.0.success.pick_tolerance=0.002"])  # a field left at its default
+    assert centred.spec.actions[0].success.pick_tolerance == 0.002
+    assert centred.spec.actions[0].success.seat_tolerance == task.spec.actions[0].success.seat_tolerance
 
 
 @pytest.mark.parametrize(

@@ -2,7 +2,12 @@
 real robot's interface? On seeded scenarios of peg-in-hole (the Table 3 list: a programming error and
 a vision error each), in franka-sim (franky-sim's MuJoCo Franka, driven through franky):
 
-- (a) the parameters BOBYQA by stages found in PyBullet, executed once in franka-sim;
+- (a) the parameters BOBYQA by stages found in PyBullet, executed once in franka-sim; and the parameters
+  it finds when asked for margins (VARIANTS: the pick centred on the peg, the peg seated near the hole's
+  axis), executed on the task as shipped. An off-centre pick holds in both engines, but where the peg
+  then sits in the hand is each engine's own (pushed across the pads as they meet it, or creeping off
+  a pad's edge in MuJoCo), and an insertion that just passed the rim in one engine meets it in the
+  other: parameters found at the edge of PyBullet's success region carry over only by chance;
 - (b) BOBYQA by stages run in franka-sim directly, with the observable judge: executions and robot time;
 - (c) a shipped force model (trained on PyBullet recordings) proposing in franka-sim;
 - (d) the same three in PyBullet with the observable judge;
@@ -29,12 +34,19 @@ from ..paths import MODELS, RESULTS
 from ..spec.loader import load_task
 from ..spec.scenario import scenarios
 from ..task.execution import Executor, default_judge
+from .intervals import rate_text
 from .rows import finished_text
 
 TASK = "peg-in-hole"
 COLUMNS = ["part", "cell", "judge", "scenario", "entry", "success", "executions", "executions_to_success",
            "robot_time_to_success_s", "robot_time_s"]
 FORCE_MODEL = MODELS / "peg-in-hole-forces"
+PICK_TOLERANCE = 0.002  # m: the peg's axis within it of where the fingers closed
+CENTER_TOLERANCE = 0.001  # m: the seated peg's axis within it of the hole's, half the 2 mm clearance
+# what BOBYQA is asked for in PyBullet: the task as shipped, and with margins (a suffix of the parts'
+# and the parameter files' names each); what it finds is executed on the task as shipped
+VARIANTS = {"": (), "-centred": (f"actions.0.success.pick_tolerance={PICK_TOLERANCE}",
+                                 f"actions.0.success.center_tolerance={CENTER_TOLERANCE}")}
 
 
 def _row(part: str, cell: CellChoice, scenario: int, entry: str, summary) -> dict:
@@ -50,7 +62,8 @@ class Transfer:
     """The benchmark's cells (one evaluator each, kept for every scenario) and its rows file."""
 
     def __init__(self, out: Path):
-        self.task = load_task(TASK)
+        self.tasks = {variant: load_task(TASK, overrides) for variant, overrides in VARIANTS.items()}
+        self.task = self.tasks[""]
         self.cells = {"pybullet": CellChoice.of("pybullet"),
                       "pybullet-observable": CellChoice.of("pybullet", "observable"),
                       "franka-sim": CellChoice.of("franka-sim", "observable")}
@@ -58,10 +71,10 @@ class Transfer:
         self.path = out / "rows.csv"
         self.rows = list(csv.DictReader(finished_text(self.path).splitlines()))
 
-    def evaluator(self, cell: str) -> SerialEvaluator:
-        if cell not in self.evaluators:
-            self.evaluators[cell] = SerialEvaluator(self.task, cell=self.cells[cell])
-        return self.evaluators[cell]
+    def evaluator(self, cell: str, variant: str = "") -> SerialEvaluator:
+        if cell + variant not in self.evaluators:
+            self.evaluators[cell + variant] = SerialEvaluator(self.tasks[variant], cell=self.cells[cell])
+        return self.evaluators[cell + variant]
 
     def done(self, part: str, cell: str, scenario: int) -> dict | None:
         key = (part, self.cells[cell].name, self.cells[cell].judge or "truth", str(scenario))
@@ -76,14 +89,23 @@ class Transfer:
             writer.writerow(row)
         self.rows.append({k: str(v) for k, v in row.items()})
 
-    def optimized(self, part: str, cell: str, i: int, case, entry: str, budget: int):
-        spec = plan(self.task, TASK, parse_entry(entry), case, seed=i, budget=budget, cell=self.cells[cell])
-        summary = optimize(spec, self.task, self.evaluator(cell))
+    def optimized(self, part: str, cell: str, i: int, case, entry: str, budget: int, variant: str = ""):
+        task = self.tasks[variant]
+        spec = plan(task, TASK, parse_entry(entry), case, seed=i, budget=budget, cell=self.cells[cell])
+        summary = optimize(spec, task, self.evaluator(cell, variant))
         self.write(_row(part, self.cells[cell], i, entry, summary))
         return summary
 
+    def found(self, out: Path, i: int, case, budget: int, variant: str) -> dict | None:
+        """The parameters BOBYQA by stages finds in PyBullet (the truth judge) for scenario i; None: none."""
+        path = out / f"params{variant}-{i}.json"
+        if self.done("found" + variant, "pybullet", i) is None:
+            summary = self.optimized("found" + variant, "pybullet", i, case, "bobyqa:stages", budget, variant)
+            path.write_text(json.dumps(summary.best_params if summary.success else None))
+        return json.loads(path.read_text())
+
     def executed(self, part: str, cell: str, i: int, case, params: dict) -> None:
-        """The found parameters executed once on the scenario's vision error."""
+        """The found parameters executed once on the scenario's vision error, on the task as shipped."""
         result = self.evaluator(cell).executor.execute(params, case.localization(self.task))
         self.write({"part": part, "cell": self.cells[cell].name, "judge": self.cells[cell].judge or "truth",
                     "scenario": i, "entry": "found in pybullet", "success": result.success, "executions": 1,
@@ -96,7 +118,10 @@ class Transfer:
             evaluator.close()
 
 
-def run_transfer(count: int = 10, budget: int = 40, force_budget: int = 12, seed: int = 2024,
+SCENARIO_SEED = 2024  # the Table 3 list's
+
+
+def run_transfer(count: int = 10, budget: int = 40, force_budget: int = 12, seed: int = SCENARIO_SEED,
                  dynamics: tuple[float, ...] = (0.2, 0.5), out: Path = RESULTS / "transfer",
                  progress: bool = True) -> dict:
     out.mkdir(parents=True, exist_ok=True)
@@ -107,15 +132,11 @@ def run_transfer(count: int = 10, budget: int = 40, force_budget: int = 12, seed
         with progress_bar("{task.description}", progress) as bar:
             job = bar.add_task("transfer scenarios", total=count)
             for i, case in enumerate(cases):
-                found = bench.done("found", "pybullet", i)
-                if found is None:
-                    summary = bench.optimized("found", "pybullet", i, case, "bobyqa:stages", budget)
-                    params = summary.best_params if summary.success else None
-                    (out / f"params-{i}.json").write_text(json.dumps(params))
-                params = json.loads((out / f"params-{i}.json").read_text())
+                found = {variant: bench.found(out, i, case, budget, variant) for variant in VARIANTS}
                 for cell in ("franka-sim", "pybullet-observable"):
-                    if params is not None and bench.done("a", cell, i) is None:
-                        bench.executed("a", cell, i, case, params)
+                    for variant, params in found.items():
+                        if params is not None and bench.done("a" + variant, cell, i) is None:
+                            bench.executed("a" + variant, cell, i, case, params)
                     if bench.done("b", cell, i) is None:
                         bench.optimized("b", cell, i, case, "bobyqa:stages", budget)
                     if bench.done("c", cell, i) is None:
@@ -166,15 +187,19 @@ def summarize(rows: list[dict], count: int) -> dict:
 
 
 PART_NAMES = {"found": "BOBYQA by stages (what (a) executes)", "a": "(a) PyBullet's parameters, executed once",
+              "found-centred": f"BOBYQA by stages asked for margins (the pick within {1000 * PICK_TOLERANCE:g} mm of "
+                               f"the peg's axis, the peg within {1000 * CENTER_TOLERANCE:g} mm of the hole's)",
+              "a-centred": "(a) PyBullet's parameters found with margins, executed once",
               "b": "(b) BOBYQA by stages", "c": "(c) the Peg-in-hole forces model"}
 
 
 def markdown(report: dict) -> str:
-    lines = ["| part | cell | judge | scenarios | success | executions to success, median | robot time to success, "
+    lines = ["| part | cell | judge | scenarios | success [95 % CI] | executions to success, median | robot time to success, "
              "median |", "|---|---|---|---|---|---|---|"]
     for p in report["parts"]:
         lines.append(f"| {PART_NAMES[p['part']]} | {p['cell']} | {p['judge']} | {p['scenarios']} | "
-                     f"{100 * p['success_rate']:.0f} % | {p['executions_to_success_median'] or '-'} | "
+                     f"{rate_text(round(p['success_rate'] * p['scenarios']), p['scenarios'])} | "
+                     f"{p['executions_to_success_median'] or '-'} | "
                      f"{p['robot_time_to_success_median_s'] or '-'} s |")
     times = ", ".join(f"{t} s at dynamics {f}" for f, t in report["robot_time_per_execution_s"].items())
     lines += ["", f"Robot time of one nominal execution in franka-sim (median of {TIMED_EXECUTIONS}): {times}."]

@@ -45,6 +45,13 @@ class Criteria:
     # at up to 8 mm, diagnostics/grasp_turn.py): the part is held off-centre,
     # which the place stage corrects, so a pick is not asked to centre there
     grasp_tolerance: float | None = None
+    # how far from the part's axis, horizontally in any direction, a pick may close (SuccessSpec's
+    # pick_tolerance: a pick asked to centre); None: as grasp_tolerance says
+    pick_tolerance: float | None = None
+
+    def judges_pick(self) -> bool:
+        """Whether a pick is judged on where it closed (grasp_reward), not only on holding."""
+        return self.grasp_tolerance is not None or self.pick_tolerance is not None
 
     # A flat face pressed against a flat wall gives way into it in PyBullet: the seated hexagon sat
     # 1.3 mm off its cavity's axis (1 mm per flat) after the lid closed over it and pressed it aside
@@ -126,12 +133,13 @@ def judge(name: str, state: EndState, criteria: Criteria | None, reward: str = "
     success = inserted if state.seat is not None else state.grasped
     aligned = state.grasped and (criteria is None or (
         criteria.turn_allowed(state.grasp_yaw)
-        and (criteria.grasp_tolerance is None or across_the_pads(state) <= criteria.grasp_tolerance)))
+        and (criteria.grasp_tolerance is None or across_the_pads(state) <= criteria.grasp_tolerance)
+        and (criteria.pick_tolerance is None or d.d_hgo <= criteria.pick_tolerance)))
     return ActionOutcome(
         name=name, grasped=state.grasped, collided=state.collided, centered=centered, inserted=inserted,
         success=success, reward=REWARDS[reward](state.grasped, state.collided, d), distances=d,
         collisions=list(state.collisions), state=state, aligned=aligned,
-        grasp_reward=None if criteria is None or criteria.grasp_tolerance is None else grasp_reward(d),
+        grasp_reward=grasp_reward(d) if criteria is not None and criteria.judges_pick() else None,
         place_reward=None if state.seat is None or reward != "eq6" else place_reward(
             state.grasped, state.collided, d, *to_seat(state)),
     )

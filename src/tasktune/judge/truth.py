@@ -70,7 +70,8 @@ def criteria(truth: Truth, spec: ActionSpec) -> Criteria | None:
     _, yaw = truth.current_frame(spec.target)
     # a polygon that must enter its cavity square must also be picked centred (criteria.Criteria)
     grasp_tolerance = None if play is None else part_clearance  # the fit's, not a task-file tolerance
-    return Criteria(clearance, s.seat_tolerance, s.max_tilt_deg, profile, yaw, play, sides, grasp_tolerance)
+    return Criteria(clearance, s.seat_tolerance, s.max_tilt_deg, profile, yaw, play, sides, grasp_tolerance,
+                    s.pick_tolerance)
 
 
 def judge_action(truth: Truth, spec: ActionSpec, record: ActionRecord | None, reward: str) -> ActionOutcome:

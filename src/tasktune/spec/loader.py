@@ -144,7 +144,8 @@ def _set_field(raw: dict[str, Any], field: str, value: Any, source: str) -> None
             node = node[int(key)]
         elif isinstance(node, dict) and key in node:
             node = node[key]
-        elif isinstance(node, dict) and key in _NESTED_DEFAULTS and depth == 0:
+        elif isinstance(node, dict) and (key in _NESTED_DEFAULTS and depth == 0
+                                         or key in _ACTION_DEFAULTS and depth == 2 and keys[0] == "actions"):
             node = node.setdefault(key, {})
         else:
             raise TaskFileError("--set", field, f"unknown field (no '{key}' in {source})")
@@ -159,7 +160,8 @@ def _set_field(raw: dict[str, Any], field: str, value: Any, source: str) -> None
         raise TaskFileError("--set", field, "is not a field that holds other fields")
 
 
-_NESTED_DEFAULTS = {"physics", "scenario", "camera"}
+_NESTED_DEFAULTS = {"physics", "scenario", "camera"}  # top-level fields a task file may leave out
+_ACTION_DEFAULTS = {"success"}  # an action's (actions.0.success.pick_tolerance)
 
 
 def _first_error(exc: ValidationError, source: str) -> TaskFileError:

@@ -325,6 +325,13 @@ class SuccessSpec(Strict):
     seat_tolerance: PositiveFloat = 0.005  # object base within this of its seat
     max_tilt_deg: PositiveFloat = 5.0
     center_tolerance: PositiveFloat | None = None  # default: the radial clearance
+    # How far from the part's axis (horizontally, either way) the gripper may close for the pick to count
+    # as aligned; default: anywhere a round part, across the pads only a polygon. An off-centre pick holds
+    # in every engine, but where the part then sits in the hand is each engine's own: a pick asked to
+    # centre is the one whose tuned parameters carry to another cell (bench transfer). The truth judge
+    # measures it to the true part; the observable judge, which does not see the part in the hand, to
+    # the detected one.
+    pick_tolerance: PositiveFloat | None = None
     # Height of the object's base above the target's frame when seated (default: the cavity's floor:
     # the table for a hole, the floor's top for a container; for a fit over the target, its rim).
     seat_height: float | None = None

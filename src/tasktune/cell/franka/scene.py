@@ -86,7 +86,11 @@ def build_scene(sim, spec: TaskSpec, placements: dict[str, tuple[float, float]])
     option = sim.scene.find("option")
     if option is None:
         option = ET.SubElement(sim.scene, "option")
-    option.set("cone", "elliptic")
+    # A held peg creeps along the pads while the arm moves (MuJoCo's soft friction): 1.75 mm in
+    # transport with elliptic cones, under 1 mm with pyramidal ones at impratio 10 (other impratios,
+    # friction, condim and timestep did not help; noslip kept the tilt a pick gave the peg and jammed
+    # more insertions: diagnostics/in_hand_offset.py)
+    option.set("cone", "pyramidal")
     option.set("impratio", "10")
     for name, obj in spec.objects.items():
         add_object(sim.scene, sim.worldbody, name, obj, placements.get(name, obj.position))
