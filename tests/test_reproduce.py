@@ -27,8 +27,10 @@ def shipped(directory: str, entry: str, runs: int) -> list[dict]:
     ("optimizers", "peg-in-hole", "bobyqa:stages", 2),
     ("optimizers", "peg-in-hole", "hill-climb", 2),
     ("optimizers-assembly", "assembly", "bobyqa:stages", 1),
+    ("optimizers-centred-pick", "examples/peg-in-hole-centred-pick.yaml", "bobyqa:stages", 2),  # a task file
 ])
-def test_shipped_benchmark_rows_rerun_bit_for_bit(directory, task, entry, runs, tmp_path):
+def test_shipped_benchmark_rows_rerun_bit_for_bit(directory, task, entry, runs, tmp_path, monkeypatch):
+    monkeypatch.chdir(RESULTS.parents[1])  # a task file's path, as its rows name it, is the repository's
     expected = shipped(directory, entry, runs)
     assert len(expected) == runs, f"{directory}/runs.csv has no {runs} rows of {entry}"
     budget, seed = int(expected[0]["budget"]), int(expected[0]["scenario_seed"])
