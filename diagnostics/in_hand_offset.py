@@ -59,17 +59,11 @@ def main() -> None:
     medians = {}
     for name in args.cells:
         with Executor(task, cell=name) as executor:
-            cell = executor.cell
-            if not hasattr(cell, "watch"):  # the Franka cell films nothing: the hook only needs skill ends
-                cell.watch = cell.unwatch = lambda camera: None
             runs = []
             for _ in range(args.runs):
-                probe = InHand(cell)
-                result = executor.execute(None, (0.0, 0.0), camera=probe)
+                result, probe = probed(executor, None, (0.0, 0.0))
                 runs.append([probe.offsets[s] for s in SKILLS])
-                print(f"{name}: success {result.success}; " + ", ".join(
-                    f"{s} ({o[0]:+.2f}, {o[1]:+.2f}) mm, tilted {probe.tilts[s]:.2f} deg"
-                    for s, o in zip(SKILLS, runs[-1])))
+                print(f"{name}: success {result.success}; {described(probe)}")
             medians[name] = np.median(np.array(runs), axis=0)
     if len(medians) == 2:
         (a, first), (b, second) = medians.items()
@@ -85,16 +79,25 @@ def transferred(task, args) -> None:
     cases = scenarios(task, 10, SCENARIO_SEED)
     for name in args.cells:
         with Executor(task, cell=name) as executor:
-            cell = executor.cell
-            if not hasattr(cell, "watch"):
-                cell.watch = cell.unwatch = lambda camera: None
             for i in (int(n) for n in args.scenarios.split(",")):
                 params = json.loads((Path(args.transfer) / f"params{args.variant}-{i}.json").read_text())
-                probe = InHand(cell)
-                result = executor.execute(params, cases[i].localization(task), camera=probe)
-                print(f"{name}, scenario {i}: success {result.success} ({result.failure or 'no failure'}); " + ", ".join(
-                    f"{s} ({probe.offsets[s][0]:+.2f}, {probe.offsets[s][1]:+.2f}) mm, tilted {probe.tilts[s]:.2f} deg"
-                    for s in SKILLS))
+                result, probe = probed(executor, params, cases[i].localization(task))
+                print(f"{name}, scenario {i}: success {result.success} ({result.failure or 'no failure'}); "
+                      f"{described(probe)}")
+
+
+def probed(executor, params, vision):
+    """One execution with the probe watching its skills' ends: its result and the probe."""
+    cell = executor.cell
+    if not hasattr(cell, "watch"):  # the Franka cell films nothing: the hook only needs skill ends
+        cell.watch = cell.unwatch = lambda camera: None
+    probe = InHand(cell)
+    return executor.execute(params, vision, camera=probe), probe
+
+
+def described(probe: InHand) -> str:
+    return ", ".join(f"{s} ({probe.offsets[s][0]:+.2f}, {probe.offsets[s][1]:+.2f}) mm, tilted {probe.tilts[s]:.2f} deg"
+                     for s in SKILLS)
 
 
 if __name__ == "__main__":

@@ -68,7 +68,7 @@ class Transfer:
                       "pybullet-observable": CellChoice.of("pybullet", "observable"),
                       "franka-sim": CellChoice.of("franka-sim", "observable")}
         self.evaluators: dict[str, SerialEvaluator] = {}
-        self.path = out / "rows.csv"
+        self.out, self.path = out, out / "rows.csv"
         self.rows = list(csv.DictReader(finished_text(self.path).splitlines()))
 
     def evaluator(self, cell: str, variant: str = "") -> SerialEvaluator:
@@ -96,9 +96,9 @@ class Transfer:
         self.write(_row(part, self.cells[cell], i, entry, summary))
         return summary
 
-    def found(self, out: Path, i: int, case, budget: int, variant: str) -> dict | None:
+    def found(self, i: int, case, budget: int, variant: str) -> dict | None:
         """The parameters BOBYQA by stages finds in PyBullet (the truth judge) for scenario i; None: none."""
-        path = out / f"params{variant}-{i}.json"
+        path = self.out / f"params{variant}-{i}.json"
         if self.done("found" + variant, "pybullet", i) is None:
             summary = self.optimized("found" + variant, "pybullet", i, case, "bobyqa:stages", budget, variant)
             path.write_text(json.dumps(summary.best_params if summary.success else None))
@@ -132,7 +132,7 @@ def run_transfer(count: int = 10, budget: int = 40, force_budget: int = 12, seed
         with progress_bar("{task.description}", progress) as bar:
             job = bar.add_task("transfer scenarios", total=count)
             for i, case in enumerate(cases):
-                found = {variant: bench.found(out, i, case, budget, variant) for variant in VARIANTS}
+                found = {variant: bench.found(i, case, budget, variant) for variant in VARIANTS}
                 for cell in ("franka-sim", "pybullet-observable"):
                     for variant, params in found.items():
                         if params is not None and bench.done("a" + variant, cell, i) is None:

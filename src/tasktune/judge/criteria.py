@@ -49,10 +49,6 @@ class Criteria:
     # pick_tolerance: a pick asked to centre); None: as grasp_tolerance says
     pick_tolerance: float | None = None
 
-    def judges_pick(self) -> bool:
-        """Whether a pick is judged on where it closed (grasp_reward), not only on holding."""
-        return self.grasp_tolerance is not None or self.pick_tolerance is not None
-
     # A flat face pressed against a flat wall gives way into it in PyBullet: the seated hexagon sat
     # 1.3 mm off its cavity's axis (1 mm per flat) after the lid closed over it and pressed it aside
     FLAT_CONTACT_SLOP = 0.0005
@@ -64,6 +60,10 @@ class Criteria:
         normals = self.yaw + flat_normals(self.profile)
         reach = np.max(np.cos(normals) * offset[0] + np.sin(normals) * offset[1])
         return bool(reach <= self.clearance + self.FLAT_CONTACT_SLOP)
+
+    def judges_pick(self) -> bool:
+        """Whether a pick is judged on where it closed (grasp_reward), not only on holding."""
+        return self.grasp_tolerance is not None or self.pick_tolerance is not None
 
     def turn_allowed(self, yaw: float | None) -> bool:
         """Whether a part held at `yaw` (radians) keeps half its clearance in the cavity, symmetry counted."""
