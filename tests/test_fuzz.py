@@ -451,6 +451,7 @@ COMMANDS = {
         "--episodes": option("--episodes", ["1", "2"], ["0", "x"]),
         "--seed": SEED,
         "--sim": flag("--sim", good=False),  # PyBullet episodes take seconds: tested in test_training.py
+        "--task": option("--task", bad={"peg-in-hole": "--task"}),  # the generalist's: test_generic_insertion.py
         "--vision-error": Arg(tokens(["--vision-error"], ["--no-vision-error"]),
                               ((("--vision-error=x",), ("--vision-error",)),)),
         "--cell": option("--cell", ["pybullet"], ["nope"]),
@@ -591,6 +592,14 @@ COMMANDS = {
         "--seed": option("--seed", ["0"], ["x"]),
         "--workers": option("--workers", ["1"], ["0", "x"]),
         "--out": option("--out", [f"production-{UNIQUE}"]), "--json": JSON,
+    }),
+    "bench generalist": Command(args={
+        "--model": option("--model", bad={"missing": "missing"}),
+        "--task": option("--task", bad={"missing.yaml": "missing.yaml"}),
+        "--episodes": option("--episodes", ["1"], ["0", "x"]),
+        "--seed": option("--seed", ["0"], ["x"]),
+        "--workers": option("--workers", ["1"], ["0", "x"]),
+        "--out": option("--out", [f"generalist-{UNIQUE}.json"]), "--json": JSON,
     }),
     "bench baselines": Command(args={
         "--episodes": option("--episodes", ["1"], ["0", "x"]),

@@ -28,6 +28,7 @@ ARTEFACTS = {
     "RL Zoo's SAC": lambda: json.loads((RESULTS / "rl_zoo-sac" / "report.json").read_text())["markdown"],
     "the difficulty order": lambda: json.loads((RESULTS / "difficulty.json").read_text())["markdown"],
     "Table 2 over seeds": lambda: json.loads((RESULTS / "seeds" / "seeds.json").read_text())["markdown"],
+    "the generalist": lambda: json.loads((RESULTS / "generalist.json").read_text())["markdown"],
 }
 
 

@@ -43,6 +43,9 @@ ABLATIONS = {a.name: a for a in (
     Ablation("forces-joint-recording", "peg-in-hole-forces", {"source": "joint"},
              "Peg-in-hole forces on the joint 4-axis recording instead of the grasp and insertion recordings "
              "composed"),
+    Ablation("generalist-memory", "generic-insertion-forces", {"memory": 1, "distance_unit": 0.01},
+             "the generalist with the assembly models' settings: the previous execution also observed, eq. (7)'s "
+             "distances in centimetres"),
     Ablation("position-reward-offset", "position", {"reward_offset": 0.0},
              "the Position model on the paper's raw eq. (6), without the reward offset of -1 that makes every "
              "step before success cost"),

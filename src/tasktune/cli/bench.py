@@ -261,3 +261,24 @@ def bench_baselines(
     from ..bench.baselines import run_baselines
 
     show(run_baselines(episodes, out=out, progress=not json_out), json_out, lambda r: r["markdown"])
+
+
+@bench_app.command("generalist")
+def bench_generalist(
+    model: Path = typer.Option(paths.MODELS / "generic-insertion-forces", "--model", help="The generalist's model "
+                               "directory."),
+    tasks: list[Path] = typer.Option([], "--task", help="A held-out task file (repeatable; default: every file of "
+                                     "examples/generic-insertion)."),
+    episodes: int = typer.Option(100, "--episodes", min=1, help="PyBullet episodes per task file."),
+    seed: int = typer.Option(12345, "--seed", min=0),
+    workers: int = typer.Option(2, "--workers", min=1, help="Task files evaluated in parallel."),
+    out: Path = typer.Option(paths.RESULTS / "generalist.json", "--out", callback=output_file,
+                             help="Where the report is written (its table beside it, .md)."),
+    json_out: JsonOut = False,
+) -> None:
+    """The generalist insertion model on task files it never saw, in PyBullet, beside the programmed
+    parameters alone (about 1 min per task file at 100 episodes on one worker)."""
+    from ..bench.generalist import run_generalist
+
+    show(run_generalist(model, list(tasks) or None, episodes, seed, workers, out, progress=not json_out), json_out,
+         lambda r: r["markdown"])

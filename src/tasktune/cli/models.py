@@ -40,6 +40,9 @@ def evaluate(
     sim: bool = typer.Option(False, "--sim", help="Execute in the PyBullet cell instead of the fictitious one."),
     vision_error: Optional[bool] = typer.Option(None, "--vision-error/--no-vision-error",
                                                 help="Episodes with vision errors (default: as trained)."),
+    task: Optional[str] = typer.Option(None, "--task", help="With --sim, for the generalist "
+                                       "(models/generic-insertion-forces): execute this task file's insertion "
+                                       "(a built-in name or a path)."),
     cell: str = typer.Option("pybullet", "--cell", callback=cell_name, help="With --sim: " + CELL_HELP),
     cell_file: CellFile = None,
     robot: Robot = None,
@@ -50,7 +53,7 @@ def evaluate(
     from .present import evaluation_table
 
     report = run_evaluation(run_dir, episodes, seed, sim, vision_error, progress=not json_out,
-                            cell=cell_choice(cell, cell_file, robot))
+                            cell=cell_choice(cell, cell_file, robot), task=task)
     show(report, json_out, lambda r: evaluation_table(r, f"{run_dir} on {r['env_id']}"))
 
 

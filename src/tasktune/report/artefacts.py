@@ -465,6 +465,8 @@ OTHER_REPORTS = [
      "tasktune bench seeds", paths.SEEDS / "seeds.png"),
     ("The assembly's difficulty order: what makes each insertion hard here", paths.DIFFICULTY_JSON,
      "tasktune bench difficulty", None),
+    ("The generalist insertion model on task files it never saw (the paper's future work)",
+     paths.RESULTS / "generalist.json", "tasktune bench generalist", None),
     ("Force recordings: wall time", paths.RECORDINGS_JSON, "tasktune bench record", None),
     ("The observable judge against the truth judge", paths.RESULTS / "judges.json", "tasktune bench judges", None),
     ("Transfer: PyBullet's answers in franka-sim (franky-sim's MuJoCo, through franky)",

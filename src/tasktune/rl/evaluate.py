@@ -14,7 +14,7 @@ from ..errors import TaskTuneError
 from ..optim.progress import track
 from . import registration  # noqa: F401  (the ids, for gym.make)
 from .hyperparams import Hyperparameters, from_file
-from .ids import SIM_TWINS
+from .ids import SIM_TWINS, TASK_FILE_IDS
 
 
 def model_path(run_dir: Path) -> Path:
@@ -58,22 +58,31 @@ def sim_twin(env_id: str) -> str:
 
 def evaluate(run_dir: Path, episodes: int = 100, seed: int = 12345, sim: bool = False,
              vision_error: bool | None = None, max_steps: int | None = None, progress: bool = False,
-             cell: str = "pybullet") -> dict[str, Any]:
+             cell: str = "pybullet", task: Path | None = None, per_episode: bool = False) -> dict[str, Any]:
     """A training run's model on fresh seeded episodes of its environment (or of its twin, every step
-    executed in `cell`)."""
+    executed in `cell`; a generalist's twin executes `task`, a task file, if given)."""
     agent, config = load_run(run_dir)
     env_id = sim_twin(config.env_id) if sim else config.env_id
     kwargs = dict(config.env_kwargs) | ({"cell": cell} if sim else {})
     if vision_error is not None:
         kwargs["vision_error"] = vision_error
+    if task is not None:
+        if not sim and sim_twin(env_id) in TASK_FILE_IDS:
+            raise TaskTuneError(f"--task {task}: a task file is executed in a cell: add --sim")
+        if env_id not in TASK_FILE_IDS:
+            raise TaskTuneError(f"--task: {run_dir} ({env_id}) knows only its own task; a task file is "
+                                f"executed by a generalist's simulator-backed env ({', '.join(TASK_FILE_IDS)}, "
+                                "with --sim)")
+        kwargs["task"] = str(task)
     report = evaluate_agent(agent, env_id, kwargs, max_steps or config.max_steps, episodes, seed, progress,
-                            where=str(run_dir))
-    return report | {"model": str(model_path(run_dir))}
+                            where=str(run_dir), per_episode=per_episode)
+    return report | {"model": str(model_path(run_dir))} | ({"task": str(task)} if task is not None else {})
 
 
 def evaluate_agent(agent, env_id: str, env_kwargs: dict[str, Any], max_steps: int, episodes: int, seed: int,
-                   progress: bool = False, where: str = "the model") -> dict[str, Any]:
-    """Any Stable-Baselines3 agent (ours, RL Zoo's) on `episodes` episodes seeded seed, seed + 1, ..."""
+                   progress: bool = False, where: str = "the model", per_episode: bool = False) -> dict[str, Any]:
+    """Any Stable-Baselines3 agent (ours, RL Zoo's) on `episodes` episodes seeded seed, seed + 1, ...;
+    `per_episode` also lists each episode's steps and success."""
     env = gym.make(env_id, max_episode_steps=max_steps, **env_kwargs)
     if env.observation_space.shape != agent.observation_space.shape:
         raise TaskTuneError(f"{where}: the model observes {agent.observation_space.shape}, "
@@ -96,7 +105,7 @@ def evaluate_agent(agent, env_id: str, env_kwargs: dict[str, Any], max_steps: in
         "step_cap": cap,
         "required_steps_median_counting_failures": float(np.median([s if ok else cap
                                                                     for s, ok in zip(steps, successes)])),
-    }
+    } | ({"steps": steps, "successes": successes} if per_episode else {})
 
 
 def run_episode(agent, env, seed: int | None = None) -> tuple[float, int, bool]:

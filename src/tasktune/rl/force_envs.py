@@ -168,6 +168,17 @@ class Simulated(CellBackend):
                         values[name] -= float(error @ axis_of(yaw, direction))
         return values
 
+def checked_task(field: ForceField, kind: str):
+    """The task a recording was made of, refused if the recording is of another kind or the task changed."""
+    if field.header.kind != kind:
+        raise TaskTuneError(f"{field.path}: a '{field.header.kind}' recording, this environment needs a '{kind}' one")
+    task = field.header.load_task()
+    if task.execution_hash != field.header.task_hash:
+        raise TaskTuneError(f"{field.path}: recorded on another version of the task {field.header.task} "
+                            "(its content hash differs): record it again")
+    return task
+
+
 class ForceEnv(gym.Env):
     """A force model's environment: a recording of the task's forces section and a backend."""
 
@@ -188,24 +199,16 @@ class ForceEnv(gym.Env):
         self.recording = Path(recording) if recording is not None else shipped_recording(self.task_name, kind)
         self.field = ForceField(self.recording)
         self._check(kind, source, distance_unit, success_level)
-        self.definition = self.field.header.load_task()
-        grid = self.field.grid
-        self.space = self.definition.space.subspace(grid.parameters)
-        self.nominal = self.space.to_vector(self.space.defaults)
-        spec = self.definition.spec.forces.recordings[self.field.header.kind]
-        frames = [self.frame_of(name) for name in grid.parameters]
-        self.error_objects = tuple(spec.errors or dict.fromkeys(f for f in frames if f is not None))
+        self.use(self.field, checked_task(self.field, kind))
         self.vision = bool(vision_error)
         self.reward_offset, self.distance_unit = float(reward_offset), float(distance_unit)
         self.history_length = int(history_length)
-        self._tcp_skills = self._skills_moved_by(grid.parameters)
         n = self.space.dim
         self.action_space = spaces.Box(-1.0, 1.0, (n,), dtype=np.float32)
         features = len(self.field.phases) * (6 * self.history_length + 1)
         self.memory = int(memory)  # earlier executions (parameters and features) also observed
         size = n + 3 * len(self._tcp_skills) + features + self.memory * (n + features)
         self.observation_space = spaces.Box(-FEATURE_LIMIT, FEATURE_LIMIT, (size,), dtype=np.float32)
-        self.correct = self.field.success_centre()  # where, relative to nominal, the task truly succeeds
         self.params = self.nominal.copy()
         self.errors = {o: np.zeros(2) for o in self.error_objects}
         self.last_features = np.zeros(features, dtype=np.float32)
@@ -213,14 +216,20 @@ class ForceEnv(gym.Env):
         self.cell = Recorded(self, force_noise, source, success_level, success_radius) if cell is None else \
             Simulated(cell, render_mode == "rgb_array")
 
+    def use(self, field, definition) -> None:
+        """Execute `definition`, its force section framed as `field` records it (the parameters it tunes,
+        the objects its errors move, where it succeeds)."""
+        self.field, self.definition = field, definition
+        grid = field.grid
+        self.space = definition.space.subspace(grid.parameters)
+        self.nominal = self.space.to_vector(self.space.defaults)
+        spec = definition.spec.forces.recordings[field.header.kind]
+        frames = [self.frame_of(name) for name in grid.parameters]
+        self.error_objects = tuple(spec.errors or dict.fromkeys(f for f in frames if f is not None))
+        self._tcp_skills = self._skills_moved_by(grid.parameters)
+        self.correct = field.success_centre()  # where, relative to nominal, the task truly succeeds
+
     def _check(self, kind: str, source: str, distance_unit: float, success_level: float | None) -> None:
-        if self.field.header.kind != kind:
-            raise TaskTuneError(f"{self.recording}: a '{self.field.header.kind}' recording, this environment needs "
-                                f"a '{kind}' one")
-        task = self.field.header.load_task()
-        if task.execution_hash != self.field.header.task_hash:
-            raise TaskTuneError(f"{self.recording}: recorded on another version of the task "
-                                f"{self.field.header.task} (its content hash differs): record it again")
         if source not in ("joint", "composed") or (source == "composed" and kind != "peg-in-hole"):
             raise ValueError(f"source must be 'joint' (or 'composed' for peg-in-hole), got {source!r}")
         if not distance_unit > 0:

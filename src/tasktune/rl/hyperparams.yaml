@@ -84,3 +84,15 @@ assembly-lid-insertion:
   net_arch: [256, 256]
   action_noise_std: 0.1
   eval_freq: 2500
+
+# The generalist (rl/generic_force_env.py): round, square and hexagonal parts, 40-60 mm wide, 1.5-3 mm
+# of clearance per side, from 12 recordings of 400 points (`tasktune record generic-insertion`).
+# Insertion forces' settings (no memory, distances in metres): see `tasktune bench ablations --only
+# generalist-memory` for the assembly models' settings instead.
+generic-insertion-forces:
+  env_id: tasktune/GenericInsertionForces-v0
+  env_kwargs: {vision_error: true}
+  total_timesteps: 100000
+  net_arch: [256, 256]
+  action_noise_std: 0.1
+  eval_freq: 5000

@@ -7,6 +7,7 @@ from __future__ import annotations
 MAX_EPISODE_STEPS = 20  # every id's time limit (gym's max_episode_steps), the trainings' and evaluations'
 POSITION = "tasktune.rl.envs:PositionEnv"
 FORCES = "tasktune.rl.force_envs:ForceEnv"
+GENERIC_FORCES = "tasktune.rl.generic_force_env:GenericInsertionForcesEnv"
 FICTITIOUS: dict[str, tuple[str, dict]] = {
     "tasktune/Position-v0": (POSITION, {}),
     "tasktune/GenericPosition-v0": (POSITION, {"generic": True}),
@@ -16,7 +17,10 @@ FICTITIOUS: dict[str, tuple[str, dict]] = {
     "tasktune/ContainerInsertionForces-v0": (FORCES, {"kind": "container-insertion"}),
     "tasktune/HexagonInsertionForces-v0": (FORCES, {"kind": "hexagon-insertion"}),
     "tasktune/LidInsertionForces-v0": (FORCES, {"kind": "lid-insertion"}),
+    "tasktune/GenericInsertionForces-v0": (GENERIC_FORCES, {}),
 }
+# The ids whose simulator-backed twin executes a task file given as `task=` (`evaluate --sim --task`).
+TASK_FILE_IDS = ("tasktune/GenericInsertionForcesSim-v0",)
 
 
 def sim_id(env_id: str) -> str:
