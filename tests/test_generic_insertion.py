@@ -89,3 +89,40 @@ def test_evaluate_with_a_task_file_is_refused_where_it_cannot_run():
     assert_one_line_error(run_cli("evaluate", MODEL, "--task", path), "add --sim")
     assert_one_line_error(run_cli("evaluate", str(ROOT / "models" / "insertion-forces"), "--sim", "--task", path),
                           "--task", "knows only its own task")
+
+
+def test_record_generic_insertion_reads_the_complete_variants_and_resumes_an_interrupted_one(tmp_path):
+    """Eleven variants complete, one interrupted three points short: only those three are executed, and
+    they come out as the shipped recording has them (history-free executions)."""
+    import shutil
+
+    import h5py
+
+    from tasktune.rl.generic_insertion import recordings_dir
+
+    for path in training_recordings():
+        shutil.copy(path, tmp_path / path.name)
+    interrupted = tmp_path / training_recordings()[4].name
+    with h5py.File(interrupted, "r+") as f:
+        f["done"][[0, 57, 399]] = False
+    report = json_output(run_cli("record", "generic-insertion", "--out", str(tmp_path), "--json"))
+    executed = {Path(r["recording"]).name: r["executed"] for r in report["recordings"]}
+    assert executed == {p.name: 3 if p.name == interrupted.name else 0 for p in training_recordings()}
+    with h5py.File(interrupted, "r") as got, h5py.File(recordings_dir() / interrupted.name, "r") as shipped:
+        assert got["done"][:].all()
+        for name in ("forces/insertion", "outcome/success", "durations/insertion"):
+            assert np.array_equal(got[name][:], shipped[name][:]), name
+
+
+def test_as_an_optimizer_the_generalist_observes_the_part_it_tunes():
+    """`optimize TASK --action-model ACTION=models/generic-insertion-forces`: the run tells the model its task."""
+    from tasktune.rl.policy_optimizer import PolicyOptimizer
+
+    task = load_task(ROOT / "examples" / "generic-insertion" / "hexagon-55mm-2.5.yaml")
+    space = task.space.subspace(["insert.x", "insert.y"])
+    optimizer = PolicyOptimizer(space, space.to_vector(space.defaults), model=MODEL)
+    before = optimizer.env.observation_for(space.defaults, None)[-5:]
+    optimizer.for_task(task)
+    after = optimizer.env.observation_for(space.defaults, None)[-5:]
+    assert np.array_equal(after, Fit.of(task, 0, "").descriptor()) and not np.array_equal(before, after)
+    optimizer.close()

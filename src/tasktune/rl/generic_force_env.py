@@ -65,21 +65,29 @@ class GenericInsertionForcesEnv(ForceEnv):
         paths = [Path(p) for p in recordings] if recordings else training_recordings()
         super().__init__(KIND, recording=paths[0], cell=cell, **options)
         fields = [self.field] + [ForceField(p) for p in paths[1:]]
-        self.pooled = PooledScales(fields)
+        self.pooled, self.known_limit = PooledScales(fields), self.field.grid.limit
         self.variants = [(field, checked_task(field, KIND)) for field in fields]
         self.simulated_fields = fields
+        if task is not None and cell is None:
+            raise TaskTuneError(f"task {task}: a task file without a recording is executed in a cell "
+                                "(tasktune/GenericInsertionForcesSim-v0, or `evaluate --sim`)")
         if task is not None:
-            if cell is None:
-                raise TaskTuneError(f"task {task}: a task file without a recording is executed in a cell "
-                                    "(tasktune/GenericInsertionForcesSim-v0, or `evaluate --sim`)")
-            definition = load_task(task)
-            self.variants = [(TaskFrame(definition, str(task), self.field.grid.limit, self.pooled.phases), definition)]
-        self.fits = [Fit.of(definition, field.header.action, str(field.path)) for field, definition in self.variants]
-        self.fit = self.fits[0]
-        self.use(*self.variants[0])
+            self.use_task(load_task(task), str(task))
+        else:
+            self._use_variants(self.variants)
         low, high = self.observation_space.low[0], self.observation_space.high[0]
         self.observation_space = spaces.Box(low, high, (self.observation_space.shape[0] + DESCRIPTOR_SIZE,),
                                             dtype=np.float32)
+
+    def use_task(self, definition, where: str) -> None:
+        """Every episode (and every observation) is of this task's insertion, recorded or not."""
+        self._use_variants([(TaskFrame(definition, where, self.known_limit, self.pooled.phases), definition)])
+
+    def _use_variants(self, variants) -> None:
+        self.variants = variants
+        self.fits = [Fit.of(definition, field.header.action, str(field.path)) for field, definition in variants]
+        self.fit = self.fits[0]
+        self.use(*variants[0])
 
     def sample_episode(self) -> None:
         """A variant drawn uniformly, then its errors as the Insertion forces env draws them."""

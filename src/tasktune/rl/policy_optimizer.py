@@ -44,6 +44,12 @@ class PolicyOptimizer(Optimizer):
         self.current = self.start.copy()
         self.last_forces = None
 
+    def for_task(self, task) -> None:
+        """A generalist model observes the part it tunes: its environment is told the task (the others know
+        only their own)."""
+        if hasattr(self.env, "use_task"):
+            self.env.use_task(task, task.name)
+
     def _ask(self, n):
         values = self.space.to_dict(self.current)
         observation = self.env.observation_for(values, self.last_forces)
