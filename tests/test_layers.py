@@ -64,4 +64,4 @@ def test_the_task_file_layer_is_light():
 def test_gymnasium_finds_every_id_whichever_is_imported_first():
     for code in ("import gymnasium as gym, tasktune", "import tasktune, gymnasium as gym"):
         found = _run(code + "; print(all(i in gym.registry for i in tasktune.ENV_IDS), len(tasktune.ENV_IDS))")
-        assert found == "True 16", code
+        assert found == "True 18", code

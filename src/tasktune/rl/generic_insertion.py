@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import TaskTuneError
+from ..forces.recording import record, summarize
 from ..spec.loader import TaskDefinition, load_task
 from ..spec.schema import object_half_width, outside_profile, radial_clearance
 
@@ -97,8 +98,6 @@ class Fit:
 def record_variants(directory: Path | None = None, **options) -> dict:
     """`tasktune record generic-insertion`: every training variant's recording that is not complete in
     `directory` (default: the package's), an interrupted one resumed."""
-    from ..forces.recording import record, summarize
-
     directory = directory or recordings_dir()
     summaries = []
     for variant in TRAINING_VARIANTS:
