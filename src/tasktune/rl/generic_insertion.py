@@ -1,7 +1,8 @@
 """The generalist insertion model's task variants: the built-in peg-in-hole with its peg and hole
-replaced by a round, square or hexagonal part of a sampled width and clearance (task-file overrides,
-so a recording's header rebuilds its variant), and what the model observes of a variant: its profile,
-width and clearance, read from any task's geometry, a task file it never saw included."""
+replaced by a round, square or hexagonal part at both ends of the trained widths and clearances (a
+2 x 2 design per profile, so that held-out sizes lie inside it; task-file overrides, so a recording's
+header rebuilds its variant), and what the model observes of a variant: its profile, width and
+clearance, read from any task's geometry, a task file it never saw included."""
 
 from __future__ import annotations
 
