@@ -61,7 +61,7 @@ def evaluate(run_dir: Path, episodes: int = 100, seed: int = 12345, sim: bool = 
              cell: str = "pybullet", task: Path | None = None, per_episode: bool = False) -> dict[str, Any]:
     """A training run's model on fresh seeded episodes of its environment (or of its twin, every step
     executed in `cell`; a generalist's twin executes `task`, a task file, if given)."""
-    agent, config = load_run(run_dir)
+    config = load_config(run_dir)  # the options are checked before the model loads
     env_id = sim_twin(config.env_id) if sim else config.env_id
     kwargs = dict(config.env_kwargs) | ({"cell": cell} if sim else {})
     if vision_error is not None:
@@ -74,6 +74,7 @@ def evaluate(run_dir: Path, episodes: int = 100, seed: int = 12345, sim: bool = 
                                 f"executed by a generalist's simulator-backed env ({', '.join(TASK_FILE_IDS)}, "
                                 "with --sim)")
         kwargs["task"] = str(task)
+    agent, _ = load_run(run_dir)
     report = evaluate_agent(agent, env_id, kwargs, max_steps or config.max_steps, episodes, seed, progress,
                             where=str(run_dir), per_episode=per_episode)
     return report | {"model": str(model_path(run_dir))} | ({"task": str(task)} if task is not None else {})
