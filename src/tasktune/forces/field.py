@@ -24,6 +24,11 @@ class Lookup:
     in_known_range: bool
 
 
+def within(offset, limit: float) -> bool:
+    """Every axis of `offset` within +-limit (a recording's known range is the cube within its grid)."""
+    return bool(np.all(np.abs(np.asarray(offset, dtype=float)) <= limit + 1e-12))
+
+
 class ForceField:
     def __init__(self, path: Path):
         self.path = Path(path)
@@ -54,7 +59,7 @@ class ForceField:
         return self.header.grid
 
     def in_known_range(self, offset) -> bool:
-        return bool(np.all(np.abs(np.asarray(offset, dtype=float)) <= self.grid.limit + 1e-12))
+        return within(offset, self.grid.limit)
 
     def __call__(self, offset) -> Lookup:
         offset = np.asarray(offset, dtype=float).reshape(-1)

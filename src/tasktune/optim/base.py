@@ -110,6 +110,9 @@ class Optimizer(ABC):
         """True once it has nothing more to propose (the programmed parameters, executed): the run ends."""
         return False
 
+    def for_task(self, task) -> None:
+        """Told the task it tunes before its first ask; only a model that generalizes across tasks needs it."""
+
     @classmethod
     def parallel_options(cls, workers: int, dim: int) -> dict[str, Any]:
         """Options that let `workers` executions run at once (a CMA-ES population, say)."""

@@ -278,8 +278,7 @@ class Optimization:
         start = space.to_vector(params)
         seed = self.spec.seed + (action or 0) + 100 * len(self.records)
         optimizer = make_optimizer(phase.optimizer, space, start, seed, self.spec.batch, **phase.options)
-        if hasattr(optimizer, "for_task"):  # a model that generalizes is told which task it tunes
-            optimizer.for_task(self.task)
+        optimizer.for_task(self.task)
         if action is not None:
             horizontal = horizontal_offsets(self.task.spec, action)
             optimizer.horizontal = np.array([n in horizontal for n in names], dtype=bool)

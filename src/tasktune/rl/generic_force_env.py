@@ -18,7 +18,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ..errors import TaskTuneError
-from ..forces.field import ForceField
+from ..forces.field import ForceField, within
 from ..forces.recording import Header
 from ..spec.loader import load_task
 from .force_envs import FEATURE_LIMIT, ForceEnv, checked_task, wrench_features
@@ -51,7 +51,7 @@ class TaskFrame:
         return self.header.grid
 
     def in_known_range(self, offset) -> bool:
-        return bool(np.all(np.abs(np.asarray(offset, dtype=float)) <= self.limit + 1e-12))
+        return within(offset, self.limit)
 
     def success_centre(self) -> np.ndarray:
         return np.zeros(len(self.grid.parameters))  # unrecorded: the nominal insertion
@@ -66,8 +66,8 @@ class GenericInsertionForcesEnv(ForceEnv):
         super().__init__(KIND, recording=paths[0], cell=cell, **options)
         fields = [self.field] + [ForceField(p) for p in paths[1:]]
         self.pooled, self.known_limit = PooledScales(fields), self.field.grid.limit
-        self.variants = [(field, checked_task(field, KIND)) for field in fields]
-        self.simulated_fields = fields
+        self.training_fields = fields
+        self.variants = [(self.field, self.definition)] + [(f, checked_task(f, KIND)) for f in fields[1:]]
         if task is not None and cell is None:
             raise TaskTuneError(f"task {task}: a task file without a recording is executed in a cell "
                                 "(tasktune/GenericInsertionForcesSim-v0, or `evaluate --sim`)")
@@ -86,15 +86,16 @@ class GenericInsertionForcesEnv(ForceEnv):
     def _use_variants(self, variants) -> None:
         self.variants = variants
         self.fits = [Fit.of(definition, field.header.action, str(field.path)) for field, definition in variants]
-        self.fit = self.fits[0]
-        self.use(*variants[0])
+        self._select(0)
+
+    def _select(self, index: int) -> None:
+        self.use(*self.variants[index])
+        self.fit = self.fits[index]
 
     def sample_episode(self) -> None:
         """A variant drawn uniformly, then its errors as the Insertion forces env draws them."""
         if len(self.variants) > 1:
-            index = int(self.np_random.integers(len(self.variants)))
-            self.use(*self.variants[index])
-            self.fit = self.fits[index]
+            self._select(int(self.np_random.integers(len(self.variants))))
         super().sample_episode()
 
     def features(self, histories: dict, durations: dict) -> np.ndarray:
@@ -105,7 +106,7 @@ class GenericInsertionForcesEnv(ForceEnv):
         return np.concatenate([super().observe(), self.fit.descriptor()]).astype(np.float32)
 
     def simulation_cost(self) -> dict:
-        fields = self.simulated_fields
+        fields = self.training_fields
         points = sum(f.grid.size for f in fields)
         return {"source": f"{len(fields)} recordings of generic-insertion variants ({points} PyBullet executions)",
                 "simulation_time_s": round(sum(f.simulation_time_s for f in fields), 1)}

@@ -103,10 +103,11 @@ def record_variants(directory: Path | None = None, **options) -> dict:
     summaries = []
     for variant in TRAINING_VARIANTS:
         path = directory / f"{variant.name}.h5"
-        if path.is_file() and (done := summarize(path))["complete"]:
+        started = path.is_file()
+        if started and (done := summarize(path))["complete"]:
             summaries.append(done | {"executed": 0, "session_wall_time_s": 0.0, "workers": 0})
             continue
-        summaries.append(record(KIND, BASE_TASK, path, resume=path.is_file(), overrides=[] if path.is_file()
-                                else variant.overrides(), **options))
+        summaries.append(record(KIND, BASE_TASK, path, resume=started,
+                                overrides=[] if started else variant.overrides(), **options))
     return {"directory": str(directory), "recordings": summaries,
             "simulation_time_s": round(sum(s["simulation_time_s"] for s in summaries), 1)}
