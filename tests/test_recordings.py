@@ -68,7 +68,7 @@ def test_an_offset_is_the_true_object_moved_with_the_commanded_path_unchanged():
 def test_the_recording_holds_every_point_with_its_outcome_and_attributes(serial):
     with h5py.File(serial, "r") as f:
         assert f["done"][:].all() and f["forces/insertion"].shape == (25, 64, 6)
-        assert f["forces/insertion"].chunks == (1, 64, 6)
+        assert f["forces/insertion"].chunks == (25, 64, 6)  # complete: compacted into blocks of points
         assert f.attrs["kind"] == "insertion" and f.attrs["task_hash"] == load_task("peg-in-hole", SMALL).content_hash
         assert f.attrs["sample_rate"] == 60.0 and f.attrs["tasktune_version"]
         centre = 12  # offsets (0, 0) of the 5 x 5 grid
@@ -94,6 +94,8 @@ def test_a_recording_killed_with_sigkill_resumes_to_the_same_file(serial, tmp_pa
     # niced: on a busy machine the recording must not race past the 8 points this process polls for
     kill_when(["record", "insertion", "--set", SMALL[0], "--out", str(killed), "--json"], lambda: done() >= 8)
     assert 8 <= done() < 25
+    with h5py.File(killed, "r", libver="latest", swmr=True) as f:
+        assert f["forces/insertion"].chunks == (1, 64, 6)  # while recording, a point per chunk
     resumed = json_output(tasktune("record", "--resume", str(killed), "--json"))
     assert resumed["complete"] and resumed["executed"] < 25 - 7
     assert_same_recording(serial, killed)

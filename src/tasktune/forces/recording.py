@@ -110,7 +110,13 @@ class Header:
             raise TaskTuneError(f"{where}: not a tasktune recording (attribute {exc} is missing or malformed)") from None
 
 
-def _create(path: Path, header: Header):
+# A recording being written keeps each point in its own chunk, so a killed writer loses at most the
+# point it was writing; a complete one is compacted to blocks of points, which gzip compresses far
+# better (neighbouring points feel alike: the shipped recordings went from 14 to 3 MB).
+ROWS_WHILE_RECORDING, ROWS_WHEN_COMPLETE = 1, 64
+
+
+def _create(path: Path, header: Header, rows: int = ROWS_WHILE_RECORDING):
     h5py = _h5py()
     n, length = header.grid.size, header.length
     f = h5py.File(path, "w", libver="latest")
@@ -123,7 +129,7 @@ def _create(path: Path, header: Header):
     f.create_dataset("outcome/failure", (n,), dtype=h5py.string_dtype(), chunks=(min(n, 256),))
     for phase in header.phases:
         # half precision (0.05 % of the value, far below the sensor noise the models are trained with)
-        f.create_dataset(f"forces/{phase}", (n, length, 6), dtype="f2", chunks=(1, length, 6),
+        f.create_dataset(f"forces/{phase}", (n, length, 6), dtype="f2", chunks=(min(n, rows), length, 6),
                          compression="gzip", compression_opts=9, shuffle=True)
         f.create_dataset(f"durations/{phase}", (n,), dtype="f4", chunks=(min(n, 256),))
     f.attrs.update(header.attrs())
@@ -157,9 +163,10 @@ def read_header(f, where: str) -> Header:
 class Writer:
     """Appends executed grid points to a recording; every point is on disk before it counts as done."""
 
-    def __init__(self, path: Path, header: Header, carried: dict[str, np.ndarray] | None = None):
+    def __init__(self, path: Path, header: Header, carried: dict[str, np.ndarray] | None = None,
+                 rows: int = ROWS_WHILE_RECORDING):
         self.path, self.header = path, header
-        self.file = _create(path, header)
+        self.file = _create(path, header, rows)
         if carried is not None:  # the complete points of an interrupted file
             for name, values in carried.items():
                 self.file[name][...] = values
@@ -215,6 +222,14 @@ def _carry_over(path: Path) -> tuple[Header, dict[str, np.ndarray]]:
         return header, carried
 
 
+def compact(path: Path) -> None:
+    """Rewrite a recording with its points in blocks (ROWS_WHEN_COMPLETE), the same data."""
+    header, carried = _carry_over(path)
+    tmp = path.with_name(path.name + ".tmp")
+    Writer(tmp, header, carried, rows=ROWS_WHEN_COMPLETE).close()
+    os.replace(tmp, path)
+
+
 def _start(kind: str | None, task_name: str, out: Path, resume: bool, overrides: list[str]) -> tuple:
     """The task, header and writer of a new recording, or of an interrupted one rewritten to go on."""
     if resume:
@@ -268,9 +283,12 @@ def record(kind: str | None, task_name: str, out: Path, *, resume: bool = False,
                     indices = todo[start: start + batch]
                     writer.write(indices, list(islice(evaluations, len(indices))))
                     bar.advance(job, len(indices))
+        complete = bool(writer.done().all())
     finally:
         evaluator.close()
         writer.close()
+    if complete:
+        compact(out)
     return summarize(out) | {"session_wall_time_s": round(time.perf_counter() - started, 1),
                              "executed": len(todo), "workers": evaluator.workers}
 
