@@ -1,0 +1,23 @@
+model: generic-position
+env_id: tasktune/GenericPosition-v0
+env_kwargs:
+  vision_error: false
+seed: 1
+total_timesteps: 200000
+max_steps: 20
+learning_rate: 0.001
+buffer_size: 200000
+learning_starts: 1000
+batch_size: 256
+tau: 0.005
+gamma: 0.9
+train_freq: 1
+gradient_steps: 1
+policy_delay: 2
+action_noise_std: 0.2
+net_arch:
+- 128
+- 128
+eval_freq: 20000
+eval_episodes: 100
+torch_threads: 1
