@@ -8,20 +8,21 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import pytest
 
 from tasktune.bench.baselines import policies_on, run_baselines
-from tasktune.rl.baselines import RandomPolicy, ZeroPolicy
+from tasktune.rl.baselines import NearestRecordedPolicy, RandomPolicy, ZeroPolicy
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_the_baselines_act_as_their_names_say():
     env = gym.make("tasktune/Position-v0")
-    zero = ZeroPolicy(env.observation_space, env.action_space)
+    zero = ZeroPolicy(env)
     assert np.array_equal(zero.predict(env.observation_space.sample())[0], np.zeros(env.action_space.shape))
-    draws = [RandomPolicy(env.observation_space, env.action_space, seed=4).predict(None)[0] for _ in range(2)]
+    draws = [RandomPolicy(env, seed=4).predict(None)[0] for _ in range(2)]
     assert np.array_equal(draws[0], draws[1])  # seeded: the same first draw
-    policy = RandomPolicy(env.observation_space, env.action_space, seed=4)
+    policy = RandomPolicy(env, seed=4)
     actions = np.array([policy.predict(None)[0] for _ in range(200)])
     assert env.action_space.contains(actions[0]) and np.all(actions >= env.action_space.low)
     uniform = (env.action_space.high - env.action_space.low) / np.sqrt(12)  # a uniform draw's spread
@@ -40,3 +41,93 @@ def test_the_position_model_beats_what_its_environment_gives_away(tmp_path):
                            progress=False)
     assert json.loads((tmp_path / "b.json").read_text())["rows"][0]["zero_success_rate"] == 0.0
     assert "| position | no | 100 % (1) | 0 % |" in report["markdown"]
+
+
+def hexagon_at(offset, **kwargs):
+    """The hexagon's insertion env with the part `offset` (m) from where it seats, and its first look."""
+    env = gym.make("tasktune/HexagonInsertionForces-v0", vision_error=False, **kwargs)
+    obs, info = env.reset(seed=0, options={"params": dict(zip(env.unwrapped.space.names, offset)),
+                                           "errors": {"container": (0.0, 0.0)}})
+    assert np.allclose(info["offset"], offset)
+    return env, obs
+
+
+def test_the_recording_read_backwards_finds_a_recorded_offset_and_corrects_it():
+    """Noise-free, at one of the recording's points, the nearest recorded history is that point's own: the
+    proposal moves the hexagon onto the recorded success centre, where the recording says it seats. A
+    point 2 mm away is another proposal: the lookup reads the forces, not the parameters."""
+    offset = np.array([0.0065, -0.0035])
+    env, obs = hexagon_at(offset, force_noise=None)
+    policy = NearestRecordedPolicy(env)
+    action = policy.predict(obs)[0]
+    assert np.allclose(action * env.unwrapped.space.delta_max, env.unwrapped.correct - offset, atol=1e-9)
+    _, _, terminated, _, info = env.step(action)
+    assert terminated and info["is_success"]
+    other, other_obs = hexagon_at(offset + [0.002, 0.0], force_noise=None)
+    assert not np.allclose(policy.predict(other_obs)[0], action)
+    assert np.array_equal(policy.predict(obs)[0], action)  # it keeps no state between calls
+    for e in (env, other):
+        e.close()
+
+
+def test_the_recording_read_backwards_seats_the_hexagon_in_pybullet():
+    """In PyBullet (the twin executes the assembly up to the hexagon), 6.5 mm off along x: the first look's
+    forces are matched to the recording, and the second execution seats the part."""
+    sim = gym.make("tasktune/HexagonInsertionForcesSim-v0", vision_error=False)
+    obs, _ = sim.reset(seed=0, options={"params": {"hexagon.insert.x": 0.0065, "hexagon.insert.y": -0.0035},
+                                        "errors": {"container": (0.0, 0.0)}})
+    _, _, terminated, _, info = sim.step(NearestRecordedPolicy(sim).predict(obs)[0])
+    assert terminated and info["is_success"] and np.linalg.norm(info["offset"]) < 0.001
+    sim.close()
+
+
+def test_the_recording_read_backwards_needs_one_recording():
+    """Where there is no recording to read (Position) or one per episode (the generalist), it is refused,
+    in one line when named as an optimizer."""
+    from tasktune.errors import TaskTuneError
+    from tasktune.rl.policy_optimizer import NearestRecordedOptimizer
+    from tasktune.spec.loader import load_task
+
+    for env_id in ("tasktune/Position-v0", "tasktune/GenericInsertionForces-v0"):
+        with pytest.raises(ValueError, match="one recording"):
+            NearestRecordedPolicy(gym.make(env_id))
+    space = load_task("peg-in-hole").space
+    with pytest.raises(TaskTuneError, match="nearest@generic-insertion-forces: .*one recording"):
+        NearestRecordedOptimizer(space, space.to_vector(space.defaults), model="generic-insertion-forces")
+
+
+def test_bench_baselines_sets_the_recording_read_backwards_beside_the_model_in_pybullet(tmp_path):
+    """The fictitious rows give the nearest recorded history for force models only; with `sim`, it runs in
+    PyBullet on the very episodes rl.json measured the model on (their count read from there)."""
+    measured = json.loads((ROOT / "benchmarks/results/rl.json").read_text())
+    row = next(r for r in measured["models"] if r["model"] == "insertion-forces") | {"sim_episodes": 2}
+    (tmp_path / "rl.json").write_text(json.dumps({"models": [row]}))
+    report = run_baselines(episodes=5, models=("position", "insertion-forces"), root=ROOT / "models",
+                           out=tmp_path / "b.json", progress=False, sim=True, measured=tmp_path / "rl.json")
+    fictitious = {(r["model"], r["vision_error"]): r for r in report["rows"]}
+    assert "nearest_success_rate" not in fictitious[("position", False)]
+    assert fictitious[("insertion-forces", True)]["nearest_success_rate"] >= 0.8
+    [sim] = report["pybullet"]
+    assert sim["model"] == "insertion-forces" and sim["episodes"] == 2 == sim["nearest"]["episodes"]
+    assert sim["trained_model"]["success_rate"] == row["sim_success_rate"]
+    assert sim["nearest"]["env_id"] == "tasktune/InsertionForcesSim-v0" and sim["nearest"]["seed"] == 12345
+    assert "| insertion-forces | 2 |" in report["markdown"] and "| position | no | 100 % (1) | 0 % |" in report["markdown"]
+
+
+def test_the_recording_read_backwards_tunes_a_whole_peg_in_hole():
+    """`nearest@peg-in-hole-forces~2+bobyqa:stages` on Table 3's first scenario: the lookup proposes from
+    each execution's forces until it stalls, BOBYQA goes on from its best, and the peg is inserted."""
+    from tasktune.optim.plan import action_warm_starts, parse_entry, plan
+    from tasktune.optim.session import optimize
+    from tasktune.spec.loader import load_task
+    from tasktune.spec.scenario import scenarios
+
+    task = load_task("peg-in-hole")
+    spec = plan(task, "peg-in-hole", parse_entry("nearest@peg-in-hole-forces~2+bobyqa:stages"),
+                scenarios(task, 1, 2024)[0], seed=0, budget=30)
+    summary = optimize(spec, task)
+    assert summary.success and summary.records[-1].trial.inserted
+    assert summary.records[1].optimizer == "nearest"
+    phases = action_warm_starts({"close_lid": "nearest@assembly-lid-insertion", "place_hexagon": "models/x"})
+    assert (phases["close_lid"].optimizer, phases["close_lid"].options) == ("nearest", {"model": "assembly-lid-insertion"})
+    assert (phases["place_hexagon"].optimizer, phases["place_hexagon"].options) == ("rl", {"model": "models/x"})

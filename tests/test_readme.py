@@ -12,8 +12,18 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 
 
-def table_lines(markdown: str) -> list[str]:
-    return [line for line in markdown.splitlines() if line.startswith("|")]
+def tables(markdown: str) -> list[list[str]]:
+    """Each table of a Markdown text: its consecutive '|' lines."""
+    found: list[list[str]] = []
+    previous = False
+    for line in markdown.splitlines():
+        row = line.startswith("|")
+        if row and not previous:
+            found.append([])
+        if row:
+            found[-1].append(line)
+        previous = row
+    return found
 
 
 ARTEFACTS = {
@@ -34,9 +44,10 @@ ARTEFACTS = {
 
 @pytest.mark.parametrize("name", ARTEFACTS)
 def test_a_measured_table_in_the_readme_is_its_artefact_s(name):
-    expected = table_lines(ARTEFACTS[name]())
+    found = tables(ARTEFACTS[name]())
     readme = (ROOT / "README.md").read_text().splitlines()
-    assert expected, f"{name}: its artefact has no table"
-    starts = [i for i, line in enumerate(readme) if line == expected[0]]
-    assert any(readme[i:i + len(expected)] == expected for i in starts), \
-        f"{name}: the README's copy differs from its artefact (paste the artefact's table again)"
+    assert found, f"{name}: its artefact has no table"
+    for k, expected in enumerate(found):
+        starts = [i for i, line in enumerate(readme) if line == expected[0]]
+        assert any(readme[i:i + len(expected)] == expected for i in starts), \
+            f"{name}: the README's copy of its table {k + 1} differs from its artefact (paste it again)"

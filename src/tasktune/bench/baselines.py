@@ -1,6 +1,8 @@
 """`tasktune bench baselines`: every shipped model's environment under policies that learned nothing
-(the zero action, uniform random actions) beside the model itself, on the same seeded episodes, so that
-a model's success rate reads against what its environment gives away."""
+(the zero action, uniform random actions, and for a force model its recording read backwards) beside
+the model itself, on the same seeded episodes, so that a model's success rate reads against what its
+environment gives away. With `sim`, the recording read backwards also executes in PyBullet, on the very
+episodes `bench rl` measured each force model on there (the same seeds and count, read from rl.json)."""
 
 from __future__ import annotations
 
@@ -9,15 +11,18 @@ from pathlib import Path
 
 import gymnasium as gym
 
+from ..errors import TaskTuneError
 from ..optim.progress import progress_bar
 from ..paths import MODELS, RESULTS
-from ..rl.baselines import BASELINES
-from ..rl.evaluate import evaluate_agent, load_config, load_run
-from .intervals import percent
+from ..rl.baselines import BASELINES, NearestRecordedPolicy
+from ..rl.evaluate import evaluate_agent, load_config, load_run, sim_twin
+from ..rl.force_envs import ForceEnv
+from .intervals import percent, rate_cell
 
 MODEL_NAMES = ("position", "generic-position", "grasp-forces", "insertion-forces", "peg-in-hole-forces",
                "assembly-container-insertion", "assembly-hexagon-insertion", "assembly-lid-insertion")
-SEED = 12345  # the models' own evaluation seed (rl.evaluate)
+SEED = 12345  # the models' own evaluation seed (rl.evaluate), in PyBullet too (bench rl)
+NEAREST = "nearest"
 
 
 def policies_on(run_dir: Path, episodes: int, vision_error: bool) -> dict:
@@ -25,19 +30,40 @@ def policies_on(run_dir: Path, episodes: int, vision_error: bool) -> dict:
     config = load_config(run_dir)
     kwargs = dict(config.env_kwargs) | {"vision_error": vision_error}
     probe = gym.make(config.env_id, **kwargs)
-    observation_space, action_space = probe.observation_space, probe.action_space
+    agents = {"model": load_run(run_dir)[0]} | {name: make(probe, SEED) for name, make in BASELINES.items()}
+    if isinstance(probe.unwrapped, ForceEnv):
+        agents[NEAREST] = NearestRecordedPolicy(probe)
+    results = {name: evaluate_agent(agent, config.env_id, kwargs, config.max_steps, episodes, SEED, where=str(run_dir))
+               for name, agent in agents.items()}
     probe.close()
-    agents = {"model": load_run(run_dir)[0]} | {name: make(observation_space, action_space, SEED)
-                                                for name, make in BASELINES.items()}
-    return {name: evaluate_agent(agent, config.env_id, kwargs, config.max_steps, episodes, SEED, where=str(run_dir))
-            for name, agent in agents.items()}
+    return results
+
+
+def nearest_in_pybullet(run_dir: Path, measured: dict, progress: bool = False) -> dict:
+    """The recording read backwards in the model's PyBullet twin, on the episodes `measured` (the model's
+    rl.json row) was measured on, beside the model's figures there."""
+    config = load_config(run_dir)
+    env_id, kwargs = sim_twin(config.env_id), dict(config.env_kwargs) | {"cell": "pybullet"}
+    env = gym.make(env_id, **kwargs)
+    try:
+        nearest = evaluate_agent(NearestRecordedPolicy(env), env_id, kwargs, config.max_steps,
+                                 measured["sim_episodes"], SEED, progress, where=str(run_dir))
+    finally:
+        env.close()
+    model = {key: measured[f"sim_{key}"] for key in ("success_rate", "required_steps_median", "required_steps_max",
+                                                    "required_steps_median_counting_failures")}
+    model["success_rate_within_5"] = measured["sim_success_within_5"]
+    return {"model": run_dir.name, "env_id": env_id, "episodes": measured["sim_episodes"], "seed": SEED,
+            "vision_error": nearest["vision_error"], "trained_model": model, NEAREST: nearest}
 
 
 def run_baselines(episodes: int = 200, models: tuple[str, ...] = MODEL_NAMES, root: Path = MODELS,
-                  out: Path = RESULTS / "baselines.json", progress: bool = True) -> dict:
-    rows = []
+                  out: Path = RESULTS / "baselines.json", progress: bool = True, sim: bool = False,
+                  measured: Path = RESULTS / "rl.json") -> dict:
+    rows, sim_rows = [], []
+    in_pybullet = _pybullet_measurements(measured, models, root) if sim else {}
     with progress_bar("{task.description}", progress) as bar:
-        job = bar.add_task("models x vision error", total=2 * len(models))
+        job = bar.add_task("models x vision error", total=2 * len(models) + len(in_pybullet))
         for name in models:
             for vision in (False, True):
                 results = policies_on(root / name, episodes, vision)
@@ -46,25 +72,69 @@ def run_baselines(episodes: int = 200, models: tuple[str, ...] = MODEL_NAMES, ro
                              **{f"{policy}_required_steps_median": r["required_steps_median"]
                                 for policy, r in results.items()}})
                 bar.advance(job)
-    report = {"episodes": episodes, "seed": SEED, "rows": rows}
+        for name, row in in_pybullet.items():
+            sim_rows.append(nearest_in_pybullet(root / name, row))
+            bar.advance(job)
+    report = {"episodes": episodes, "seed": SEED, "rows": rows} | ({"pybullet": sim_rows} if sim else {})
     report["markdown"] = markdown(report)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(report, indent=2))
     return report
 
 
-def _cell(rate: float, steps: float | None) -> str:
-    """'42 % (4)'; one episode in 200 is '0.5 %', not '0 %'."""
+def _pybullet_measurements(measured: Path, models: tuple[str, ...], root: Path) -> dict[str, dict]:
+    """The rl.json rows of the force models among `models` that were measured in PyBullet."""
+    if not measured.is_file():
+        raise TaskTuneError(f"{measured}: no such file (the models' PyBullet figures: `tasktune bench rl`)")
+    rows = {r["model"]: r for r in json.loads(measured.read_text())["models"]}
+    return {n: rows[n] for n in models if "sim_success_rate" in rows.get(n, {}) and _is_force_model(root / n)}
+
+
+def _is_force_model(run_dir: Path) -> bool:
+    env = gym.make(load_config(run_dir).env_id)
+    try:
+        return isinstance(env.unwrapped, ForceEnv)
+    finally:
+        env.close()
+
+
+def _cell(rate: float | None, steps: float | None) -> str:
+    """'42 % (4)'; one episode in 200 is '0.5 %', not '0 %'; '-' where the policy does not apply."""
+    if rate is None:
+        return "-"
     return percent(rate) + ("" if steps is None else f" ({steps:g})")
+
+
+def _pybullet_cell(r: dict, episodes: int) -> str:
+    """'99 % [95, 100], median 2 (2 counting failures), max 9, 97 % within 5'."""
+    return (f"{rate_cell(r['success_rate'], episodes)}, median {_steps(r['required_steps_median'])} "
+            f"({r['required_steps_median_counting_failures']:g} counting failures), max {r['required_steps_max']}, "
+            f"{percent(r['success_rate_within_5'])} within 5")
+
+
+def _steps(value: float | None) -> str:
+    return "-" if value is None else f"{value:g}"
 
 
 def markdown(report: dict) -> str:
     lines = [f"Each model's fictitious environment, {report['episodes']} seeded episodes per policy (the same "
-             "episodes for each): success rate (median required steps of the successful episodes).", "",
-             "| model | vision error | trained model | zero action | random actions |", "|---|---|---|---|---|"]
+             "episodes for each): success rate (median required steps of the successful episodes, the first look "
+             "counted). The nearest recorded history is a force model's recording read backwards: the recorded "
+             "point whose noise-free features are nearest to those observed is taken for the offset, and the move "
+             "to the recorded success is proposed (no training).", "",
+             "| model | vision error | trained model | zero action | random actions | nearest recorded history |",
+             "|---|---|---|---|---|---|"]
     for r in report["rows"]:
         lines.append(f"| {r['model']} | {'yes' if r['vision_error'] else 'no'} | "
-                     f"{_cell(r['model_success_rate'], r['model_required_steps_median'])} | "
-                     f"{_cell(r['zero_success_rate'], r['zero_required_steps_median'])} | "
-                     f"{_cell(r['random_success_rate'], r['random_required_steps_median'])} |")
+                     + " | ".join(_cell(r.get(f"{p}_success_rate"), r.get(f"{p}_required_steps_median"))
+                                  for p in ("model", "zero", "random", NEAREST)) + " |")
+    if report.get("pybullet"):
+        lines += ["", "In PyBullet (each model's simulator-backed twin, vision errors), on the episodes `tasktune "
+                  "bench rl` measured the model on (rl.json: the same seeds): the trained model and the nearest "
+                  "recorded history. Success with its Wilson 95 % interval; required steps of the successes, and "
+                  "with every failure counted at the episode cap.", "",
+                  "| model | episodes | trained model | nearest recorded history |", "|---|---|---|---|"]
+        for r in report["pybullet"]:
+            lines.append(f"| {r['model']} | {r['episodes']} | {_pybullet_cell(r['trained_model'], r['episodes'])} | "
+                         f"{_pybullet_cell(r[NEAREST], r['episodes'])} |")
     return "\n".join(lines)

@@ -64,7 +64,8 @@ def bench_optimizers(
     workers: int = typer.Option(2, "--workers", min=1, help="Optimization processes run in parallel."),
     out: Optional[Path] = typer.Option(None, "--out", callback=output_directory, help="Where the CSV, table and plot "
                                        "go (default benchmarks/results/optimizers, for another task optimizers-TASK)."),
-    model: Optional[Path] = typer.Option(None, "--model", help="The trained model the entries that need one use."),
+    model: Optional[Path] = typer.Option(None, "--model", help="The model the entries that need one use "
+                                         "(a directory; for 'nearest', a force model's name)."),
     action_models_: list[str] = typer.Option([], "--action-models", help="ACTION=DIR,...: per-action models for "
                                              "'parts+' entries (each part's insertion model)."),
     ray: Ray = False,
@@ -254,13 +255,15 @@ def bench_baselines(
     episodes: int = typer.Option(200, "--episodes", min=1, help="Fictitious episodes per model, policy and vision setting."),
     out: Path = typer.Option(paths.RESULTS / "baselines.json", "--out", callback=output_file,
                              help="Where the report is written."),
+    sim: bool = typer.Option(False, "--sim", help="Also the nearest recorded history in PyBullet, on the episodes "
+                             "`bench rl` measured each force model on (about 20 min on one core)."),
     json_out: JsonOut = False,
 ) -> None:
-    """How hard each shipped model's environment is: the zero action and random actions beside the model,
-    on the same seeded episodes (about 3 min for the defaults)."""
+    """How hard each shipped model's environment is: the zero action, random actions and (force models) the
+    recording read backwards beside the model, on the same seeded episodes (about 3 min for the defaults)."""
     from ..bench.baselines import run_baselines
 
-    show(run_baselines(episodes, out=out, progress=not json_out), json_out, lambda r: r["markdown"])
+    show(run_baselines(episodes, out=out, progress=not json_out, sim=sim), json_out, lambda r: r["markdown"])
 
 
 @bench_app.command("generalist")

@@ -19,7 +19,8 @@ MODE_HELP = ("'joint': all parameters at once; 'actions': action by action; 'sta
 BATCH_HELP = "Candidates per ask, the run's plan (default: the optimizer's: a CMA-ES generation, one for the others)."
 WORKERS_HELP = "Executions at once, on a local process pool (or on Ray): speed only, the same result whatever it is."
 ACTION_MODEL_HELP = ("ACTION=DIR: that action's own model (an insertion model) proposes the first executions of its "
-                     "place stage (repeatable; with --mode actions or stages).")
+                     "place stage (repeatable; with --mode actions or stages); ACTION=nearest@MODEL reads that "
+                     "force model's recording instead.")
 
 
 def optimize(
@@ -37,7 +38,8 @@ def optimize(
     set_: TaskOverrides = [],
     out: Optional[Path] = typer.Option(None, "--out", callback=output_directory, help=OUT_HELP),
     resume: Optional[Path] = typer.Option(None, "--resume", help="Continue the run in this directory."),
-    model: Optional[Path] = typer.Option(None, "--model", help="A trained model's directory (for -o rl)."),
+    model: Optional[Path] = typer.Option(None, "--model", help="A trained model's directory (for -o rl), or a force "
+                                         "model's name (for -o nearest: its recordings are read)."),
     warm_start: Optional[Path] = typer.Option(None, "--warm-start", help=WARM_HELP),
     action_model: list[str] = typer.Option([], "--action-model", help=ACTION_MODEL_HELP),
     cell: Cell = "pybullet",

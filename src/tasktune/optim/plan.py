@@ -100,8 +100,16 @@ def option_entry(optimizer: str, mode: str | None = None, model: str | None = No
 
 
 def action_warm_starts(models: dict[str, str]) -> dict[str, Phase]:
-    """Per action name, its trained model's phase (`parts+` entries, `optimize --action-model`)."""
-    return {action: Phase("rl", "joint", {"model": str(model)}, ACTION_WARM_EXECUTIONS) for action, model in models.items()}
+    """Per action name, its model's phase (`parts+` entries, `optimize --action-model`): a trained model's
+    directory, or NAME@MODEL for another optimizer that takes one (`nearest@assembly-lid-insertion`)."""
+    return {action: _model_phase(str(model)) for action, model in models.items()}
+
+
+def _model_phase(model: str) -> Phase:
+    name, at, rest = model.partition("@")
+    if at and name in registry.names() and "model" in registry.required_options(name):
+        return Phase(name, "joint", {"model": rest}, ACTION_WARM_EXECUTIONS)
+    return Phase("rl", "joint", {"model": model}, ACTION_WARM_EXECUTIONS)
 
 
 def plan(task: TaskDefinition, task_name: str, entry: Entry, scenario: Scenario | dict[str, Any], seed: int,

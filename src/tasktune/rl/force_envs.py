@@ -89,6 +89,11 @@ class InHand:
         g, i = offset[:2], offset[2:]
         return g, np.array([i[0] - g[0], i[1]])
 
+    @staticmethod
+    def join(grasp: np.ndarray, relative: np.ndarray) -> np.ndarray:
+        """The whole offset whose split is (grasp, relative)."""
+        return np.array([grasp[0], grasp[1], relative[0] + grasp[0], relative[1]])
+
     def success(self, offset: np.ndarray) -> bool:
         g, relative = self.split(offset)
         return self.grasp.outcome(g, "grasped") and self.insertion.outcome(relative, "success")
@@ -338,6 +343,11 @@ class ForceEnv(gym.Env):
         self.last_features = self.features({p: forces[p][0] for p in self.field.phases},
                                            {p: forces[p][1] for p in self.field.phases})
         return self.observe()
+
+    def observed_features(self, obs: np.ndarray) -> np.ndarray:
+        """The last execution's features within an observation."""
+        start = self.space.dim + 3 * len(self._tcp_skills)
+        return np.asarray(obs)[start:start + len(self.last_features)]
 
     def _normalized(self) -> np.ndarray:
         return 2 * (self.params - self.space.low) / (self.space.high - self.space.low) - 1

@@ -15,7 +15,9 @@ import numpy as np
 
 from ..errors import TaskTuneError
 from ..optim.base import Optimizer
+from .baselines import NearestRecordedPolicy
 from .evaluate import load_run
+from .hyperparams import load_hyperparameters
 
 
 class PolicyOptimizer(Optimizer):
@@ -29,8 +31,7 @@ class PolicyOptimizer(Optimizer):
         if model is None:
             raise TaskTuneError("the rl optimizer needs a trained model: --model RUN_DIR")
         super().__init__(space, start, seed, model=str(model))
-        self.agent, config = load_run(Path(model))
-        self.env = gym.make(config.env_id, **config.env_kwargs).unwrapped
+        self.agent, self.env = self._policy(str(model))
         self.controlled = list(self.env.space.names)
         missing = [n for n in self.controlled if n not in space.names]
         if missing:
@@ -43,6 +44,12 @@ class PolicyOptimizer(Optimizer):
         self.index = [space.names.index(n) for n in self.controlled]
         self.current = self.start.copy()
         self.last_forces = None
+
+    @staticmethod
+    def _policy(model: str):
+        """The agent and the environment that builds its observations."""
+        agent, config = load_run(Path(model))
+        return agent, gym.make(config.env_id, **config.env_kwargs).unwrapped
 
     def for_task(self, task) -> None:
         """A generalist model observes the part it tunes: its environment is told the task (the others know
@@ -67,3 +74,21 @@ class PolicyOptimizer(Optimizer):
 
     def close(self) -> None:
         self.env.close()
+
+
+class NearestRecordedOptimizer(PolicyOptimizer):
+    """A force model's recording read backwards as an optimizer, with no training: each execution's
+    wrench history is matched to the nearest recorded one, whose offset it corrects (baselines.py).
+    Its model option names a force model of rl/hyperparams.yaml: `nearest@insertion-forces`."""
+
+    name = "nearest"
+
+    @staticmethod
+    def _policy(model: str):
+        config = load_hyperparameters(model)
+        env = gym.make(config.env_id, **config.env_kwargs).unwrapped
+        try:
+            return NearestRecordedPolicy(env), env
+        except ValueError as exc:
+            env.close()
+            raise TaskTuneError(f"nearest@{model}: {exc}") from None
