@@ -25,6 +25,26 @@ def executor(peg_task):
 
 
 @pytest.fixture(scope="session")
+def once_per_session(tmp_path_factory, worker_id):
+    """`compute(name, make)`: a deterministic, JSON-able reference made once per test session, by the
+    first xdist worker that asks (the others wait for it and read it), not once per worker."""
+    import json
+
+    from filelock import FileLock
+
+    def compute(name: str, make):
+        if worker_id == "master":  # no xdist: nobody to share with
+            return make()
+        path = tmp_path_factory.getbasetemp().parent / f"{name}.json"  # the session's, above every worker's
+        with FileLock(f"{path}.lock"):
+            if not path.is_file():
+                path.write_text(json.dumps(make()))
+            return json.loads(path.read_text())
+
+    return compute
+
+
+@pytest.fixture(scope="session")
 def display():
     """A virtual X display (Xvfb) for the PyBullet GUI, started and stopped by this test session.
 
@@ -55,6 +75,20 @@ def display():
         os.environ["DISPLAY"] = previous
     server.terminate()
     server.wait(timeout=10)
+
+
+# The tests measured longest (15-50 s each on one worker), started first: on two workers a long test
+# started last leaves the other worker idle until it ends. Only the order changes, never what runs.
+LONG = ("test_franka.py::test_a_killed_optimization_on_franka_sim", "test_ray_cluster.py::test_every_optimizer_on",
+        "test_kill_resume.py::", "test_envs.py::test_every_id_passes_both_env_checkers_and_renders[tasktune/LidInsertion",
+        "test_envs.py::test_every_id_passes_both_env_checkers_and_renders[tasktune/HexagonInsertion",
+        "test_ablations.py::", "test_assembly.py::test_the_actions_mode", "test_franka.py::test_the_force_limit",
+        "test_report.py::test_report_in_a_browser", "test_history.py::", "test_evaluators.py::",
+        "test_training.py::test_a_training_killed", "test_seeds.py::", "test_franka.py::test_the_nominal")
+
+
+def pytest_collection_modifyitems(config, items):
+    items.sort(key=lambda item: not any(long in item.nodeid for long in LONG))  # stable: the rest keep their order
 
 
 def _skipped(config) -> int:

@@ -45,11 +45,18 @@ def run_log(evaluator, definition, directory, *args, **kwargs) -> list:
 
 
 @pytest.fixture(scope="module")
-def serial(peg_task, tmp_path_factory):
-    evaluator = SerialEvaluator(peg_task)
-    root = tmp_path_factory.mktemp("serial")
-    yield {o: run_log(evaluator, peg_task, root / "-".join(map(str, o)), *o) for o in OPTIMIZERS}
-    evaluator.close()
+def serial(peg_task, tmp_path_factory, once_per_session):
+    """Every optimizer's run log on the serial evaluator (the reference the others must give)."""
+    def make():
+        evaluator = SerialEvaluator(peg_task)
+        root = tmp_path_factory.mktemp("serial")
+        try:
+            return {name(o): run_log(evaluator, peg_task, root / name(o), *o) for o in OPTIMIZERS}
+        finally:
+            evaluator.close()
+
+    logs = once_per_session("evaluators-serial", make)
+    return {o: logs[name(o)] for o in OPTIMIZERS}
 
 
 @pytest.fixture(scope="module")

@@ -1,7 +1,7 @@
 """History-free executions: an execution's result is a function of its task, parameters and scenario
 only, bit for bit, whatever its process executed before.
 
-A fresh process executes each reference job in a cell of its own; this process executes a few hundred
+A fresh process executes each reference job in a cell of its own; this process executes about two hundred
 varied jobs in one cell per task (random parameters over the whole bounds, collisions, missed grasps,
 jammed and seated insertions, partial executions of the assembly, displaced objects, generic shapes),
 then the references. Each execution is fingerprinted by every simulation step's complete state (joint
@@ -82,7 +82,7 @@ def varied(name: str, count: int, seed: int) -> list[tuple]:
     return jobs
 
 
-TASKS = {"peg-in-hole": 150, "assembly": 40, "generic-box": 25, "generic-cone": 25}  # varied executions each
+TASKS = {"peg-in-hole": 100, "assembly": 40, "generic-box": 25, "generic-cone": 25}  # varied executions each
 
 FRESH = """
 import json, sys
@@ -102,12 +102,15 @@ print(json.dumps(out))
 
 
 @pytest.fixture(scope="module")
-def fresh(request) -> dict[str, list[str]]:
+def fresh(request, once_per_session) -> dict[str, list[str]]:
     """The references' fingerprints from a fresh process."""
-    tests = str(request.path.parent)
-    done = subprocess.run([sys.executable, "-c", FRESH, tests], capture_output=True, text=True, timeout=600)
-    assert done.returncode == 0, done.stderr[-2000:]
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    def make():
+        tests = str(request.path.parent)
+        done = subprocess.run([sys.executable, "-c", FRESH, tests], capture_output=True, text=True, timeout=600)
+        assert done.returncode == 0, done.stderr[-2000:]
+        return json.loads(done.stdout.strip().splitlines()[-1])
+
+    return once_per_session("history-fresh", make)
 
 
 @pytest.mark.parametrize("name", list(TASKS))

@@ -34,10 +34,14 @@ def assert_same_recording(a: Path, b: Path) -> None:
 
 
 @pytest.fixture(scope="module")
-def serial(tmp_path_factory):
-    path = tmp_path_factory.mktemp("rec") / "serial.h5"
-    record("insertion", "peg-in-hole", path, progress=False, overrides=SMALL)
-    return path
+def serial(tmp_path_factory, once_per_session):
+    """The small recording made serially (read only: the reference of the other recordings)."""
+    def make():
+        path = tmp_path_factory.mktemp("rec") / "serial.h5"
+        record("insertion", "peg-in-hole", path, progress=False, overrides=SMALL)
+        return str(path)
+
+    return Path(once_per_session("recordings-serial", make))
 
 
 def test_forty_points_over_four_centimetres_are_the_centres_of_millimetre_cells():

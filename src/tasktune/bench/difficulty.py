@@ -29,6 +29,7 @@ PARTS = {"container": ("assembly", "container-insertion", "assembly-container-in
          "peg-in-hole's peg": ("peg-in-hole", "insertion", "insertion-forces")}
 
 
+ROWS_AT_ONCE = 64  # grid points whose distances to all others are computed together
 CONFUSED_MM = 1.5  # a nearest wrench farther than the 8 adjacent points of the 1 mm grid: offsets that feel alike
 
 
@@ -41,9 +42,13 @@ def look_features(field: ForceField) -> np.ndarray:
 def one_look_error(field: ForceField) -> np.ndarray:
     """Per grid point, how far (m) the offset of its nearest neighbour in wrench features lies from its own."""
     features, offsets = look_features(field), field.grid.offsets()
-    distances = ((features[:, None, :] - features[None, :, :]) ** 2).sum(axis=-1)
-    np.fill_diagonal(distances, np.inf)
-    return np.linalg.norm(offsets[distances.argmin(axis=1)] - offsets, axis=1)
+    nearest = np.empty(len(features), dtype=int)
+    for start in range(0, len(features), ROWS_AT_ONCE):  # all pairs at once: 4 GB for a 1,600-point grid
+        block = features[start:start + ROWS_AT_ONCE]
+        distances = ((block[:, None, :] - features[None, :, :]) ** 2).sum(axis=-1)
+        distances[np.arange(len(block)), np.arange(start, start + len(block))] = np.inf
+        nearest[start:start + len(block)] = distances.argmin(axis=1)
+    return np.linalg.norm(offsets[nearest] - offsets, axis=1)
 
 
 def part_row(part: str, measured: dict[str, Any]) -> dict[str, Any]:
