@@ -77,20 +77,6 @@ def display():
     server.wait(timeout=10)
 
 
-# The tests measured longest (15-50 s each on one worker), started first: on two workers a long test
-# started last leaves the other worker idle until it ends. Only the order changes, never what runs.
-LONG = ("test_franka.py::test_a_killed_optimization_on_franka_sim", "test_ray_cluster.py::test_every_optimizer_on",
-        "test_kill_resume.py::", "test_envs.py::test_every_id_passes_both_env_checkers_and_renders[tasktune/LidInsertion",
-        "test_envs.py::test_every_id_passes_both_env_checkers_and_renders[tasktune/HexagonInsertion",
-        "test_ablations.py::", "test_assembly.py::test_the_actions_mode", "test_franka.py::test_the_force_limit",
-        "test_report.py::test_report_in_a_browser", "test_history.py::", "test_evaluators.py::",
-        "test_training.py::test_a_training_killed", "test_seeds.py::", "test_franka.py::test_the_nominal")
-
-
-def pytest_collection_modifyitems(config, items):
-    items.sort(key=lambda item: not any(long in item.nodeid for long in LONG))  # stable: the rest keep their order
-
-
 def _skipped(config) -> int:
     reporter = config.pluginmanager.get_plugin("terminalreporter")
     return len(reporter.stats.get("skipped", [])) if reporter is not None else 0
