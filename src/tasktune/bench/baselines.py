@@ -17,7 +17,7 @@ from ..paths import MODELS, RESULTS
 from ..rl.baselines import BASELINES, NearestRecordedPolicy
 from ..rl.evaluate import evaluate_agent, load_config, load_run, sim_twin
 from ..rl.force_envs import ForceEnv
-from .intervals import percent, rate_cell
+from .intervals import number, percent, rate_cell
 
 MODEL_NAMES = ("position", "generic-position", "grasp-forces", "insertion-forces", "peg-in-hole-forces",
                "assembly-container-insertion", "assembly-hexagon-insertion", "assembly-lid-insertion")
@@ -61,9 +61,9 @@ def run_baselines(episodes: int = 200, models: tuple[str, ...] = MODEL_NAMES, ro
                   out: Path = RESULTS / "baselines.json", progress: bool = True, sim: bool = False,
                   measured: Path = RESULTS / "rl.json") -> dict:
     rows, sim_rows = [], []
-    in_pybullet = _pybullet_measurements(measured, models, root) if sim else {}
+    in_pybullet = _pybullet_measurements(measured) if sim else {}  # read first: a missing file costs nothing
     with progress_bar("{task.description}", progress) as bar:
-        job = bar.add_task("models x vision error", total=2 * len(models) + len(in_pybullet))
+        job = bar.add_task("models x vision error", total=2 * len(models))
         for name in models:
             for vision in (False, True):
                 results = policies_on(root / name, episodes, vision)
@@ -72,8 +72,12 @@ def run_baselines(episodes: int = 200, models: tuple[str, ...] = MODEL_NAMES, ro
                              **{f"{policy}_required_steps_median": r["required_steps_median"]
                                 for policy, r in results.items()}})
                 bar.advance(job)
-        for name, row in in_pybullet.items():
-            sim_rows.append(nearest_in_pybullet(root / name, row))
+        # the force models (those the recording read backwards applied to) that rl.json measured in PyBullet
+        read_backwards = {r["model"] for r in rows if f"{NEAREST}_success_rate" in r}
+        force = [n for n in models if n in in_pybullet and n in read_backwards]
+        bar.update(job, total=2 * len(models) + len(force))
+        for name in force:
+            sim_rows.append(nearest_in_pybullet(root / name, in_pybullet[name]))
             bar.advance(job)
     report = {"episodes": episodes, "seed": SEED, "rows": rows} | ({"pybullet": sim_rows} if sim else {})
     report["markdown"] = markdown(report)
@@ -82,20 +86,11 @@ def run_baselines(episodes: int = 200, models: tuple[str, ...] = MODEL_NAMES, ro
     return report
 
 
-def _pybullet_measurements(measured: Path, models: tuple[str, ...], root: Path) -> dict[str, dict]:
-    """The rl.json rows of the force models among `models` that were measured in PyBullet."""
+def _pybullet_measurements(measured: Path) -> dict[str, dict]:
+    """The rl.json rows of the models measured in PyBullet."""
     if not measured.is_file():
         raise TaskTuneError(f"{measured}: no such file (the models' PyBullet figures: `tasktune bench rl`)")
-    rows = {r["model"]: r for r in json.loads(measured.read_text())["models"]}
-    return {n: rows[n] for n in models if "sim_success_rate" in rows.get(n, {}) and _is_force_model(root / n)}
-
-
-def _is_force_model(run_dir: Path) -> bool:
-    env = gym.make(load_config(run_dir).env_id)
-    try:
-        return isinstance(env.unwrapped, ForceEnv)
-    finally:
-        env.close()
+    return {r["model"]: r for r in json.loads(measured.read_text())["models"] if "sim_success_rate" in r}
 
 
 def _cell(rate: float | None, steps: float | None) -> str:
@@ -107,13 +102,9 @@ def _cell(rate: float | None, steps: float | None) -> str:
 
 def _pybullet_cell(r: dict, episodes: int) -> str:
     """'99 % [95, 100], median 2 (2 counting failures), max 9, 97 % within 5'."""
-    return (f"{rate_cell(r['success_rate'], episodes)}, median {_steps(r['required_steps_median'])} "
+    return (f"{rate_cell(r['success_rate'], episodes)}, median {number(r['required_steps_median'])} "
             f"({r['required_steps_median_counting_failures']:g} counting failures), max {r['required_steps_max']}, "
             f"{percent(r['success_rate_within_5'])} within 5")
-
-
-def _steps(value: float | None) -> str:
-    return "-" if value is None else f"{value:g}"
 
 
 def markdown(report: dict) -> str:

@@ -33,6 +33,11 @@ def percent(rate: float) -> str:
     return f"{round(100 * rate, 1):g} %"
 
 
+def number(value: float | None) -> str:
+    """'4', '2.5'; '-' where nothing was measured."""
+    return "-" if value is None else f"{value:g}"
+
+
 def rate_cell(rate: float, trials: int | None) -> str:
     """A measured success rate, with its Wilson interval where the number of trials is known ('100 % [98, 100]')."""
     if not trials:

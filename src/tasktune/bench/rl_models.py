@@ -9,7 +9,7 @@ from pathlib import Path
 from ..errors import TaskTuneError
 from ..rl.evaluate import evaluate, load_config
 from ..rl.ids import SIM_TWINS
-from .intervals import percent, rate_cell
+from .intervals import number, percent, rate_cell
 
 GOAL = 0.95  # success rate that counts as meeting a goal
 
@@ -71,7 +71,7 @@ def table(rows: list[dict]) -> str:
                f"median {r['sim_required_steps_median']}, max {r['sim_required_steps_max']}"
                + counting_failures(r, "sim_") if "sim_success_rate" in r else "-")
         vision = "-" if "vision_required_steps_median" not in r else \
-            f"{_number(r['vision_required_steps_median'])} / {r['vision_required_steps_median_counting_failures']:g}"
+            f"{number(r['vision_required_steps_median'])} / {r['vision_required_steps_median_counting_failures']:g}"
         time = f"{r['learning_time_s'] / 60:.1f} min" if r["learning_time_s"] else "-"
         steps = "-" if r["required_steps_median"] is None else \
             f"{r['required_steps_median']:g} / {r['required_steps_mean']:.2f} / {r['required_steps_max']}"
@@ -89,10 +89,6 @@ def counting_failures(row: dict, prefix: str = "") -> str:
     """The median with every failed episode counted at its step cap (rows measured before it: nothing)."""
     median = row.get(f"{prefix}required_steps_median_counting_failures")
     return "" if median is None else f" ({median:g} with failures counted at {row[f'{prefix}step_cap']})"
-
-
-def _number(value) -> str:
-    return "-" if value is None else f"{value:g}"
 
 
 def replace_rows(kept: list[dict], rows: list[dict]) -> list[dict]:

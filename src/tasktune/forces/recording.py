@@ -112,7 +112,7 @@ class Header:
 
 # A recording being written keeps each point in its own chunk, so a killed writer loses at most the
 # point it was writing; a complete one is compacted to blocks of points, which gzip compresses far
-# better (neighbouring points feel alike: the shipped recordings went from 14 to 3 MB).
+# better (neighbouring points feel alike: the shipped recordings went from 14 to 4.7 MB).
 ROWS_WHILE_RECORDING, ROWS_WHEN_COMPLETE = 1, 64
 
 

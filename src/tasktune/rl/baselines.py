@@ -11,6 +11,7 @@ import numpy as np
 from gymnasium import spaces
 
 from .force_envs import ForceEnv, InHand
+from .generic_force_env import GenericInsertionForcesEnv
 
 
 class ZeroPolicy:
@@ -40,7 +41,7 @@ class NearestRecordedPolicy(ZeroPolicy):
     def __init__(self, env, seed: int = 0):
         super().__init__(env)
         self.env = env.unwrapped
-        if not isinstance(self.env, ForceEnv) or getattr(self.env, "variants", None):
+        if not isinstance(self.env, ForceEnv) or isinstance(self.env, GenericInsertionForcesEnv):
             raise ValueError("the nearest recorded history needs a force model's environment of one recording")
         u = self.env
         self.in_hand = InHand(u.task_name) if u.field.header.kind == "peg-in-hole" and u.source == "composed" \
