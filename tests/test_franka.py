@@ -63,15 +63,16 @@ def test_the_force_limit_stops_a_jam_and_the_next_execution_runs(tmp_path):
     cell_file = tmp_path / "cell.yaml"
     cell_file.write_text(yaml.safe_dump({"force_limit": 30.0}))  # above carrying loads (a lift reads ~10 N)
     pressing = load_task("peg-in-hole", ["actions.0.skills.3.force_limit=500"])  # the insertion never stops itself
+    rim = (0.010, 0.0)  # 8 mm of the peg's base on the rim: at 4 mm, 30 N once pushed it past the 2 mm clearance
     with Executor(pressing, cell=CellChoice.of("franka-sim", "observable", cell_file=str(cell_file))) as executor:
-        jammed = executor.execute(None, (0.004, 0.0))
+        jammed = executor.execute(None, rim)
         assert str(jammed.failure).startswith("insert: robot: force limit") and not jammed.success
         assert not peg_on_the_floor(executor.cell)
         executor.cell.reset({})  # recovered: at rest at home, nothing pressing on the wrist
         home = np.asarray(TASK.spec.home, dtype=float)
         assert np.linalg.norm(executor.cell.tcp()[0] - home) < 0.001
         assert np.linalg.norm(executor.cell.wrench_source.read()[:3]) < 3.0  # the simulated Franka's ~1 N chatter
-        again = executor.execute(None, (0.004, 0.0))  # the robot was stopped, and runs the next one
+        again = executor.execute(None, rim)  # the robot was stopped, and runs the next one
         assert again.robot_time_s > 1.0 and str(again.failure).startswith("insert: robot: force limit"), again.failure
 
 

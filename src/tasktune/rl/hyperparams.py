@@ -17,6 +17,7 @@ from pydantic import (
     PositiveFloat,
     PositiveInt,
     ValidationError,
+    model_validator,
 )
 
 from ..errors import TaskTuneError
@@ -47,6 +48,18 @@ class Hyperparameters(BaseModel):
     eval_freq: PositiveInt  # learning steps between evaluations (and checkpoints)
     eval_episodes: PositiveInt
     torch_threads: PositiveInt = 1
+    # learning from the recording read backwards (rl/demonstrations.py): executions of its proposals
+    # first (learning steps like any other), then behaviour-cloning gradient steps of the actor on them
+    demonstrations: NonNegativeInt = 0
+    cloning_steps: NonNegativeInt = 0
+
+    @model_validator(mode="after")
+    def _demonstrations_fit(self):
+        if self.demonstrations > self.total_timesteps:
+            raise ValueError(f"demonstrations ({self.demonstrations}) exceed total_timesteps ({self.total_timesteps})")
+        if self.cloning_steps and not self.demonstrations:
+            raise ValueError("cloning_steps needs demonstrations to clone")
+        return self
 
 
 def _blocks() -> dict[str, Any]:
@@ -64,7 +77,8 @@ def _validated(data: dict[str, Any], where: str) -> Hyperparameters:
         first = exc.errors()[0]
         field = ".".join(str(p) for p in first["loc"])
         message = "unknown hyperparameter" if first["type"] == "extra_forbidden" else first["msg"]
-        raise TaskTuneError(f"{where}: {field}: {message}") from None
+        message = message.removeprefix("Value error, ")  # a check across fields names them itself
+        raise TaskTuneError(f"{where}: {field}: {message}" if field else f"{where}: {message}") from None
 
 
 def load_hyperparameters(model: str, overrides: dict[str, Any] | None = None) -> Hyperparameters:

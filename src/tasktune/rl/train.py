@@ -29,6 +29,7 @@ import yaml
 from ..errors import TaskTuneError
 from ..optim.progress import progress_bar
 from . import registration  # noqa: F401  (the ids, for gym.make)
+from .demonstrations import clone, demonstrate
 from .evaluate import run_episode
 from .hyperparams import Hyperparameters, from_file, load_hyperparameters
 
@@ -174,7 +175,7 @@ def _config(model: str, out: Path, steps: int | None, seed: int | None, override
     else:
         config = load_hyperparameters(model, asked)
     if steps is not None:
-        config = config.model_copy(update={"total_timesteps": steps})
+        config = from_file(config.model_dump() | {"total_timesteps": steps}, "--steps")
     path.write_text(yaml.safe_dump(config.model_dump(), sort_keys=False))
     return config
 
@@ -198,22 +199,18 @@ def train(model: str, out: Path, steps: int | None = None, seed: int | None = No
     agent.set_logger(configure(str(out / "logs" / f"session_{session}"), ["csv", "tensorboard"]))
     started = time.perf_counter()
     with _progress_bar(config.total_timesteps, agent.num_timesteps, progress) as bar:
+        if agent.num_timesteps < config.demonstrations:  # a new run (a checkpoint comes after them)
+            chunk_start = time.perf_counter()
+            observations, proposals = demonstrate(agent, env, config.demonstrations, config.action_noise_std,
+                                                  config.seed)
+            clone(agent, observations, proposals, config.cloning_steps, config.batch_size, config.seed)
+            bar.progress.update(bar.task, completed=agent.num_timesteps)
+            _evaluate_and_checkpoint(out, agent, env, eval_env, state, config, chunk_start)
         while agent.num_timesteps < config.total_timesteps:
             chunk_start = time.perf_counter()
             chunk = min(config.eval_freq, config.total_timesteps - agent.num_timesteps)
             agent.learn(chunk, callback=bar.callback(), reset_num_timesteps=False, log_interval=10)
-            rewards, lengths, successes = evaluate_policy(agent, eval_env, config.eval_episodes)
-            state["wall_time_s"] += time.perf_counter() - chunk_start
-            ev = state["evaluations"]
-            for key, value in (("timesteps", int(agent.num_timesteps)), ("results", rewards),
-                               ("lengths", lengths), ("successes", successes)):
-                ev[key].append(value)
-            ev["times"].append([int(agent.num_timesteps), state["wall_time_s"]])
-            if np.mean(rewards) > state["best_mean_reward"]:
-                state["best_mean_reward"] = float(np.mean(rewards))
-                agent.save(out / "best_model.zip")
-            _write_evaluations(out, state)
-            save_checkpoint(out, agent, env, eval_env, state)
+            _evaluate_and_checkpoint(out, agent, env, eval_env, state, config, chunk_start)
     elapsed = time.perf_counter() - started
     agent.save(out / "model.zip")
     summary = learning_summary(out) | {"session_wall_time_s": elapsed, "timesteps": int(agent.num_timesteps)}
@@ -224,6 +221,23 @@ def train(model: str, out: Path, steps: int | None = None, seed: int | None = No
     env.close()
     eval_env.close()
     return summary
+
+
+def _evaluate_and_checkpoint(out: Path, agent, env, eval_env, state: dict[str, Any], config: Hyperparameters,
+                             chunk_start: float) -> None:
+    """After a chunk of learning: the periodic evaluation, the best model, and the checkpoint."""
+    rewards, lengths, successes = evaluate_policy(agent, eval_env, config.eval_episodes)
+    state["wall_time_s"] += time.perf_counter() - chunk_start
+    ev = state["evaluations"]
+    for key, value in (("timesteps", int(agent.num_timesteps)), ("results", rewards),
+                       ("lengths", lengths), ("successes", successes)):
+        ev[key].append(value)
+    ev["times"].append([int(agent.num_timesteps), state["wall_time_s"]])
+    if np.mean(rewards) > state["best_mean_reward"]:
+        state["best_mean_reward"] = float(np.mean(rewards))
+        agent.save(out / "best_model.zip")
+    _write_evaluations(out, state)
+    save_checkpoint(out, agent, env, eval_env, state)
 
 
 class _progress_bar:

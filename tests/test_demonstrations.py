@@ -1,0 +1,63 @@
+"""Learning from the recording read backwards: the lookup's executions fill TD3's replay buffer and count as
+learning steps, the actor is cloned from its proposals, the same seed gives the same model, and the shipped
+cloned container model inserts the container in PyBullet."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cli_helpers import assert_one_line_error, json_output, tasktune
+from tasktune.rl.baselines import NearestRecordedPolicy
+from tasktune.rl.evaluate import load_run
+from tasktune.rl.train import latest_checkpoint, train
+from tests.test_training import assert_same_policy, policy_parameters
+
+MODEL = "assembly-container-insertion-cloned"
+SMALL = {"demonstrations": 400, "cloning_steps": 600, "eval_freq": 400, "eval_episodes": 10, "net_arch": [64, 64],
+         "batch_size": 64}
+SHIPPED = Path(__file__).resolve().parents[1] / "models" / MODEL
+
+
+@pytest.fixture(scope="module")
+def cloned(tmp_path_factory):
+    out = tmp_path_factory.mktemp("cloned")
+    train(MODEL, out, steps=400, seed=3, progress=False, overrides=SMALL)
+    return out
+
+
+def test_the_lookups_executions_fill_the_buffer_and_the_actor_imitates_its_proposals(cloned):
+    import pickle
+
+    with open(latest_checkpoint(cloned) / "state.pkl", "rb") as f:
+        buffer = pickle.load(f)["buffer"]
+    assert latest_checkpoint(cloned).name == "400"  # the demonstrations are learning steps
+    observations, actions = buffer["observations"][:, 0], buffer["actions"][:, 0]
+    assert len(observations) == 400
+    agent, config = load_run(cloned)
+    import gymnasium as gym
+
+    lookup = NearestRecordedPolicy(gym.make(config.env_id, **config.env_kwargs))
+    proposals = np.array([lookup.predict(o)[0] for o in observations])
+    noise = actions - proposals  # what was executed: the proposal plus the exploration noise
+    assert 0.5 * config.action_noise_std < noise.std() < 1.5 * config.action_noise_std
+    cloned_actions = np.array([agent.predict(o, deterministic=True)[0] for o in observations])
+    imitation_error = np.abs(cloned_actions - proposals).mean()
+    assert imitation_error < 0.3 * np.abs(proposals).mean()  # far nearer the lookup than the zero action
+
+
+def test_the_same_seed_clones_the_same_actor(cloned, tmp_path):
+    train(MODEL, tmp_path, steps=400, seed=3, progress=False, overrides=SMALL)
+    assert_same_policy(policy_parameters(cloned), policy_parameters(tmp_path))
+
+
+def test_demonstrations_need_a_force_models_recording(tmp_path):
+    result = tasktune("train", "position", "--set", "demonstrations=100", "--out", str(tmp_path / "p"))
+    assert_one_line_error(result, "demonstrations: the nearest recorded history needs a force model's environment")
+    result = tasktune("train", MODEL, "--steps", "100", "--out", str(tmp_path / "c"))
+    assert_one_line_error(result, "--steps: demonstrations (5000) exceed total_timesteps (100)")
+
+
+def test_the_shipped_cloned_container_model_inserts_the_container_in_pybullet():
+    report = json_output(tasktune("evaluate", str(SHIPPED), "--sim", "--episodes", "3", "--seed", "5", "--json"))
+    assert report["success_rate"] == 1.0 and report["required_steps_median"] <= 5
