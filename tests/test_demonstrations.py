@@ -7,22 +7,23 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cli_helpers import assert_one_line_error, json_output, tasktune
+from cli_helpers import assert_one_line_error, json_output, kill_when, tasktune
 from tasktune.rl.baselines import NearestRecordedPolicy
 from tasktune.rl.evaluate import load_run
 from tasktune.rl.train import latest_checkpoint, train
 from tests.test_training import assert_same_policy, policy_parameters
 
 MODEL = "assembly-container-insertion-cloned"
-SMALL = {"demonstrations": 400, "cloning_steps": 600, "eval_freq": 400, "eval_episodes": 10, "net_arch": [64, 64],
+SMALL = {"demonstrations": 600, "cloning_steps": 800, "eval_freq": 200, "eval_episodes": 10, "net_arch": [64, 64],
          "batch_size": 64}
+SMALL_SET = [item for k, v in SMALL.items() for item in ("--set", f"{k}={v}")]
 SHIPPED = Path(__file__).resolve().parents[1] / "models" / MODEL
 
 
 @pytest.fixture(scope="module")
 def cloned(tmp_path_factory):
     out = tmp_path_factory.mktemp("cloned")
-    train(MODEL, out, steps=400, seed=3, progress=False, overrides=SMALL)
+    train(MODEL, out, steps=600, seed=3, progress=False, overrides=SMALL)
     return out
 
 
@@ -31,9 +32,10 @@ def test_the_lookups_executions_fill_the_buffer_and_the_actor_imitates_its_propo
 
     with open(latest_checkpoint(cloned) / "state.pkl", "rb") as f:
         buffer = pickle.load(f)["buffer"]
-    assert latest_checkpoint(cloned).name == "400"  # the demonstrations are learning steps
+    assert latest_checkpoint(cloned).name == "600"  # the demonstrations are learning steps
+    assert list(np.load(cloned / "evaluations.npz")["timesteps"]) == [200, 400, 600]  # evaluated after each chunk
     observations, actions = buffer["observations"][:, 0], buffer["actions"][:, 0]
-    assert len(observations) == 400
+    assert len(observations) == 600
     agent, config = load_run(cloned)
     import gymnasium as gym
 
@@ -47,7 +49,16 @@ def test_the_lookups_executions_fill_the_buffer_and_the_actor_imitates_its_propo
 
 
 def test_the_same_seed_clones_the_same_actor(cloned, tmp_path):
-    train(MODEL, tmp_path, steps=400, seed=3, progress=False, overrides=SMALL)
+    train(MODEL, tmp_path, steps=600, seed=3, progress=False, overrides=SMALL)
+    assert_same_policy(policy_parameters(cloned), policy_parameters(tmp_path))
+
+
+def test_a_run_killed_between_chunks_resumes_to_the_same_actor(cloned, tmp_path):
+    args = ["train", MODEL, "--steps", "600", "--seed", "3", *SMALL_SET, "--out", str(tmp_path)]
+    pointer = tmp_path / "checkpoints" / "LATEST"
+    kill_when(args, lambda: pointer.is_file() and pointer.read_text() == "200")
+    assert not (tmp_path / "model.zip").exists()  # it did not finish
+    assert tasktune(*args).returncode == 0
     assert_same_policy(policy_parameters(cloned), policy_parameters(tmp_path))
 
 

@@ -82,7 +82,8 @@ def summarize(model: str, steps: int, per_seed: dict[int, dict[str, Any]], out: 
     """A model's figures over its seeds: each seed's value, their median and range, the median seed (the one
     a model directory should ship), and the learning curves."""
     seeds = sorted(per_seed)
-    row: dict[str, Any] = {"model": model, "steps": steps, "seeds": seeds}
+    row: dict[str, Any] = {"model": model, "steps": steps, "seeds": seeds,
+                           "sim_episodes": per_seed[seeds[0]].get("sim_episodes", 0)}
     for figure in FIGURES:
         values = [per_seed[s].get(figure) for s in seeds]
         if figure == "learning_steps":  # a seed that never stayed at 100 % counts as beyond its budget
@@ -108,18 +109,19 @@ def median_seed(seeds: list[int], per_seed: dict[int, dict[str, Any]], steps: in
 
 
 def markdown(report: dict[str, Any]) -> str:
-    lines = ["| model | steps | " + " | ".join(FIGURES.values()) + " | median seed |",
-             "|---|---|" + "---|" * len(FIGURES) + "---|"]
+    lines = ["| model | steps | " + " | ".join(FIGURES.values()) + " | PyBullet episodes per seed | median seed |",
+             "|---|---|" + "---|" * len(FIGURES) + "---|---|"]
     for r in report["rows"]:
         cells = [steps_text(r["learning_steps"], r["steps"])]
         cells += [spread_text(r.get(f), 100, " %") for f in ("success_rate", "success_rate_with_vision_error",
                                                           "sim_success_rate")]
         cells.append(spread_text(r.get("sim_required_steps_median_counting_failures")))
+        cells.append(str(r["sim_episodes"]))
         lines.append(f"| {r['model']} | {r['steps']:,} | " + " | ".join(cells) + f" | {r['median_seed']} |")
     lines.append("")
     seeds = ", ".join(map(str, report["seeds"]))
     lines.append(f"The median over training seeds {seeds}, their range in brackets; fictitious success on "
-                 f"{report['episodes']} fresh episodes, PyBullet on {report['sim_episodes']} in each model's own "
+                 f"{report['episodes']} fresh episodes, PyBullet on the row's episodes in each model's own "
                  "environment (vision errors for the force models, none for Position), failed episodes counted at "
                  "the step cap. Learning steps beyond the budget: never stayed at 100 %.")
     return "\n".join(lines)

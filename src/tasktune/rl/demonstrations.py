@@ -22,9 +22,10 @@ def demonstrate(agent, env, steps: int, noise_std: float, seed: int) -> tuple[np
     except ValueError as exc:
         raise TaskTuneError(f"demonstrations: {exc}") from None
     rng = np.random.default_rng(seed)
-    observations, proposals = [], []
-    obs = env.reset()
-    for _ in range(steps):
+    observations, proposals, episodes = [], [], []
+    obs = env.reset() if agent._last_obs is None else agent._last_obs  # a later chunk goes on mid-episode
+    start = agent.num_timesteps
+    for step in range(1, steps + 1):
         proposal, _ = lookup.predict(obs[0])
         observations.append(obs[0].copy())
         proposals.append(proposal)
@@ -34,11 +35,40 @@ def demonstrate(agent, env, steps: int, noise_std: float, seed: int) -> tuple[np
         next_obs = new_obs.copy()
         if dones[0]:  # the vector env has reset: the buffer wants the episode's last observation
             next_obs[0] = infos[0]["terminal_observation"]
+            episodes.append((infos[0]["episode"]["r"], infos[0]["episode"]["l"], infos[0].get("is_success", False)))
         agent.replay_buffer.add(obs, next_obs, action, rewards, dones, infos)
         obs = new_obs
+        if step % LOG_EVERY == 0 or step == steps:
+            _log_rollouts(agent.logger, episodes[-100:], start + step)
     agent._last_obs = obs  # TD3 goes on from where the demonstrations left the environment
     agent.num_timesteps += steps
     return np.array(observations), np.array(proposals)
+
+
+def learn_from_demonstrations(agent, env, shown: dict[str, np.ndarray], steps: int, noise_std: float,
+                              cloning_steps: int, batch_size: int, seed: int) -> None:
+    """One chunk: `steps` more demonstrations, then the actor cloned further on all of them so far
+    (`shown`, kept in the checkpoint). Each chunk's generators are seeded by where it starts, so a
+    resumed run draws what an uninterrupted one does."""
+    chunk_seed = seed + agent.num_timesteps
+    observations, proposals = demonstrate(agent, env, steps, noise_std, chunk_seed)
+    for name, new in (("observations", observations), ("proposals", proposals)):
+        shown[name] = new if name not in shown else np.concatenate([shown[name], new])
+    clone(agent, shown["observations"], shown["proposals"], cloning_steps, batch_size, chunk_seed)
+
+
+LOG_EVERY = 500  # steps between the demonstrations' rollout statistics in the training log
+
+
+def _log_rollouts(logger, episodes: list[tuple[float, int, bool]], timesteps: int) -> None:
+    """The last finished episodes' statistics under SB3's own keys, so the learning curve shows them."""
+    if episodes:
+        rewards, lengths, successes = zip(*episodes)
+        logger.record("rollout/ep_rew_mean", float(np.mean(rewards)))
+        logger.record("rollout/ep_len_mean", float(np.mean(lengths)))
+        logger.record("rollout/success_rate", float(np.mean(successes)))
+    logger.record("time/total_timesteps", timesteps)
+    logger.dump(timesteps)
 
 
 def clone(agent, observations: np.ndarray, proposals: np.ndarray, gradient_steps: int, batch_size: int,
@@ -58,4 +88,6 @@ def clone(agent, observations: np.ndarray, proposals: np.ndarray, gradient_steps
         loss.backward()
         actor.optimizer.step()
     agent.policy.actor_target.load_state_dict(actor.state_dict())
+    agent.logger.record("train/cloning_loss", float(loss.detach()))
+    agent.logger.dump(agent.num_timesteps)
     return float(loss.detach())

@@ -49,7 +49,8 @@ class Hyperparameters(BaseModel):
     eval_episodes: PositiveInt
     torch_threads: PositiveInt = 1
     # learning from the recording read backwards (rl/demonstrations.py): executions of its proposals
-    # first (learning steps like any other), then behaviour-cloning gradient steps of the actor on them
+    # first (learning steps like any other), in chunks of eval_freq, each followed by cloning_steps
+    # behaviour-cloning gradient steps of the actor on all the demonstrations so far
     demonstrations: NonNegativeInt = 0
     cloning_steps: NonNegativeInt = 0
 

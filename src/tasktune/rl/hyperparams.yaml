@@ -70,28 +70,39 @@ assembly-container-insertion:
   eval_freq: 2500
 
 # Models learned from their recordings read backwards (rl/demonstrations.py): 5,000 executions of the
-# lookup's proposals with the exploration noise, then the actor cloned from its noise-free proposals.
+# lookup's proposals with the exploration noise, in chunks of 500, after each of which the actor is
+# cloned further from its noise-free proposals (evaluated after each: the curve over demonstrations).
 # No TD3 update follows: in scratch runs, TD3 after the cloning (with a critic warm-up, with and
 # without a behaviour-cloning term) lowered the container's 98 % to 52-82 % within 15,000 steps.
+insertion-forces-cloned:
+  env_id: tasktune/InsertionForces-v0
+  env_kwargs: {vision_error: true}
+  total_timesteps: 5000
+  demonstrations: 5000
+  cloning_steps: 1000
+  net_arch: [256, 256]
+  action_noise_std: 0.1
+  eval_freq: 500
+
 assembly-container-insertion-cloned:
   env_id: tasktune/ContainerInsertionForces-v0
   env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01, success_level: 0.75}
   total_timesteps: 5000
   demonstrations: 5000
-  cloning_steps: 4000
+  cloning_steps: 1000
   net_arch: [256, 256]
   action_noise_std: 0.1
-  eval_freq: 2500
+  eval_freq: 500
 
 assembly-hexagon-insertion-cloned:
   env_id: tasktune/HexagonInsertionForces-v0
   env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01}
   total_timesteps: 5000
   demonstrations: 5000
-  cloning_steps: 4000
+  cloning_steps: 1000
   net_arch: [256, 256]
   action_noise_std: 0.1
-  eval_freq: 2500
+  eval_freq: 500
 
 assembly-hexagon-insertion:  # the nearest-point rule: with success_level 0.75 it was at 31 % after 50,000 steps
   env_id: tasktune/HexagonInsertionForces-v0

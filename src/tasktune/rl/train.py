@@ -29,7 +29,7 @@ import yaml
 from ..errors import TaskTuneError
 from ..optim.progress import progress_bar
 from . import registration  # noqa: F401  (the ids, for gym.make)
-from .demonstrations import clone, demonstrate
+from .demonstrations import learn_from_demonstrations
 from .evaluate import run_episode
 from .hyperparams import Hyperparameters, from_file, load_hyperparameters
 
@@ -199,11 +199,11 @@ def train(model: str, out: Path, steps: int | None = None, seed: int | None = No
     agent.set_logger(configure(str(out / "logs" / f"session_{session}"), ["csv", "tensorboard"]))
     started = time.perf_counter()
     with _progress_bar(config.total_timesteps, agent.num_timesteps, progress) as bar:
-        if agent.num_timesteps < config.demonstrations:  # a new run (a checkpoint comes after them)
+        while agent.num_timesteps < config.demonstrations:  # the recording read backwards shows first
             chunk_start = time.perf_counter()
-            observations, proposals = demonstrate(agent, env, config.demonstrations, config.action_noise_std,
-                                                  config.seed)
-            clone(agent, observations, proposals, config.cloning_steps, config.batch_size, config.seed)
+            chunk = min(config.eval_freq, config.demonstrations - agent.num_timesteps)
+            learn_from_demonstrations(agent, env, state.setdefault("demonstrations", {}), chunk,
+                                      config.action_noise_std, config.cloning_steps, config.batch_size, config.seed)
             bar.progress.update(bar.task, completed=agent.num_timesteps)
             _evaluate_and_checkpoint(out, agent, env, eval_env, state, config, chunk_start)
         while agent.num_timesteps < config.total_timesteps:
