@@ -72,8 +72,8 @@ assembly-container-insertion:
 # Models learned from their recordings read backwards (rl/demonstrations.py): 5,000 executions of the
 # lookup's proposals with the exploration noise, in chunks of 500, after each of which the actor is
 # cloned further from its noise-free proposals (evaluated after each: the curve over demonstrations).
-# No TD3 update follows: in scratch runs, TD3 after the cloning (with a critic warm-up, with and
-# without a behaviour-cloning term) lowered the container's 98 % to 52-82 % within 15,000 steps.
+# No TD3 update follows: TD3 going on from the container's clone took it from 99 % to 0 % within
+# 500 steps (benchmarks/results/cloned/td3-after-cloning).
 insertion-forces-cloned:
   env_id: tasktune/InsertionForces-v0
   env_kwargs: {vision_error: true}
