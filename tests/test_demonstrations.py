@@ -2,8 +2,10 @@
 learning steps, the actor is cloned from its proposals, the same seed gives the same model, and the shipped
 cloned container model inserts the container in PyBullet."""
 
+import pickle
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -28,8 +30,6 @@ def cloned(tmp_path_factory):
 
 
 def test_the_lookups_executions_fill_the_buffer_and_the_actor_imitates_its_proposals(cloned):
-    import pickle
-
     with open(latest_checkpoint(cloned) / "state.pkl", "rb") as f:
         buffer = pickle.load(f)["buffer"]
     assert latest_checkpoint(cloned).name == "600"  # the demonstrations are learning steps
@@ -37,8 +37,6 @@ def test_the_lookups_executions_fill_the_buffer_and_the_actor_imitates_its_propo
     observations, actions = buffer["observations"][:, 0], buffer["actions"][:, 0]
     assert len(observations) == 600
     agent, config = load_run(cloned)
-    import gymnasium as gym
-
     lookup = NearestRecordedPolicy(gym.make(config.env_id, **config.env_kwargs))
     proposals = np.array([lookup.predict(o)[0] for o in observations])
     noise = actions - proposals  # what was executed: the proposal plus the exploration noise

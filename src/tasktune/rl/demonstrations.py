@@ -14,13 +14,17 @@ from ..errors import TaskTuneError
 from .baselines import NearestRecordedPolicy
 
 
-def demonstrate(agent, env, steps: int, noise_std: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """`steps` executions of the lookup's noisy proposals into the agent's replay buffer; the visited
-    observations and the lookup's noise-free proposals there."""
+def demonstrator(env) -> NearestRecordedPolicy:
+    """The lookup of the training env's recording (built once per session: it reads the whole grid)."""
     try:
-        lookup = NearestRecordedPolicy(env.envs[0])
+        return NearestRecordedPolicy(env.envs[0])
     except ValueError as exc:
         raise TaskTuneError(f"demonstrations: {exc}") from None
+
+
+def demonstrate(agent, env, lookup, steps: int, noise_std: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """`steps` executions of the lookup's noisy proposals into the agent's replay buffer; the visited
+    observations and the lookup's noise-free proposals there."""
     rng = np.random.default_rng(seed)
     observations, proposals, episodes = [], [], []
     obs = env.reset() if agent._last_obs is None else agent._last_obs  # a later chunk goes on mid-episode
@@ -45,13 +49,13 @@ def demonstrate(agent, env, steps: int, noise_std: float, seed: int) -> tuple[np
     return np.array(observations), np.array(proposals)
 
 
-def learn_from_demonstrations(agent, env, shown: dict[str, np.ndarray], steps: int, noise_std: float,
+def learn_from_demonstrations(agent, env, lookup, shown: dict[str, np.ndarray], steps: int, noise_std: float,
                               cloning_steps: int, batch_size: int, seed: int) -> None:
     """One chunk: `steps` more demonstrations, then the actor cloned further on all of them so far
     (`shown`, kept in the checkpoint). Each chunk's generators are seeded by where it starts, so a
     resumed run draws what an uninterrupted one does."""
     chunk_seed = seed + agent.num_timesteps
-    observations, proposals = demonstrate(agent, env, steps, noise_std, chunk_seed)
+    observations, proposals = demonstrate(agent, env, lookup, steps, noise_std, chunk_seed)
     for name, new in (("observations", observations), ("proposals", proposals)):
         shown[name] = new if name not in shown else np.concatenate([shown[name], new])
     clone(agent, shown["observations"], shown["proposals"], cloning_steps, batch_size, chunk_seed)
@@ -72,9 +76,9 @@ def _log_rollouts(logger, episodes: list[tuple[float, int, bool]], timesteps: in
 
 
 def clone(agent, observations: np.ndarray, proposals: np.ndarray, gradient_steps: int, batch_size: int,
-          seed: int) -> float:
+          seed: int) -> None:
     """Behaviour cloning of the actor (mean squared error to the proposals, the actor's own optimizer);
-    the target actor becomes a copy. Returns the last batch's loss."""
+    the target actor becomes a copy. The last batch's loss goes to the training log."""
     import torch
 
     actor = agent.policy.actor
@@ -90,4 +94,3 @@ def clone(agent, observations: np.ndarray, proposals: np.ndarray, gradient_steps
     agent.policy.actor_target.load_state_dict(actor.state_dict())
     agent.logger.record("train/cloning_loss", float(loss.detach()))
     agent.logger.dump(agent.num_timesteps)
-    return float(loss.detach())

@@ -29,7 +29,7 @@ import yaml
 from ..errors import TaskTuneError
 from ..optim.progress import progress_bar
 from . import registration  # noqa: F401  (the ids, for gym.make)
-from .demonstrations import learn_from_demonstrations
+from .demonstrations import demonstrator, learn_from_demonstrations
 from .evaluate import run_episode
 from .hyperparams import Hyperparameters, from_file, load_hyperparameters
 
@@ -199,17 +199,19 @@ def train(model: str, out: Path, steps: int | None = None, seed: int | None = No
     agent.set_logger(configure(str(out / "logs" / f"session_{session}"), ["csv", "tensorboard"]))
     started = time.perf_counter()
     with _progress_bar(config.total_timesteps, agent.num_timesteps, progress) as bar:
-        while agent.num_timesteps < config.demonstrations:  # the recording read backwards shows first
-            chunk_start = time.perf_counter()
-            chunk = min(config.eval_freq, config.demonstrations - agent.num_timesteps)
-            learn_from_demonstrations(agent, env, state.setdefault("demonstrations", {}), chunk,
-                                      config.action_noise_std, config.cloning_steps, config.batch_size, config.seed)
-            bar.progress.update(bar.task, completed=agent.num_timesteps)
-            _evaluate_and_checkpoint(out, agent, env, eval_env, state, config, chunk_start)
+        lookup = demonstrator(env) if agent.num_timesteps < config.demonstrations else None
         while agent.num_timesteps < config.total_timesteps:
             chunk_start = time.perf_counter()
-            chunk = min(config.eval_freq, config.total_timesteps - agent.num_timesteps)
-            agent.learn(chunk, callback=bar.callback(), reset_num_timesteps=False, log_interval=10)
+            showing = agent.num_timesteps < config.demonstrations  # the recording read backwards shows first
+            end = config.demonstrations if showing else config.total_timesteps
+            chunk = min(config.eval_freq, end - agent.num_timesteps)
+            if showing:
+                learn_from_demonstrations(agent, env, lookup, state.setdefault("demonstrations", {}), chunk,
+                                          config.action_noise_std, config.cloning_steps, config.batch_size,
+                                          config.seed)
+                bar.progress.update(bar.task, completed=agent.num_timesteps)
+            else:
+                agent.learn(chunk, callback=bar.callback(), reset_num_timesteps=False, log_interval=10)
             _evaluate_and_checkpoint(out, agent, env, eval_env, state, config, chunk_start)
     elapsed = time.perf_counter() - started
     agent.save(out / "model.zip")
