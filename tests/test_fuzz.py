@@ -604,6 +604,7 @@ COMMANDS = {
     "bench baselines": Command(args={
         "--episodes": option("--episodes", ["1"], ["0", "x"]),
         "--out": option("--out", [f"baselines-{UNIQUE}.json"]), "--json": JSON, "--sim": flag("--sim"),
+        "--models": option("--models", ["position"], ["nope", ","]),
     }),
     "bench search": Command(args={
         "--error": option("--error", ["0.004"], ["-1", "x", "0.5"]),

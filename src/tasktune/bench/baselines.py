@@ -20,7 +20,8 @@ from ..rl.force_envs import ForceEnv
 from .intervals import number, percent, rate_cell
 
 MODEL_NAMES = ("position", "generic-position", "grasp-forces", "insertion-forces", "peg-in-hole-forces",
-               "assembly-container-insertion", "assembly-hexagon-insertion", "assembly-lid-insertion")
+               "peg-in-hole-forces-cloned", "assembly-container-insertion", "assembly-hexagon-insertion",
+               "assembly-lid-insertion")
 SEED = 12345  # the models' own evaluation seed (rl.evaluate), in PyBullet too (bench rl)
 NEAREST = "nearest"
 
@@ -59,7 +60,11 @@ def nearest_in_pybullet(run_dir: Path, measured: dict, progress: bool = False) -
 
 def run_baselines(episodes: int = 200, models: tuple[str, ...] = MODEL_NAMES, root: Path = MODELS,
                   out: Path = RESULTS / "baselines.json", progress: bool = True, sim: bool = False,
-                  measured: Path = RESULTS / "rl.json") -> dict:
+                  measured: Path = RESULTS / "rl.json", update: bool = False) -> dict:
+    """`update`: `out`'s rows of `models` replaced by these, its other rows kept (one model re-measured
+    without the others' 25 min)."""
+    if update and not out.is_file():
+        raise TaskTuneError(f"{out}: no such report to update (run `tasktune bench baselines` without --models first)")
     rows, sim_rows = [], []
     in_pybullet = _pybullet_measurements(measured) if sim else {}  # read first: a missing file costs nothing
     with progress_bar("{task.description}", progress) as bar:
@@ -80,10 +85,25 @@ def run_baselines(episodes: int = 200, models: tuple[str, ...] = MODEL_NAMES, ro
             sim_rows.append(nearest_in_pybullet(root / name, in_pybullet[name]))
             bar.advance(job)
     report = {"episodes": episodes, "seed": SEED, "rows": rows} | ({"pybullet": sim_rows} if sim else {})
+    if update:
+        report = _merged(json.loads(out.read_text()), report, models)
     report["markdown"] = markdown(report)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(report, indent=2))
     return report
+
+
+def _merged(old: dict, new: dict, models: tuple[str, ...]) -> dict:
+    """`old` with the rows of `models` replaced by `new`'s, in MODEL_NAMES' order (unknown names last)."""
+    if old["episodes"] != new["episodes"]:
+        raise TaskTuneError(f"the report to update has {old['episodes']} episodes per policy, not {new['episodes']}")
+    order = {name: k for k, name in enumerate(MODEL_NAMES)}
+
+    def merged(key: str) -> list[dict]:
+        rows = [r for r in old.get(key, []) if r["model"] not in models] + new.get(key, [])
+        return sorted(rows, key=lambda r: order.get(r["model"], len(order)))  # stable: vision off, then on
+
+    return old | {"rows": merged("rows")} | ({"pybullet": merged("pybullet")} if "pybullet" in new or "pybullet" in old else {})
 
 
 def _pybullet_measurements(measured: Path) -> dict[str, dict]:

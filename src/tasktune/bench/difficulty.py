@@ -20,7 +20,8 @@ import numpy as np
 
 from ..forces.field import ForceField
 from ..paths import RL_JSON
-from ..rl.force_envs import HISTORY_LENGTH, shipped_recording, wrench_features
+from ..rl.force_envs import HISTORY_LENGTH, wrench_features
+from ..rl.in_hand import shipped_recording
 
 # part -> its recording (task, kind) and its model; the peg's insertion for scale
 PARTS = {"container": ("assembly", "container-insertion", "assembly-container-insertion"),

@@ -256,14 +256,18 @@ def bench_baselines(
     out: Path = typer.Option(paths.RESULTS / "baselines.json", "--out", callback=output_file,
                              help="Where the report is written."),
     sim: bool = typer.Option(False, "--sim", help="Also the nearest recorded history in PyBullet, on the episodes "
-                             "`bench rl` measured each force model on (about 20 min on one core)."),
+                             "`bench rl` measured each force model on (about 25 min on one core)."),
+    models: Optional[str] = typer.Option(None, "--models", help="Comma-separated shipped models to re-measure; "
+                                         "their rows in --out are replaced, the others kept (default: all)."),
     json_out: JsonOut = False,
 ) -> None:
     """How hard each shipped model's environment is: the zero action, random actions and (force models) the
     recording read backwards beside the model, on the same seeded episodes (about 3 min for the defaults)."""
-    from ..bench.baselines import run_baselines
+    from ..bench.baselines import MODEL_NAMES, run_baselines
 
-    show(run_baselines(episodes, out=out, progress=not json_out, sim=sim), json_out, lambda r: r["markdown"])
+    names = MODEL_NAMES if models is None else listed(models, "--models", MODEL_NAMES)
+    report = run_baselines(episodes, names, out=out, progress=not json_out, sim=sim, update=models is not None)
+    show(report, json_out, lambda r: r["markdown"])
 
 
 @bench_app.command("generalist")

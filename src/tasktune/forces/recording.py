@@ -303,6 +303,23 @@ def record_task(kind: str | None, task: str, out: Path | None, resume: Path | No
     return record(kind, task, out or paths.recording_file(name, kind), **options)
 
 
+def record_family(members: list[tuple[Path, str, list[str]]], task_name: str, directory: Path,
+                  **options) -> dict[str, Any]:
+    """A family of recordings of one task, each member its file, its kind and its task-file overrides:
+    every member not complete is recorded, an interrupted one resumed as it was started, a complete one
+    left alone."""
+    summaries = []
+    for path, kind, overrides in members:
+        started = path.is_file()
+        if started and (done := summarize(path))["complete"]:
+            summaries.append(done | {"executed": 0, "session_wall_time_s": 0.0, "workers": 0})
+            continue
+        summaries.append(record(kind, task_name, path, resume=started, overrides=[] if started else overrides,
+                                **options))
+    return {"directory": str(directory), "recordings": summaries,
+            "simulation_time_s": round(sum(s["simulation_time_s"] for s in summaries), 1)}
+
+
 def summarize(path: Path) -> dict[str, Any]:
     with open_recording(path) as f:
         header = read_header(f, str(path))

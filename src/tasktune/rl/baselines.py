@@ -10,8 +10,9 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
-from .force_envs import ForceEnv, InHand
+from .force_envs import COMPOSED, IN_HAND, ForceEnv
 from .generic_force_env import GenericInsertionForcesEnv
+from .in_hand import InHand
 
 
 class ZeroPolicy:
@@ -36,7 +37,8 @@ class NearestRecordedPolicy(ZeroPolicy):
     """The training-free inversion of the recording a force model learns from: the features of every
     recorded point, noise-free, as the model would observe them; the nearest to those observed is taken
     for the offset, and the move to the recording's success centre is proposed. Each phase is read from
-    the recording it comes from (a composed peg-in-hole: the grasp's and the insertion's, at 1 mm)."""
+    the recording it comes from (a composed peg-in-hole: the grasp's and the insertion's, at 1 mm; in-hand:
+    the insertion's of every member of the in-hand family, read as one table of relative offsets)."""
 
     def __init__(self, env, seed: int = 0):
         super().__init__(env)
@@ -44,17 +46,21 @@ class NearestRecordedPolicy(ZeroPolicy):
         if not isinstance(self.env, ForceEnv) or isinstance(self.env, GenericInsertionForcesEnv):
             raise ValueError("the nearest recorded history needs a force model's environment of one recording")
         u = self.env
-        self.in_hand = InHand(u.task_name) if u.field.header.kind == "peg-in-hole" and u.source == "composed" \
-            else None
-        fields = [u.field] if self.in_hand is None else [self.in_hand.grasp, self.in_hand.insertion]
+        peg_in_hole = u.field.header.kind == "peg-in-hole" and u.source in COMPOSED
+        self.in_hand = InHand(u.task_name, held=u.source == IN_HAND) if peg_in_hole else None
+        tables = [(u.field, u.field.grid.offsets())] if self.in_hand is None else \
+            [(self.in_hand.grasp, self.in_hand.grasp.grid.offsets())] + self.in_hand.insertion_tables()
         size = 6 * u.history_length + 1
-        self.tables = []  # (the feature indices of the field's phases, its grid's offsets, their features)
-        for field in fields:
+        by_phases: dict[tuple, list] = {}  # the tables of the same phases read as one (the in-hand family)
+        for field, offsets in tables:
+            by_phases.setdefault(tuple(field.phases), []).append(
+                (offsets, np.array([self._features(field(o)) for o in field.grid.offsets()])))
+        self.tables = []  # (the feature indices of the tables' phases, their offsets, their features)
+        for phases, parts in by_phases.items():
             columns = np.concatenate([np.arange(k * size, (k + 1) * size) for k, phase in enumerate(u.field.phases)
-                                      if phase in field.phases])
-            offsets = field.grid.offsets()
-            features = np.array([self._features(field(o)) for o in offsets])[:, columns]
-            self.tables.append((columns, offsets, features))
+                                      if phase in phases])
+            self.tables.append((columns, np.concatenate([o for o, _ in parts]),
+                                np.concatenate([f for _, f in parts])[:, columns]))
 
     def _features(self, lookup) -> np.ndarray:
         """A lookup's features as the env computes them, phases it does not hold left at zero."""

@@ -23,7 +23,8 @@ more than a point 1 mm outside it, which hardly tells a policy where success is.
 Episodes start from a programming error plus a localization error of the recording's objects (the
 scenario's limits), kept within the recorded area. Success is physical: in PyBullet, the execution's
 own; from the recording, the recorded outcome at the nearest point of a 1 mm grid (for the 5 mm
-peg-in-hole grid: the grasp's and the in-hand-corrected insertion's, from the 1 mm recordings).
+peg-in-hole grid: the grasp's and the in-hand-corrected insertion's, from the 1 mm recordings; with
+`source="in-hand"`, the insertion's from the recordings made with the peg held off-centre: in_hand.py).
 `success_level` (e.g. 0.75) asks instead for the success interpolated between grid points to reach
 that level: inside the recorded region's edge, where the nearest-point rule claims up to half a step
 the physics may not grant. The errors are realised in PyBullet the way the recordings realise offsets:
@@ -32,7 +33,6 @@ the true object stands moved, the robot believes it where its spec puts it.
 
 from __future__ import annotations
 
-from importlib import resources
 from pathlib import Path
 
 import gymnasium as gym
@@ -46,12 +46,15 @@ from ..spec.geometry import axis_of, in_frame
 from ..spec.scenario import Scenario, draw_errors, draw_programming
 from ..spec.schema import MoveToSpec
 from .envs import REWARD_OFFSET, CellBackend
+from .in_hand import InHand, shipped_recording
 from .picture import RENDER_MODES, Picture
 
 FORCE_NOISE = (0.1, 0.005)  # std of the noise added to forces (N) and torques (N m) from a recording
 HISTORY_LENGTH = 16  # samples per phase in the observation
 SUCCESS_RADIUS = 0.0015  # m: the 5 mm grid's success rule (inside the 1 mm recordings' success region)
 FEATURE_LIMIT = 10.0
+IN_HAND = "in-hand"  # the composed peg-in-hole with the insertion read at the peg's offset in the hand
+COMPOSED = ("composed", IN_HAND)
 TASKS = {"grasp": "peg-in-hole", "insertion": "peg-in-hole", "peg-in-hole": "peg-in-hole"}  # else: the assembly
 
 
@@ -70,53 +73,19 @@ def wrench_features(field: ForceField, histories: dict, durations: dict, history
     return np.concatenate(parts)
 
 
-def shipped_recording(task: str, kind: str) -> Path:
-    return Path(str(resources.files("tasktune").joinpath("recordings", f"{task}-{kind}.h5")))
-
-
-class InHand:
-    """The whole peg-in-hole from the two 1 mm recordings: the grasp as the grasp recording has it, and
-    the insertion as the insertion recording has it once the peg's offset in the hand (the grasp's offset
-    along the pads) is accounted for. A 5 mm grid has too few points near success to judge it; with
-    `source="composed"`, the histories come so too, at 1 mm."""
-
-    def __init__(self, task: str):
-        self.grasp = ForceField(shipped_recording(task, "grasp"))
-        self.insertion = ForceField(shipped_recording(task, "insertion"))
-
-    @staticmethod
-    def split(offset: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        g, i = offset[:2], offset[2:]
-        return g, np.array([i[0] - g[0], i[1]])
-
-    @staticmethod
-    def join(grasp: np.ndarray, relative: np.ndarray) -> np.ndarray:
-        """The whole offset whose split is (grasp, relative)."""
-        return np.array([grasp[0], grasp[1], relative[0] + grasp[0], relative[1]])
-
-    def success(self, offset: np.ndarray) -> bool:
-        g, relative = self.split(offset)
-        return self.grasp.outcome(g, "grasped") and self.insertion.outcome(relative, "success")
-
-    def lookup(self, offset: np.ndarray, joint: ForceField) -> Lookup:
-        g, relative = self.split(offset)
-        a, b = self.grasp(g), self.insertion(relative)
-        return Lookup({**a.histories, **b.histories}, {**a.durations, **b.durations},
-                      a.in_known_range and b.in_known_range and joint.in_known_range(offset))
-
-
 class Recorded:
     """The recording as the cell: interpolated histories with sensor noise, the recorded outcome."""
 
     def __init__(self, env: "ForceEnv", force_noise, source: str, success_level: float | None,
                  success_radius: float):
         self.noise = None if force_noise is None else np.array([*[force_noise[0]] * 3, *[force_noise[1]] * 3])
-        self.in_hand = InHand(env.task_name) if env.field.header.kind == "peg-in-hole" else None
+        peg_in_hole = env.field.header.kind == "peg-in-hole"
+        self.in_hand = InHand(env.task_name, held=source == IN_HAND) if peg_in_hole else None
         self.source, self.level, self.radius = source, success_level, success_radius
 
     def measure(self, env: "ForceEnv") -> tuple[dict, dict, bool]:
         offset = env.offset()
-        composed = self.in_hand is not None and self.source == "composed"
+        composed = self.in_hand is not None and self.source in COMPOSED
         lookup = self.in_hand.lookup(offset, env.field) if composed else env.field(offset)
         histories = lookup.histories
         if self.noise is not None and lookup.in_known_range:  # outside, the paper's zeros
@@ -235,8 +204,8 @@ class ForceEnv(gym.Env):
         self.correct = field.success_centre()  # where, relative to nominal, the task truly succeeds
 
     def _check(self, kind: str, source: str, distance_unit: float, success_level: float | None) -> None:
-        if source not in ("joint", "composed") or (source == "composed" and kind != "peg-in-hole"):
-            raise ValueError(f"source must be 'joint' (or 'composed' for peg-in-hole), got {source!r}")
+        if source not in ("joint", *COMPOSED) or (source in COMPOSED and kind != "peg-in-hole"):
+            raise ValueError(f"source must be 'joint' (or 'composed' or '{IN_HAND}' for peg-in-hole), got {source!r}")
         if not distance_unit > 0:
             raise ValueError(f"distance_unit must be positive, got {distance_unit!r}")
         if success_level is not None and not 0 < success_level <= 1:
@@ -372,8 +341,8 @@ class ForceEnv(gym.Env):
         peg-in-hole is judged by (and with `source: composed` also felt through) the grasp and insertion
         recordings, the joint recording then giving only its range."""
         in_hand = getattr(self.cell, "in_hand", None)
-        used = [] if in_hand is not None and self.cell.source == "composed" else [self.field]
-        used += [] if in_hand is None else [in_hand.grasp, in_hand.insertion]
+        used = [] if in_hand is not None and self.cell.source in COMPOSED else [self.field]
+        used += [] if in_hand is None else in_hand.fields()
         names = " + ".join(f"{field.path.name} ({field.grid.size} PyBullet executions)" for field in used)
         return {"source": f"the recording{'s' if len(used) > 1 else ''} {names}",
                 "simulation_time_s": round(sum(field.simulation_time_s for field in used), 1)}

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import TaskTuneError
-from ..forces.recording import record, summarize
+from ..forces.recording import record_family
 from ..spec.loader import TaskDefinition, load_task
 from ..spec.schema import object_half_width, outside_profile, radial_clearance
 
@@ -100,14 +100,5 @@ def record_variants(directory: Path | None = None, **options) -> dict:
     """`tasktune record generic-insertion`: every training variant's recording that is not complete in
     `directory` (default: the package's), an interrupted one resumed."""
     directory = directory or recordings_dir()
-    summaries = []
-    for variant in TRAINING_VARIANTS:
-        path = directory / f"{variant.name}.h5"
-        started = path.is_file()
-        if started and (done := summarize(path))["complete"]:
-            summaries.append(done | {"executed": 0, "session_wall_time_s": 0.0, "workers": 0})
-            continue
-        summaries.append(record(KIND, BASE_TASK, path, resume=started,
-                                overrides=[] if started else variant.overrides(), **options))
-    return {"directory": str(directory), "recordings": summaries,
-            "simulation_time_s": round(sum(s["simulation_time_s"] for s in summaries), 1)}
+    members = [(directory / f"{variant.name}.h5", KIND, variant.overrides()) for variant in TRAINING_VARIANTS]
+    return record_family(members, BASE_TASK, directory, **options)

@@ -84,6 +84,18 @@ insertion-forces-cloned:
   action_noise_std: 0.1
   eval_freq: 500
 
+# The whole peg-in-hole's lookup read from the in-hand recordings (source: in-hand, rl/in_hand.py): the
+# grasp and the insertion realised by the commanded parameters, the insertion at nine holds of the peg.
+peg-in-hole-forces-cloned:
+  env_id: tasktune/PegInHoleForces-v0
+  env_kwargs: {vision_error: true, source: in-hand}
+  total_timesteps: 5000
+  demonstrations: 5000
+  cloning_steps: 1000
+  net_arch: [256, 256]
+  action_noise_std: 0.1
+  eval_freq: 500
+
 assembly-container-insertion-cloned:
   env_id: tasktune/ContainerInsertionForces-v0
   env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01, success_level: 0.75}
