@@ -42,12 +42,13 @@ def test_the_position_model_beats_what_its_environment_gives_away(tmp_path):
     assert json.loads((tmp_path / "b.json").read_text())["rows"][0]["zero_success_rate"] == 0.0
     assert "| position | no | 100 % (1) | 0 % |" in report["markdown"]
     stale = json.loads((tmp_path / "b.json").read_text())  # another model's rows, and the position's changed
-    stale["rows"] = [r | {"model_success_rate": 0.5} for r in stale["rows"]] + [{"model": "grasp-forces", "x": 1}]
+    other = stale["rows"][0] | {"model": "grasp-forces", "model_success_rate": 0.25}
+    stale["rows"] = [r | {"model_success_rate": 0.5} for r in stale["rows"]] + [other]
     (tmp_path / "b.json").write_text(json.dumps(stale))
     updated = run_baselines(episodes=5, models=("position",), root=ROOT / "models", out=tmp_path / "b.json",
                             progress=False, update=True)
     assert [r["model"] for r in updated["rows"]] == ["position", "position", "grasp-forces"]
-    assert updated["rows"][0] == report["rows"][0] and updated["rows"][2] == {"model": "grasp-forces", "x": 1}
+    assert updated["rows"][0] == report["rows"][0] and updated["rows"][2] == other
 
 
 def hexagon_at(offset, **kwargs):
