@@ -18,6 +18,7 @@ from ..rl.baselines import BASELINES, NearestRecordedPolicy
 from ..rl.evaluate import evaluate_agent, load_config, load_run, sim_twin
 from ..rl.force_envs import ForceEnv
 from .intervals import number, percent, rate_cell
+from .rl_models import replace_rows
 
 MODEL_NAMES = ("position", "generic-position", "grasp-forces", "insertion-forces", "peg-in-hole-forces",
                "peg-in-hole-forces-cloned", "assembly-container-insertion", "assembly-hexagon-insertion",
@@ -86,24 +87,26 @@ def run_baselines(episodes: int = 200, models: tuple[str, ...] = MODEL_NAMES, ro
             bar.advance(job)
     report = {"episodes": episodes, "seed": SEED, "rows": rows} | ({"pybullet": sim_rows} if sim else {})
     if update:
-        report = _merged(json.loads(out.read_text()), report, models)
+        report = _merged(json.loads(out.read_text()), report)
     report["markdown"] = markdown(report)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(report, indent=2))
     return report
 
 
-def _merged(old: dict, new: dict, models: tuple[str, ...]) -> dict:
-    """`old` with the rows of `models` replaced by `new`'s, in MODEL_NAMES' order (unknown names last)."""
+def _merged(old: dict, new: dict) -> dict:
+    """`old` with each of its rows that `new` measured again replaced (a model's, per vision setting), a
+    new model's rows put where a full run puts them (MODEL_NAMES' order); PyBullet rows likewise."""
     if old["episodes"] != new["episodes"]:
         raise TaskTuneError(f"the report to update has {old['episodes']} episodes per policy, not {new['episodes']}")
     order = {name: k for k, name in enumerate(MODEL_NAMES)}
 
-    def merged(key: str) -> list[dict]:
-        rows = [r for r in old.get(key, []) if r["model"] not in models] + new.get(key, [])
-        return sorted(rows, key=lambda r: order.get(r["model"], len(order)))  # stable: vision off, then on
+    def in_order(rows: list[dict]) -> list[dict]:  # stable: a model's rows keep their vision order
+        return sorted(rows, key=lambda r: order.get(r["model"], len(order)))
 
-    return old | {"rows": merged("rows")} | ({"pybullet": merged("pybullet")} if "pybullet" in new or "pybullet" in old else {})
+    rows = in_order(replace_rows(old["rows"], new["rows"], key=lambda r: (r["model"], r["vision_error"])))
+    pybullet = in_order(replace_rows(old.get("pybullet", []), new.get("pybullet", [])))
+    return old | {"rows": rows} | ({"pybullet": pybullet} if pybullet else {})
 
 
 def _pybullet_measurements(measured: Path) -> dict[str, dict]:

@@ -91,10 +91,11 @@ def counting_failures(row: dict, prefix: str = "") -> str:
     return "" if median is None else f" ({median:g} with failures counted at {row[f'{prefix}step_cap']})"
 
 
-def replace_rows(kept: list[dict], rows: list[dict]) -> list[dict]:
-    """`kept` with each model's row replaced by its new one from `rows`, in their order; new models last."""
-    new = {r["model"]: r for r in rows}
-    return [new.pop(r.get("model"), r) for r in kept] + list(new.values())
+def replace_rows(kept: list[dict], rows: list[dict], key=lambda r: r.get("model")) -> list[dict]:
+    """`kept` with each row replaced by its new one from `rows` (the same `key`: a model), in their
+    order; new ones last."""
+    new = {key(r): r for r in rows}
+    return [new.pop(key(r), r) for r in kept] + list(new.values())
 
 
 def merge_report(path: Path, rows: list[dict]) -> dict:

@@ -46,14 +46,13 @@ from ..spec.geometry import axis_of, in_frame
 from ..spec.scenario import Scenario, draw_errors, draw_programming
 from ..spec.schema import MoveToSpec
 from .envs import REWARD_OFFSET, CellBackend
-from .in_hand import InHand, shipped_recording
+from .in_hand import IN_HAND, InHand, shipped_recording
 from .picture import RENDER_MODES, Picture
 
 FORCE_NOISE = (0.1, 0.005)  # std of the noise added to forces (N) and torques (N m) from a recording
 HISTORY_LENGTH = 16  # samples per phase in the observation
 SUCCESS_RADIUS = 0.0015  # m: the 5 mm grid's success rule (inside the 1 mm recordings' success region)
 FEATURE_LIMIT = 10.0
-IN_HAND = "in-hand"  # the composed peg-in-hole with the insertion read at the peg's offset in the hand
 COMPOSED = ("composed", IN_HAND)
 TASKS = {"grasp": "peg-in-hole", "insertion": "peg-in-hole", "peg-in-hole": "peg-in-hole"}  # else: the assembly
 

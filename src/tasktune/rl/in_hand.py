@@ -27,7 +27,7 @@ from ..forces.field import ForceField, Lookup
 from ..forces.recording import record_family
 from ..spec.loader import load_task
 
-FAMILY = "in-hand"
+IN_HAND = "in-hand"  # the family, its record kind and the env source that reads it
 HOLDS = (-0.016, -0.012, -0.008, -0.004, 0.0, 0.004, 0.008, 0.012, 0.016)  # m off-centre along the pads (grasp.x)
 IN_HAND_PARAMETER = "grasp.x"
 
@@ -37,7 +37,7 @@ def shipped_recording(task: str, kind: str) -> Path:
 
 
 def family_dir(task: str) -> Path:
-    return Path(str(resources.files("tasktune").joinpath("recordings", f"{task}-{FAMILY}")))
+    return Path(str(resources.files("tasktune").joinpath("recordings", f"{task}-{IN_HAND}")))
 
 
 def commanded(task: str, kind: str) -> str:
@@ -72,7 +72,7 @@ def family(task: str, directory: Path | None = None) -> tuple[ForceField, dict[f
     missing = [p.name for p in paths if not p.is_file()]
     if missing:
         raise TaskTuneError(f"{directory}: the in-hand recordings {', '.join(missing)} are missing "
-                            f"(make them with `tasktune record {FAMILY} --task {task}`)")
+                            f"(make them with `tasktune record {IN_HAND} --task {task}`)")
     return ForceField(paths[0]), {hold: ForceField(path) for hold, path in zip(HOLDS, paths[1:])}
 
 
