@@ -2,6 +2,7 @@
 uninterrupted run gives, evaluation, and the trained model as an optimizer and a warm start."""
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -253,3 +254,13 @@ def test_bad_training_and_evaluation_input_is_one_line(tmp_path):
     assert_one_line_error(tasktune("evaluate", str(tmp_path / "missing")), "no such model directory")
     assert_one_line_error(tasktune("bench", "rl", str(tmp_path / "missing")), "no such model directory")
     assert_one_line_error(tasktune("plot", str(tmp_path / "missing")), "missing")
+    # a model whose config no longer builds the environment it was trained on (here: one more remembered
+    # execution) is refused before its first execution, naming the environment
+    changed = tmp_path / "changed"
+    shutil.copytree(SHIPPED.parent / "peg-in-hole-forces-cloned", changed)
+    config = yaml.safe_load((changed / "config.yaml").read_text())
+    config["env_kwargs"]["memory"] = 1
+    (changed / "config.yaml").write_text(yaml.safe_dump(config))
+    assert_one_line_error(tasktune("optimize", "--optimizer", "rl", "--model", str(changed), "--budget", "2",
+                                   "--vision-error", "none", "--out", str(tmp_path / "changed-run")),
+                          "the model observes (204,)", "tasktune/PegInHoleForces-v0 gives (402,)")

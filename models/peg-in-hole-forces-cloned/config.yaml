@@ -3,7 +3,7 @@ env_id: tasktune/PegInHoleForces-v0
 env_kwargs:
   vision_error: true
   source: in-hand
-seed: 0
+seed: 1
 total_timesteps: 5000
 max_steps: 20
 learning_rate: 0.001
