@@ -21,8 +21,8 @@ from .intervals import number, percent, rate_cell
 from .rl_models import replace_rows
 
 MODEL_NAMES = ("position", "generic-position", "grasp-forces", "insertion-forces", "peg-in-hole-forces",
-               "peg-in-hole-forces-cloned", "assembly-container-insertion", "assembly-hexagon-insertion",
-               "assembly-lid-insertion")
+               "peg-in-hole-forces-cloned", "peg-in-hole-forces-twin", "assembly-container-insertion",
+               "assembly-hexagon-insertion", "assembly-lid-insertion")
 SEED = 12345  # the models' own evaluation seed (rl.evaluate), in PyBullet too (bench rl)
 NEAREST = "nearest"
 

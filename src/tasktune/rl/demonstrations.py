@@ -8,10 +8,13 @@ learns afterwards starts from there, with a replay buffer that already holds suc
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 
 from ..errors import TaskTuneError
+from . import registration  # noqa: F401  (the ids, for gym.make)
 from .baselines import NearestRecordedPolicy
+from .ids import SIM_TWINS
 
 
 def demonstrator(env) -> NearestRecordedPolicy:
@@ -62,6 +65,45 @@ def learn_from_demonstrations(agent, env, lookup, shown: dict[str, np.ndarray], 
 
 
 LOG_EVERY = 500  # steps between the demonstrations' rollout statistics in the training log
+TWIN_SEEDS = 1_000_000  # the twin's episodes are seeded from here (per training seed): none is an evaluation's
+
+
+def twin(config):
+    """The training env's PyBullet twin, as the evaluation in PyBullet makes it."""
+    if config.env_id not in SIM_TWINS:
+        raise TaskTuneError(f"twin_demonstrations: {config.env_id} has no PyBullet twin")
+    env = gym.make(SIM_TWINS[config.env_id], max_episode_steps=config.max_steps, **config.env_kwargs)
+    if not hasattr(env.unwrapped, "correction"):
+        env.close()
+        raise TaskTuneError(f"twin_demonstrations: {config.env_id} does not know its correction (a force model's does)")
+    return env
+
+
+def learn_in_twin(agent, env, shown: dict, steps: int, noise_std: float, cloning_steps: int, batch_size: int,
+                  seed: int) -> None:
+    """One chunk in the PyBullet twin: `steps` executions of the actor's own noisy proposals, each state
+    labelled with the twin's true correction, then the actor cloned on all the twin's states so far.
+    A chunk starts a fresh episode, seeded by its count, so a resumed run executes what an
+    uninterrupted one does (an episode a chunk cut short is not continued)."""
+    observations, corrections, episode, done = [], [], shown.get("episodes", 0), 0
+    while done < steps:
+        episode_seed = TWIN_SEEDS * (seed + 1) + episode
+        noise = np.random.default_rng(episode_seed)
+        obs, _ = env.reset(seed=episode_seed)
+        finished = False
+        while not finished and done < steps:
+            observations.append(obs.copy())
+            corrections.append(env.unwrapped.correction())
+            action, _ = agent.predict(obs, deterministic=True)
+            noisy = np.clip(action + noise.normal(0.0, noise_std, action.shape), -1.0, 1.0)
+            obs, _, terminated, truncated, _ = env.step(noisy.astype(env.action_space.dtype))
+            done, finished = done + 1, terminated or truncated
+        episode += 1
+    shown["episodes"] = episode
+    for name, new in (("observations", np.array(observations)), ("corrections", np.array(corrections))):
+        shown[name] = new if name not in shown else np.concatenate([shown[name], new])
+    agent.num_timesteps += steps
+    clone(agent, shown["observations"], shown["corrections"], cloning_steps, batch_size, seed + agent.num_timesteps)
 
 
 def _log_rollouts(logger, episodes: list[tuple[float, int, bool]], timesteps: int) -> None:

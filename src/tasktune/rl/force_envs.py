@@ -291,6 +291,11 @@ class ForceEnv(gym.Env):
                 "offset": offset.tolist(), "params": self.space.to_dict(self.params)}
         return self.observe(), shaped + self.reward_offset, bool(success), False, info
 
+    def correction(self) -> np.ndarray:
+        """The action that moves the parameters to where the task truly succeeds: what the environment
+        knows (it drew the errors) and a policy has to read from the forces."""
+        return np.clip((self.correct - self.offset()) / self.space.delta_max, -1.0, 1.0).astype(np.float32)
+
     def recorded_success(self, offset: np.ndarray) -> bool:
         """Whether the recording says the task succeeds at `offset` (from the correct position)."""
         return self.cell.success(self, np.asarray(offset, dtype=float))

@@ -53,13 +53,22 @@ class Hyperparameters(BaseModel):
     # behaviour-cloning gradient steps of the actor on all the demonstrations so far
     demonstrations: NonNegativeInt = 0
     cloning_steps: NonNegativeInt = 0
+    # then executions of the actor's own noisy proposals in the env's PyBullet twin, each state labelled
+    # with the correction the twin knows (it drew the errors), the actor cloned on them after each chunk:
+    # what the recording cannot teach, how the simulator's histories differ from it
+    twin_demonstrations: NonNegativeInt = 0
 
     @model_validator(mode="after")
     def _demonstrations_fit(self):
-        if self.demonstrations > self.total_timesteps:
-            raise ValueError(f"demonstrations ({self.demonstrations}) exceed total_timesteps ({self.total_timesteps})")
-        if self.cloning_steps and not self.demonstrations:
+        shown = self.demonstrations + self.twin_demonstrations
+        if shown > self.total_timesteps:
+            twin = f" + twin_demonstrations ({self.twin_demonstrations})" if self.twin_demonstrations else ""
+            raise ValueError(f"demonstrations ({self.demonstrations}){twin} exceed total_timesteps "
+                             f"({self.total_timesteps})")
+        if self.cloning_steps and not shown:
             raise ValueError("cloning_steps needs demonstrations to clone")
+        if self.twin_demonstrations and not self.cloning_steps:
+            raise ValueError("twin_demonstrations needs cloning_steps to learn from them")
         return self
 
 

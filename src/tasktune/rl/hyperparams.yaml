@@ -96,6 +96,19 @@ peg-in-hole-forces-cloned:
   action_noise_std: 0.1
   eval_freq: 500
 
+# The same clone, then 1,000 PyBullet executions of its own proposals in the twin, each state labelled
+# with the true correction (rl/demonstrations.learn_in_twin): what the recordings cannot teach.
+peg-in-hole-forces-twin:
+  env_id: tasktune/PegInHoleForces-v0
+  env_kwargs: {vision_error: true, source: in-hand}
+  total_timesteps: 6000
+  demonstrations: 5000
+  twin_demonstrations: 1000
+  cloning_steps: 1000
+  net_arch: [256, 256]
+  action_noise_std: 0.1
+  eval_freq: 500
+
 assembly-container-insertion-cloned:
   env_id: tasktune/ContainerInsertionForces-v0
   env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01, success_level: 0.75}

@@ -29,7 +29,7 @@ import yaml
 from ..errors import TaskTuneError
 from ..optim.progress import progress_bar
 from . import registration  # noqa: F401  (the ids, for gym.make)
-from .demonstrations import demonstrator, learn_from_demonstrations
+from .demonstrations import demonstrator, learn_from_demonstrations, learn_in_twin, twin
 from .evaluate import run_episode
 from .hyperparams import Hyperparameters, from_file, load_hyperparameters
 
@@ -200,19 +200,27 @@ def train(model: str, out: Path, steps: int | None = None, seed: int | None = No
     started = time.perf_counter()
     with _progress_bar(config.total_timesteps, agent.num_timesteps, progress) as bar:
         lookup = demonstrator(env) if agent.num_timesteps < config.demonstrations else None
+        in_twin = config.demonstrations + config.twin_demonstrations  # where the twin's demonstrations end
+        twin_env = twin(config) if agent.num_timesteps < in_twin and config.twin_demonstrations else None
         while agent.num_timesteps < config.total_timesteps:
             chunk_start = time.perf_counter()
             showing = agent.num_timesteps < config.demonstrations  # the recording read backwards shows first
-            end = config.demonstrations if showing else config.total_timesteps
+            twinned = not showing and agent.num_timesteps < in_twin  # then the PyBullet twin
+            end = config.demonstrations if showing else in_twin if twinned else config.total_timesteps
             chunk = min(config.eval_freq, end - agent.num_timesteps)
             if showing:
                 learn_from_demonstrations(agent, env, lookup, state.setdefault("demonstrations", {}), chunk,
                                           config.action_noise_std, config.cloning_steps, config.batch_size,
                                           config.seed)
-                bar.progress.update(bar.task, completed=agent.num_timesteps)
+            elif twinned:
+                learn_in_twin(agent, twin_env, state.setdefault("twin", {}), chunk, config.action_noise_std,
+                              config.cloning_steps, config.batch_size, config.seed)
             else:
                 agent.learn(chunk, callback=bar.callback(), reset_num_timesteps=False, log_interval=10)
-            _evaluate_and_checkpoint(out, agent, env, eval_env, state, config, chunk_start)
+            bar.progress.update(bar.task, completed=agent.num_timesteps)
+            _evaluate_and_checkpoint(out, agent, env, eval_env, state, config, chunk_start, kept=twinned)
+        if twin_env is not None:
+            twin_env.close()
     elapsed = time.perf_counter() - started
     agent.save(out / "model.zip")
     summary = learning_summary(out) | {"session_wall_time_s": elapsed, "timesteps": int(agent.num_timesteps)}
@@ -226,8 +234,10 @@ def train(model: str, out: Path, steps: int | None = None, seed: int | None = No
 
 
 def _evaluate_and_checkpoint(out: Path, agent, env, eval_env, state: dict[str, Any], config: Hyperparameters,
-                             chunk_start: float) -> None:
-    """After a chunk of learning: the periodic evaluation, the best model, and the checkpoint."""
+                             chunk_start: float, kept: bool = False) -> None:
+    """After a chunk of learning: the periodic evaluation, the best model, and the checkpoint. A `kept`
+    chunk's model is the best whatever its evaluation: the fictitious environment cannot judge what the
+    PyBullet twin taught (its histories are what the twin corrects)."""
     rewards, lengths, successes = evaluate_policy(agent, eval_env, config.eval_episodes)
     state["wall_time_s"] += time.perf_counter() - chunk_start
     ev = state["evaluations"]
@@ -235,7 +245,7 @@ def _evaluate_and_checkpoint(out: Path, agent, env, eval_env, state: dict[str, A
                        ("lengths", lengths), ("successes", successes)):
         ev[key].append(value)
     ev["times"].append([int(agent.num_timesteps), state["wall_time_s"]])
-    if np.mean(rewards) > state["best_mean_reward"]:
+    if kept or np.mean(rewards) > state["best_mean_reward"]:
         state["best_mean_reward"] = float(np.mean(rewards))
         agent.save(out / "best_model.zip")
     _write_evaluations(out, state)
