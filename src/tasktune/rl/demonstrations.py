@@ -4,7 +4,12 @@ The nearest recorded history demonstrates first: its proposals, with the run's e
 executed in the training environment and stored in TD3's replay buffer, and they count as learning
 steps like any other execution. The actor is then cloned from its noise-free proposals at the states
 the demonstrations visited (behaviour cloning), and the target actor copied from it. Whatever TD3
-learns afterwards starts from there, with a replay buffer that already holds successes."""
+learns afterwards starts from there, with a replay buffer that already holds successes.
+
+What the recording cannot teach is how the simulator's histories differ from it: with
+`twin_demonstrations`, the actor's own noisy proposals are then executed in the env's PyBullet twin,
+which labels each state with the correction it knows (it drew the errors), and the actor is cloned on
+them (learn_in_twin)."""
 
 from __future__ import annotations
 

@@ -38,8 +38,9 @@ class PolicyOptimizer(Optimizer):
             raise TaskTuneError(f"the model {model} tunes {', '.join(self.controlled)} together; "
                                 f"{', '.join(missing)} are not being tuned here (use --mode joint)")
         if tuple(self.agent.observation_space.shape) != tuple(self.env.observation_space.shape):
+            env_id = getattr(self.env.spec, "id", "its environment")
             raise TaskTuneError(f"{model}: the model observes {self.agent.observation_space.shape}, "
-                                f"{getattr(self.env.spec, 'id', 'its environment')} gives {self.env.observation_space.shape}")
+                                f"{env_id} gives {self.env.observation_space.shape}")
         self.uses_forces = bool(getattr(self.env, "uses_forces", False))
         self.index = [space.names.index(n) for n in self.controlled]
         self.current = self.start.copy()
