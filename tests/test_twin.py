@@ -65,7 +65,8 @@ def test_the_twins_executions_are_learning_steps_and_the_actor_learns_their_corr
 def test_a_run_killed_between_the_twins_chunks_resumes_to_the_same_actor(twinned, tmp_path):
     args = ["train", MODEL, "--steps", "52", "--seed", "3", *SMALL_SET, "--out", str(tmp_path)]
     pointer = tmp_path / "checkpoints" / "LATEST"
-    kill_when(args, lambda: pointer.is_file() and pointer.read_text() == "46", timeout=300)
+    # not niced: the last chunk alone (6 PyBullet executions, seconds) stands between "46" and the end
+    kill_when(args, lambda: pointer.is_file() and pointer.read_text() == "46", timeout=300, niceness=0)
     assert not (tmp_path / "model.zip").exists()  # it did not finish
     assert tasktune(*args).returncode == 0
     assert_same_policy(policy_parameters(twinned), policy_parameters(tmp_path))
