@@ -64,9 +64,14 @@ def learn_from_demonstrations(agent, env, lookup, shown: dict[str, np.ndarray], 
     resumed run draws what an uninterrupted one does."""
     chunk_seed = seed + agent.num_timesteps
     observations, proposals = demonstrate(agent, env, lookup, steps, noise_std, chunk_seed)
-    for name, new in (("observations", observations), ("proposals", proposals)):
-        shown[name] = new if name not in shown else np.concatenate([shown[name], new])
+    extend(shown, observations=observations, proposals=proposals)
     clone(agent, shown["observations"], shown["proposals"], cloning_steps, batch_size, chunk_seed)
+
+
+def extend(shown: dict[str, np.ndarray], **arrays: np.ndarray) -> None:
+    """Add a chunk's arrays to all the earlier chunks' (kept in the checkpoint, cloned on as a whole)."""
+    for name, new in arrays.items():
+        shown[name] = new if name not in shown else np.concatenate([shown[name], new])
 
 
 LOG_EVERY = 500  # steps between the demonstrations' rollout statistics in the training log
@@ -105,8 +110,7 @@ def learn_in_twin(agent, env, shown: dict, steps: int, noise_std: float, cloning
             done, finished = done + 1, terminated or truncated
         episode += 1
     shown["episodes"] = episode
-    for name, new in (("observations", np.array(observations)), ("corrections", np.array(corrections))):
-        shown[name] = new if name not in shown else np.concatenate([shown[name], new])
+    extend(shown, observations=np.array(observations), corrections=np.array(corrections))
     agent.num_timesteps += steps
     clone(agent, shown["observations"], shown["corrections"], cloning_steps, batch_size, seed + agent.num_timesteps)
 
