@@ -129,6 +129,19 @@ assembly-hexagon-insertion-cloned:
   action_noise_std: 0.1
   eval_freq: 500
 
+# The lid's clone needs twice the container's demonstrations: 92 % of fictitious episodes after 5,000
+# (PyBullet: 20 of 20, median 5), 96 % after 10,000 (20 of 20, median 4); TD3 updates after the
+# demonstrations undo the clone (0-47 % up to 20,000 steps).
+assembly-lid-insertion-cloned:
+  env_id: tasktune/LidInsertionForces-v0
+  env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01, success_level: 0.75}
+  total_timesteps: 10000
+  demonstrations: 10000
+  cloning_steps: 1000
+  net_arch: [256, 256]
+  action_noise_std: 0.1
+  eval_freq: 500
+
 assembly-hexagon-insertion:  # the nearest-point rule: with success_level 0.75 it was at 31 % after 50,000 steps
   env_id: tasktune/HexagonInsertionForces-v0
   env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01}
