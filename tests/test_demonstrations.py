@@ -1,6 +1,6 @@
 """Learning from the recording read backwards: the lookup's executions fill TD3's replay buffer and count as
 learning steps, the actor is cloned from its proposals, the same seed gives the same model, and the shipped
-cloned container and lid models insert their parts in PyBullet."""
+cloned container and lid models (and the lid's, tuned in its twin) insert their parts in PyBullet."""
 
 import pickle
 from pathlib import Path
@@ -67,7 +67,8 @@ def test_demonstrations_need_a_force_models_recording(tmp_path):
     assert_one_line_error(result, "--steps: demonstrations (5000) exceed total_timesteps (100)")
 
 
-@pytest.mark.parametrize("shipped", [SHIPPED, SHIPPED.parent / "assembly-lid-insertion-cloned"], ids=lambda p: p.name)
+@pytest.mark.parametrize("shipped", [SHIPPED, SHIPPED.parent / "assembly-lid-insertion-cloned",
+                                     SHIPPED.parent / "assembly-lid-insertion-twin"], ids=lambda p: p.name)
 def test_a_shipped_cloned_assembly_model_inserts_its_part_in_pybullet(shipped):
     report = json_output(tasktune("evaluate", str(shipped), "--sim", "--episodes", "3", "--seed", "5", "--json"))
     assert report["success_rate"] == 1.0 and report["required_steps_median"] <= 5

@@ -142,6 +142,20 @@ assembly-lid-insertion-cloned:
   action_noise_std: 0.1
   eval_freq: 500
 
+# The lid's clone, then 1,000 PyBullet executions of its own proposals in the twin, labelled with the
+# true correction (as peg-in-hole-forces-twin): seed 1 of the clone went from 91 % to 100 % of 100
+# PyBullet episodes.
+assembly-lid-insertion-twin:
+  env_id: tasktune/LidInsertionForces-v0
+  env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01, success_level: 0.75}
+  total_timesteps: 11000
+  demonstrations: 10000
+  twin_demonstrations: 1000
+  cloning_steps: 1000
+  net_arch: [256, 256]
+  action_noise_std: 0.1
+  eval_freq: 500
+
 assembly-hexagon-insertion:  # the nearest-point rule: with success_level 0.75 it was at 31 % after 50,000 steps
   env_id: tasktune/HexagonInsertionForces-v0
   env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01}
