@@ -86,7 +86,7 @@ insertion-forces-cloned:
 
 # The whole peg-in-hole's lookup read from the in-hand recordings (source: in-hand, rl/in_hand.py): the
 # grasp and the insertion realised by the commanded parameters, the insertion at nine holds of the peg.
-peg-in-hole-forces-cloned:
+peg-in-hole-forces-cloned: &peg-in-hole-forces-cloned
   env_id: tasktune/PegInHoleForces-v0
   env_kwargs: {vision_error: true, source: in-hand}
   total_timesteps: 5000
@@ -96,18 +96,12 @@ peg-in-hole-forces-cloned:
   action_noise_std: 0.1
   eval_freq: 500
 
-# The same clone, then 1,000 PyBullet executions of its own proposals in the twin, each state labelled
+# The same clone (its entry merged in, `<<`), then 1,000 PyBullet executions of its own proposals in the twin, each state labelled
 # with the true correction (rl/demonstrations.learn_in_twin): what the recordings cannot teach.
 peg-in-hole-forces-twin:
-  env_id: tasktune/PegInHoleForces-v0
-  env_kwargs: {vision_error: true, source: in-hand}
+  <<: *peg-in-hole-forces-cloned
   total_timesteps: 6000
-  demonstrations: 5000
   twin_demonstrations: 1000
-  cloning_steps: 1000
-  net_arch: [256, 256]
-  action_noise_std: 0.1
-  eval_freq: 500
 
 assembly-container-insertion-cloned:
   env_id: tasktune/ContainerInsertionForces-v0
@@ -132,7 +126,7 @@ assembly-hexagon-insertion-cloned:
 # The lid's clone needs twice the container's demonstrations: 92 % of fictitious episodes after 5,000
 # (PyBullet: 20 of 20, median 5), 96 % after 10,000 (20 of 20, median 4); TD3 updates after the
 # demonstrations undo the clone (0-47 % up to 20,000 steps).
-assembly-lid-insertion-cloned:
+assembly-lid-insertion-cloned: &assembly-lid-insertion-cloned
   env_id: tasktune/LidInsertionForces-v0
   env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01, success_level: 0.75}
   total_timesteps: 10000
@@ -146,15 +140,9 @@ assembly-lid-insertion-cloned:
 # true correction (as peg-in-hole-forces-twin): seed 1 of the clone went from 91 % to 100 % of 100
 # PyBullet episodes.
 assembly-lid-insertion-twin:
-  env_id: tasktune/LidInsertionForces-v0
-  env_kwargs: {vision_error: true, memory: 1, distance_unit: 0.01, success_level: 0.75}
+  <<: *assembly-lid-insertion-cloned
   total_timesteps: 11000
-  demonstrations: 10000
   twin_demonstrations: 1000
-  cloning_steps: 1000
-  net_arch: [256, 256]
-  action_noise_std: 0.1
-  eval_freq: 500
 
 assembly-hexagon-insertion:  # the nearest-point rule: with success_level 0.75 it was at 31 % after 50,000 steps
   env_id: tasktune/HexagonInsertionForces-v0
