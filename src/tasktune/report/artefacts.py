@@ -11,11 +11,9 @@ import csv
 import json
 from collections import Counter
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from .. import paths
 from ..bench.intervals import median_interval, percent, rate_cell, spread_text, steps_text
@@ -24,6 +22,7 @@ from ..bench.recordings import PAPER_MINUTES
 from ..bench.rl_models import counting_failures
 from ..errors import TaskTuneError
 from ..forces.recording import open_recording, read_header
+from ..rl.hyperparams import model_blocks
 from . import paper
 
 RL_JSON, OPTIMIZERS_DIR, MODELS_DIR = paths.RL_JSON, paths.OPTIMIZERS, paths.MODELS
@@ -88,9 +87,7 @@ def read_json(path: Path) -> dict | list | None:
 
 def our_environments() -> dict[str, dict]:
     """Per model, the environment and options tasktune trains it with (hyperparams.yaml)."""
-    text = resources.files("tasktune.rl").joinpath("hyperparams.yaml").read_text()
-    blocks = yaml.safe_load(text) or {}
-    return {name: block for name, block in blocks.items() if name != "default" and isinstance(block, dict)}
+    return {name: block for name, block in model_blocks().items() if isinstance(block, dict)}
 
 
 OURS_TABLE1 = {

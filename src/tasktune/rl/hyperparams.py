@@ -76,8 +76,13 @@ def _blocks() -> dict[str, Any]:
     return yaml.safe_load(resources.files("tasktune.rl").joinpath("hyperparams.yaml").read_text())
 
 
+def model_blocks() -> dict[str, Any]:
+    """Every model's block as hyperparams.yaml writes it (the defaults not merged in): the report's Table 1."""
+    return {name: block for name, block in _blocks().items() if name != "default"}
+
+
 def model_names() -> list[str]:
-    return [name for name in _blocks() if name != "default"]
+    return list(model_blocks())
 
 
 def _validated(data: dict[str, Any], where: str) -> Hyperparameters:
