@@ -2,7 +2,7 @@ model: grasp-forces
 env_id: tasktune/GraspForces-v0
 env_kwargs:
   vision_error: true
-seed: 0
+seed: 1
 total_timesteps: 45000
 max_steps: 20
 learning_rate: 0.001
@@ -21,3 +21,6 @@ net_arch:
 eval_freq: 2500
 eval_episodes: 100
 torch_threads: 1
+demonstrations: 0
+cloning_steps: 0
+twin_demonstrations: 0
