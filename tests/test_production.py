@@ -83,3 +83,18 @@ def test_an_unknown_entry_is_one_line_naming_the_known_ones(tmp_path):
     proc = tasktune("bench", "production", "--entries", "spiral", "--out", str(tmp_path), cwd=tmp_path)
     assert_one_line_error(proc, "--entries", "search+bobyqa:stages")
     assert not (tmp_path / "rows.csv").exists()
+
+
+def test_a_rows_file_from_before_rows_named_their_models_is_read_and_extended_once(produced, tmp_path):
+    """An older rows.csv (no `models` column) is read with the column empty and its header rewritten, so
+    that rows appended later line up with their columns."""
+    out, _ = produced
+    rows = read_rows(out / "rows.csv")
+    old = tmp_path / "rows.csv"
+    columns = [c for c in rows[0] if c != "models"]
+    old.write_text(",".join(columns) + "\n" + "".join(
+        ",".join(f'"{r[c]}"' if "," in r[c] else r[c] for c in columns) + "\n" for r in rows))
+    read = read_rows(old)
+    assert [r["models"] for r in read] == ["", ""] and old.read_text().splitlines()[0].endswith(",models")
+    assert [{k: v for k, v in r.items() if k != "models"} for r in read] == \
+        [{k: v for k, v in r.items() if k != "models"} for r in rows]

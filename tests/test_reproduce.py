@@ -5,6 +5,7 @@ the locked install (test_install.py), this is what a colleague's fresh clone get
 from __future__ import annotations
 
 import csv
+import shutil
 from pathlib import Path
 
 import pytest
@@ -57,3 +58,28 @@ def test_a_benchmark_run_adds_its_entries_to_the_table_and_keeps_one_judge_per_d
     with pytest.raises(TaskTuneError, match="judged by 'truth'"):
         run_benchmark(["random:stages"], runs=1, budget=3, workers=1, out=tmp_path, progress=False,
                       cell=CellChoice.of("pybullet", "observable"))
+
+
+def test_rows_of_a_model_shipped_again_are_measured_again_and_the_same_model_s_are_reused(tmp_path):
+    """A benchmark row names the content of the models it was measured with: a rerun with the very same
+    model reuses the row (the file untouched); once the model changes (here its config.yaml) the row is
+    measured again and replaces the old one, and a row that uses no model is kept as it was."""
+    model = tmp_path / "model"
+    shutil.copytree(RESULTS.parents[1] / "models" / "position", model)
+    out, entries = tmp_path / "bench", [f"rl@{model}+bobyqa:stages", "random:stages"]
+
+    def rows() -> dict[str, dict]:
+        return {r["optimizer"]: r for r in csv.DictReader((out / "runs.csv").read_text().splitlines())}
+
+    run_benchmark(entries, runs=1, budget=3, workers=1, out=out, progress=False)
+    before, text = rows(), (out / "runs.csv").read_text()
+    assert len(before[entries[0]]["models"]) == 16 and before["random:stages"]["models"] == ""
+    run_benchmark(entries, runs=1, budget=3, workers=1, out=out, progress=False)
+    assert (out / "runs.csv").read_text() == text  # nothing executed again: the wall times would differ
+    with open(model / "config.yaml", "a") as f:
+        f.write("# shipped again\n")
+    run_benchmark(entries, runs=1, budget=3, workers=1, out=out, progress=False)
+    after = rows()
+    assert len((out / "runs.csv").read_text().splitlines()) == 3  # the header and one row per entry
+    assert after[entries[0]]["models"] not in ("", before[entries[0]]["models"])
+    assert after["random:stages"] == before["random:stages"]

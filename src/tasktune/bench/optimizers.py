@@ -6,8 +6,9 @@ pair is one optimization process with its own programming error and vision error
 seeded list, the same for every entry) and seed `run`, stopped at the first full success or after
 `budget` executions. Processes run in a local process pool; every finished process is appended to the
 CSV at once, and a rerun skips the processes already in it, so an interrupted benchmark resumes. A row
-is only reused for the same entry, run, scenario seed, budget and task content: a rerun with other
-settings never mixes rows. The workers decide how fast, never a row.
+is only reused for the same entry, run, scenario seed, budget, task content and trained models (their
+files' content: an entry's rows measured with other models, or before models were fingerprinted, are
+measured again): a rerun with other settings never mixes rows. The workers decide how fast, never a row.
 """
 
 from __future__ import annotations
@@ -32,15 +33,15 @@ from ..spec.loader import load_task
 from ..spec.scenario import scenarios
 from ..task.execution import default_judge
 from .intervals import median_text, rate_text
-from .rows import complete_lines, finished_text, matches
+from .rows import complete_lines, drop_other_models, finished_text, matches, models_fingerprint
 
 COLUMNS = ["optimizer", "mode", "run", "seed", "scenario_seed", "budget", "task", "task_hash", "vision_error",
            "programming_error", "success", "executions", "executions_to_success", "executions_to_centering",
            "wall_time_to_success_s", "best_reward", "wall_time_s", "executions_to_action_success",
-           "robot_time_to_success_s", "cycle_time_s", "judge"]
+           "robot_time_to_success_s", "cycle_time_s", "judge", "models"]
 # columns older files lack: their rows get them empty (the file rewritten once with the new header)
-ADDED_LATER = {"executions_to_action_success", "robot_time_to_success_s", "cycle_time_s", "judge"}
-KEY = ("optimizer", "run", "scenario_seed", "budget", "task_hash")
+ADDED_LATER = {"executions_to_action_success", "robot_time_to_success_s", "cycle_time_s", "judge", "models"}
+KEY = ("optimizer", "run", "scenario_seed", "budget", "task_hash", "models")
 
 # The entries run when --optimizers is not given. Peg-in-hole: every optimizer, by stages and jointly
 # (with --model also "rl", "rl+bobyqa:stages", ...; joint "gp" is left out: Optuna's GP costs seconds
@@ -100,6 +101,7 @@ def run_one(spec: RunSpec, entry: str) -> dict:
         "executions_to_action_success": json.dumps(executions_to_action_success(summary.records, task)),
         "robot_time_to_success_s": _rounded(summary.robot_time_to_success_s),
         "cycle_time_s": _rounded(summary.cycle_time_s),
+        "models": models_fingerprint(spec.model_refs),
     }
 
 
@@ -179,12 +181,15 @@ def run_benchmark(entries: list[str], runs: int = 20, budget: int = 500, seed: i
     if (other := next((row_judge(r) for r in existing if row_judge(r) != judge), None)) is not None:
         raise TaskTuneError(f"{csv_path}: its rows were judged by '{other}', this run by '{judge}': "
                             "choose another --out")
+    models = {e: models_fingerprint(specs[e, 0].model_refs) for e in entries}
+    unjudged = {k: v for k, v in same.items() if k != "judge"}
+    existing = drop_other_models(csv_path, existing, COLUMNS, "optimizer", models, unjudged, progress)
     done = {_key(r) for r in existing}
-    todo = [(e, i) for e in entries for i in range(runs) if _key({"optimizer": e, "run": i, **same}) not in done]
+    todo = [(e, i) for e in entries for i in range(runs)
+            if _key({"optimizer": e, "run": i, "models": models[e], **same}) not in done]
     _run_processes(csv_path, todo, specs, same, workers, ray, ray_address, progress)
     # the table shows every entry of this setting in the file, this run's and earlier runs' alike
-    rows = [r for r in read_rows(csv_path) if matches(r, {k: v for k, v in same.items() if k != "judge"})
-            and int(r["run"]) < runs]
+    rows = [r for r in read_rows(csv_path) if matches(r, unjudged) and int(r["run"]) < runs]
     entries = entry_order(out, rows + [{"optimizer": e} for e in entries])
     table = summary_table(rows, entries, budget)
     (out / "table.md").write_text(table + "\n")

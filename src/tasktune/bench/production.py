@@ -6,7 +6,8 @@ paid once), then makes the others with what it found; an entry that does not tun
 the programmed parameters. A part that fails is scrap: production goes on with the next one.
 
 One row per entry and scenario is appended to rows.csv as it finishes, so an interrupted benchmark
-resumes where it stopped.
+resumes where it stopped. A row names the content of the model it was tuned with: rows of a model shipped
+since are measured again.
 """
 
 from __future__ import annotations
@@ -27,12 +28,12 @@ from ..paths import MODELS, RESULTS
 from ..rl.evaluate import load_config
 from ..spec.loader import load_task
 from ..spec.scenario import Scenario, scenarios
-from .rows import finished_text, matches
+from .rows import drop_other_models, finished_text, matches, models_fingerprint
 
 TASK, SEARCH_TASK = "peg-in-hole", "peg-in-hole-search"
 COLUMNS = ["entry", "scenario", "scenario_seed", "parts", "noise", "budget", "parts_made", "tuned",
            "executions_to_first_success", "robot_time_to_first_success_s", "robot_time_s", "cycle_time_s",
-           "part_success", "part_robot_time_s"]
+           "part_success", "part_robot_time_s", "models"]
 
 
 @dataclass(frozen=True)
@@ -78,6 +79,15 @@ def tuners(entries: tuple[str, ...], model: Path) -> dict[str, str | None]:
     return chosen
 
 
+def tuned_with(entry_name: str, tuner: str | None, case: Scenario, budget: int) -> str:
+    """The fingerprint of the models an entry tunes with ('' for none), as its rows name them."""
+    if tuner is None:
+        return ""
+    task_name = ENTRIES[entry_name].task
+    spec = plan(load_task(task_name), task_name, parse_entry(tuner), case, seed=0, budget=budget)
+    return models_fingerprint(spec.model_refs)
+
+
 def make_parts(entry_name: str, tuner: str | None, index: int, case: Scenario, seed: int, parts: int, noise: float,
                budget: int) -> dict:
     """One entry on one scenario: the first part (tuned by `tuner`, or as programmed), then the others."""
@@ -107,6 +117,7 @@ def make_parts(entry_name: str, tuner: str | None, index: int, case: Scenario, s
             "robot_time_s": round(sum(robot_time), 2),
             "cycle_time_s": round(float(np.median(cycles)), 2) if cycles else None,
             "part_success": json.dumps([bool(s) for s in success]),
+            "models": tuned_with(entry_name, tuner, case, budget),
             "part_robot_time_s": json.dumps([round(t, 3) for t in robot_time])}
 
 
@@ -118,7 +129,8 @@ def run_production(parts: int = 10, runs: int = 20, noise: float = 0.0005, budge
     path = out / "rows.csv"
     same = {"scenario_seed": seed, "parts": parts, "noise": noise, "budget": budget}
     cases = scenarios(load_task(TASK), runs, seed)
-    rows = read_rows(path)
+    models = {name: tuned_with(name, tuner, cases[0], budget) for name, tuner in chosen.items()}
+    rows = drop_other_models(path, read_rows(path), COLUMNS, "entry", models, same, progress)
     done = {(r["entry"], int(r["scenario"])) for r in rows if matches(r, same)}
     todo = [(e, i) for e in entries for i in range(runs) if (e, i) not in done]
     with open(path, "a", newline="") as f, progress_bar("{task.description}", progress) as bar:
@@ -147,8 +159,17 @@ def run_production(parts: int = 10, runs: int = 20, noise: float = 0.0005, budge
 
 
 def read_rows(path: Path) -> list[dict]:
-    """The finished rows (a last line cut by a kill is dropped, from the file too)."""
-    return list(csv.DictReader(finished_text(path).splitlines()))
+    """The finished rows (a last line cut by a kill is dropped, from the file too); a file from before rows
+    named their models gets the column, empty, its header rewritten once."""
+    lines = finished_text(path).splitlines()
+    rows = list(csv.DictReader(lines))
+    if lines and next(csv.reader(lines[:1])) == [c for c in COLUMNS if c != "models"]:
+        rows = [r | {"models": ""} for r in rows]
+        with open(path, "w", newline="") as f:
+            writer = csv.DictWriter(f, COLUMNS)
+            writer.writeheader()
+            writer.writerows(rows)
+    return rows
 
 
 def _quartiles(values: list[float]) -> list[float] | None:

@@ -3,7 +3,12 @@ kill is dropped, and the next rerun appends after the last complete one."""
 
 from __future__ import annotations
 
+import csv
+import hashlib
 from pathlib import Path
+
+# what in a model directory decides its proposals (the logs, curves and timings do not)
+MODEL_FILES = ("best_model.zip", "model.zip", "config.yaml")
 
 
 def complete_lines(text: str) -> str:
@@ -25,3 +30,44 @@ def finished_text(path: Path) -> str:
 def matches(row: dict, settings: dict) -> bool:
     """Whether a row (read as text) was made with these settings."""
     return all(str(row[k]) == str(v) for k, v in settings.items())
+
+
+def models_fingerprint(refs: list[str]) -> str:
+    """The content of the trained models a row was measured with ('' for none), so that a row is reused only
+    with the very same models: a model shipped again has its rows measured again, never mixed with old ones.
+    A directory counts by its files' bytes (wherever it lies), anything else (a name) by its text."""
+    if not refs:
+        return ""
+    digest = hashlib.sha256()
+    for ref in sorted(refs):
+        path = Path(ref)
+        if path.is_dir():
+            for name in MODEL_FILES:
+                if (path / name).is_file():
+                    digest.update(name.encode() + b"\0" + (path / name).read_bytes())
+        else:
+            digest.update(ref.encode())
+        digest.update(b"\0")
+    return digest.hexdigest()[:16]
+
+
+def drop_other_models(path: Path, rows: list[dict], columns: list[str], entry_column: str, models: dict[str, str],
+                      settings: dict, progress: bool) -> list[dict]:
+    """`rows` without those of these entries and settings measured with other models than `models` (per
+    entry, its fingerprint), the file rewritten without them: they are measured again, not mixed in."""
+    stale = [r for r in rows if r[entry_column] in models and r.get("models", "") != models[r[entry_column]]
+             and matches(r, settings)]
+    if not stale:
+        return rows
+    stale_ids = {id(r) for r in stale}
+    kept = [r for r in rows if id(r) not in stale_ids]
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, columns)
+        writer.writeheader()
+        writer.writerows(kept)
+    if progress:
+        for entry in dict.fromkeys(r[entry_column] for r in stale):
+            count = sum(r[entry_column] == entry for r in stale)
+            print(f"{path}: {count} rows of {entry} were measured with other models (or before models were "
+                  "fingerprinted): measuring them again", flush=True)
+    return kept

@@ -82,6 +82,12 @@ class RunSpec:
         """'bobyqa', 'rl+bobyqa' for a warm start, 'parts+bobyqa' with per-action warm starts."""
         return "+".join((["parts"] if self.action_warm_starts else []) + [p.optimizer for p in self.phases])
 
+    @property
+    def model_refs(self) -> list[str]:
+        """The trained models (directories, or names a lookup reads) its phases and warm starts propose with."""
+        phases = [*self.phases, *self.action_warm_starts.values()]
+        return sorted({str(p.options["model"]) for p in phases if "model" in p.options})
+
     def load(self) -> TaskDefinition:
         return load_task(self.task, self.overrides)
 
