@@ -80,3 +80,18 @@ def test_table2_sets_the_seeds_median_and_range_beside_the_shipped_model(tmp_pat
     assert ours["vision_error_goal"].endswith("3 seeds retrained: 38 % [35, 40]")
     others = next(r for r in rows if r["model"] == "insertion-forces")["ours"]
     assert "seeds" not in others["learning_steps"]  # a model not retrained keeps its one seed's figure
+
+
+def test_every_shipped_model_with_seeds_is_its_median_seed_s_training():
+    """A model directory ships the median seed's training, not the best one: its evaluations are that seed
+    run's, bit for bit. The TD3 hexagon is the exception the README states: its fresh seeds do not learn
+    (2 % in PyBullet), so its earlier training stays."""
+    kept_earlier = {"assembly-hexagon-insertion"}
+    seeds = ROOT / "benchmarks" / "results" / "seeds"
+    for row in json.loads((seeds / "seeds.json").read_text())["rows"]:
+        model = row["model"]
+        shipped = np.load(ROOT / "models" / model / "evaluations.npz")
+        seed_run = np.load(seeds / model / f"s{row['median_seed']}" / "evaluations.npz")
+        same = set(shipped.files) == set(seed_run.files) and all(
+            np.array_equal(shipped[k], seed_run[k]) for k in seed_run.files)
+        assert same == (model not in kept_earlier), f"{model}: the shipped model is not seed {row['median_seed']}'s"

@@ -1,4 +1,10 @@
+model: generic-position
+env_id: tasktune/GenericPosition-v0
+env_kwargs:
+  vision_error: false
+seed: 0
 total_timesteps: 200000
+max_steps: 20
 learning_rate: 0.001
 buffer_size: 200000
 learning_starts: 1000
@@ -12,12 +18,9 @@ action_noise_std: 0.2
 net_arch:
 - 128
 - 128
-max_steps: 20
 eval_freq: 20000
 eval_episodes: 100
 torch_threads: 1
-env_id: tasktune/GenericPosition-v0
-env_kwargs:
-  vision_error: false
-model: generic-position
-seed: 0
+demonstrations: 0
+cloning_steps: 0
+twin_demonstrations: 0
