@@ -33,7 +33,7 @@ from ..spec.loader import load_task
 from ..spec.scenario import scenarios
 from ..task.execution import default_judge
 from .intervals import median_text, rate_text
-from .rows import complete_lines, drop_other_models, finished_text, matches, models_fingerprint
+from .rows import complete_lines, drop_other_models, finished_text, matches, models_fingerprint, rewrite_rows
 
 COLUMNS = ["optimizer", "mode", "run", "seed", "scenario_seed", "budget", "task", "task_hash", "vision_error",
            "programming_error", "success", "executions", "executions_to_success", "executions_to_centering",
@@ -141,10 +141,7 @@ def read_rows(path: Path) -> list[dict]:
     older header is rewritten once with the new columns."""
     rows, older = parse_rows(path, finished_text(path))
     if older:
-        with open(path, "w", newline="") as f:
-            writer = csv.DictWriter(f, COLUMNS)
-            writer.writeheader()
-            writer.writerows(rows)
+        rewrite_rows(path, COLUMNS, rows)
     return rows
 
 

@@ -28,7 +28,7 @@ from ..paths import MODELS, RESULTS
 from ..rl.evaluate import load_config
 from ..spec.loader import load_task
 from ..spec.scenario import Scenario, scenarios
-from .rows import drop_other_models, finished_text, matches, models_fingerprint
+from .rows import drop_other_models, finished_text, matches, models_fingerprint, rewrite_rows
 
 TASK, SEARCH_TASK = "peg-in-hole", "peg-in-hole-search"
 COLUMNS = ["entry", "scenario", "scenario_seed", "parts", "noise", "budget", "parts_made", "tuned",
@@ -97,8 +97,10 @@ def make_parts(entry_name: str, tuner: str | None, index: int, case: Scenario, s
     errors = part_errors(case, index, seed, parts, noise)
     success, robot_time, first = [], [], {"executions": None, "robot_time": None}
     params = case.programmed_parameters(task.space)
+    models = ""
     if tuner is not None:
         spec = plan(task, entry.task, parse_entry(tuner), errors[0], seed=index, budget=budget)
+        models = models_fingerprint(spec.model_refs)
         summary = optimize(spec, task, evaluator)
         params = summary.best_params or params
         success.append(summary.success)
@@ -117,7 +119,7 @@ def make_parts(entry_name: str, tuner: str | None, index: int, case: Scenario, s
             "robot_time_s": round(sum(robot_time), 2),
             "cycle_time_s": round(float(np.median(cycles)), 2) if cycles else None,
             "part_success": json.dumps([bool(s) for s in success]),
-            "models": tuned_with(entry_name, tuner, case, budget),
+            "models": models,
             "part_robot_time_s": json.dumps([round(t, 3) for t in robot_time])}
 
 
@@ -165,10 +167,7 @@ def read_rows(path: Path) -> list[dict]:
     rows = list(csv.DictReader(lines))
     if lines and next(csv.reader(lines[:1])) == [c for c in COLUMNS if c != "models"]:
         rows = [r | {"models": ""} for r in rows]
-        with open(path, "w", newline="") as f:
-            writer = csv.DictWriter(f, COLUMNS)
-            writer.writeheader()
-            writer.writerows(rows)
+        rewrite_rows(path, COLUMNS, rows)
     return rows
 
 

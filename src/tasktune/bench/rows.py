@@ -32,6 +32,14 @@ def matches(row: dict, settings: dict) -> bool:
     return all(str(row[k]) == str(v) for k, v in settings.items())
 
 
+def rewrite_rows(path: Path, columns: list[str], rows: list[dict]) -> None:
+    """The row file written anew: its header (these columns) and these rows."""
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, columns)
+        writer.writeheader()
+        writer.writerows(rows)
+
+
 def models_fingerprint(refs: list[str]) -> str:
     """The content of the trained models a row was measured with ('' for none), so that a row is reused only
     with the very same models: a model shipped again has its rows measured again, never mixed with old ones.
@@ -61,10 +69,7 @@ def drop_other_models(path: Path, rows: list[dict], columns: list[str], entry_co
         return rows
     stale_ids = {id(r) for r in stale}
     kept = [r for r in rows if id(r) not in stale_ids]
-    with open(path, "w", newline="") as f:
-        writer = csv.DictWriter(f, columns)
-        writer.writeheader()
-        writer.writerows(kept)
+    rewrite_rows(path, columns, kept)
     if progress:
         for entry in dict.fromkeys(r[entry_column] for r in stale):
             count = sum(r[entry_column] == entry for r in stale)
