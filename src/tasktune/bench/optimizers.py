@@ -33,7 +33,7 @@ from ..spec.loader import load_task
 from ..spec.scenario import scenarios
 from ..task.execution import default_judge
 from .intervals import median_text, rate_text
-from .rows import complete_lines, drop_other_models, finished_text, matches, models_fingerprint, rewrite_rows
+from .rows import drop_other_models, matches, models_fingerprint, parse_row_file, read_row_file
 
 COLUMNS = ["optimizer", "mode", "run", "seed", "scenario_seed", "budget", "task", "task_hash", "vision_error",
            "programming_error", "success", "executions", "executions_to_success", "executions_to_centering",
@@ -101,7 +101,6 @@ def run_one(spec: RunSpec, entry: str) -> dict:
         "executions_to_action_success": json.dumps(executions_to_action_success(summary.records, task)),
         "robot_time_to_success_s": _rounded(summary.robot_time_to_success_s),
         "cycle_time_s": _rounded(summary.cycle_time_s),
-        "models": models_fingerprint(spec.model_refs),
     }
 
 
@@ -125,24 +124,14 @@ def executions_to_action_success(records, task) -> dict[str, int | None]:
 
 
 def parse_rows(path: Path, text: str) -> tuple[list[dict], bool]:
-    """The complete rows of a results CSV's text, and whether its header is an older one (whose rows
-    then get the columns added later, empty). Shared by the benchmark and the read-only report."""
-    rows = list(csv.DictReader(complete_lines(text).splitlines()))
-    if not rows or set(rows[0]) == set(COLUMNS):
-        return rows, False
-    if set(COLUMNS) - set(rows[0]) <= ADDED_LATER and set(rows[0]) <= set(COLUMNS):
-        return [{**dict.fromkeys(COLUMNS, ""), **r} for r in rows], True
-    raise TaskTuneError(f"{path}: written by another version of the benchmark (columns differ); "
-                        "move it away or choose another --out")
+    """The complete rows of a results CSV's text, and whether its header is an older one. Shared by the
+    benchmark and the read-only report."""
+    return parse_row_file(path, text, COLUMNS, ADDED_LATER)
 
 
 def read_rows(path: Path) -> list[dict]:
-    """The complete rows of a results CSV; a last line cut by a kill is dropped from the file, and an
-    older header is rewritten once with the new columns."""
-    rows, older = parse_rows(path, finished_text(path))
-    if older:
-        rewrite_rows(path, COLUMNS, rows)
-    return rows
+    """The complete rows of a results CSV (a cut last line dropped, an older header rewritten once)."""
+    return read_row_file(path, COLUMNS, ADDED_LATER)
 
 
 def entry_order(directory: Path, rows: list[dict]) -> list[str]:
@@ -184,7 +173,7 @@ def run_benchmark(entries: list[str], runs: int = 20, budget: int = 500, seed: i
     done = {_key(r) for r in existing}
     todo = [(e, i) for e in entries for i in range(runs)
             if _key({"optimizer": e, "run": i, "models": models[e], **same}) not in done]
-    _run_processes(csv_path, todo, specs, same, workers, ray, ray_address, progress)
+    _run_processes(csv_path, todo, specs, same, models, workers, ray, ray_address, progress)
     # the table shows every entry of this setting in the file, this run's and earlier runs' alike
     rows = [r for r in read_rows(csv_path) if matches(r, unjudged) and int(r["run"]) < runs]
     entries = entry_order(out, rows + [{"optimizer": e} for e in entries])
@@ -201,9 +190,10 @@ def _spec(task, task_name: str, entry: Entry, scenario, run: int, budget: int, a
                 action_models=action_models if entry.parts else None, cell=cell)
 
 
-def _run_processes(csv_path: Path, todo, specs, same: dict, workers: int, ray: bool, ray_address: str | None,
-                   progress: bool) -> None:
-    """Every process not in the CSV yet: appended as it finishes (one that fails is reported, not fatal)."""
+def _run_processes(csv_path: Path, todo, specs, same: dict, models: dict[str, str], workers: int, ray: bool,
+                   ray_address: str | None, progress: bool) -> None:
+    """Every process not in the CSV yet: appended as it finishes (one that fails is reported, not fatal),
+    with the fingerprint of its entry's models as planned (`models`)."""
     new_file = not csv_path.is_file()
     with open(csv_path, "a", newline="") as f, progress_bar("{task.description}", progress) as bar:
         writer = csv.DictWriter(f, COLUMNS)
@@ -211,26 +201,26 @@ def _run_processes(csv_path: Path, todo, specs, same: dict, workers: int, ray: b
             writer.writeheader()
         job = bar.add_task("optimization processes", total=len(todo))
 
-        def record(compute) -> None:
+        def record(entry: str, compute) -> None:
             try:
                 row = compute()
             except Exception as exc:  # one broken process must not stop the others; a rerun retries it
                 bar.console.print(f"[red]{exc.__class__.__name__}: {exc}[/red]")
             else:
-                writer.writerow(row | same)
+                writer.writerow(row | same | {"models": models[entry]})
                 f.flush()
             bar.advance(job)
 
         pool = processes(workers, ray, ray_address)
         try:
-            futures = [pool.submit(run_one, specs[e, i], e) for e, i in todo if not specs[e, i].batch]
+            futures = {pool.submit(run_one, specs[e, i], e): e for e, i in todo if not specs[e, i].batch}
             for future in as_completed(futures):
-                record(future.result)
+                record(futures[future], future.result)
         finally:
             pool.close()
         for e, i in todo:  # processes with workers of their own: one at a time
             if specs[e, i].batch:
-                record(lambda: run_one(specs[e, i], e))
+                record(e, lambda: run_one(specs[e, i], e))
 
 
 def _counts(rows: list[dict], key: str, budget: int) -> np.ndarray:

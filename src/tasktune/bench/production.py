@@ -28,12 +28,13 @@ from ..paths import MODELS, RESULTS
 from ..rl.evaluate import load_config
 from ..spec.loader import load_task
 from ..spec.scenario import Scenario, scenarios
-from .rows import drop_other_models, finished_text, matches, models_fingerprint, rewrite_rows
+from .rows import drop_other_models, matches, models_fingerprint, read_row_file
 
 TASK, SEARCH_TASK = "peg-in-hole", "peg-in-hole-search"
 COLUMNS = ["entry", "scenario", "scenario_seed", "parts", "noise", "budget", "parts_made", "tuned",
            "executions_to_first_success", "robot_time_to_first_success_s", "robot_time_s", "cycle_time_s",
            "part_success", "part_robot_time_s", "models"]
+ADDED_LATER = {"models"}  # older files lack it: their rows get it empty (the file rewritten once)
 
 
 @dataclass(frozen=True)
@@ -97,10 +98,8 @@ def make_parts(entry_name: str, tuner: str | None, index: int, case: Scenario, s
     errors = part_errors(case, index, seed, parts, noise)
     success, robot_time, first = [], [], {"executions": None, "robot_time": None}
     params = case.programmed_parameters(task.space)
-    models = ""
     if tuner is not None:
         spec = plan(task, entry.task, parse_entry(tuner), errors[0], seed=index, budget=budget)
-        models = models_fingerprint(spec.model_refs)
         summary = optimize(spec, task, evaluator)
         params = summary.best_params or params
         success.append(summary.success)
@@ -119,7 +118,6 @@ def make_parts(entry_name: str, tuner: str | None, index: int, case: Scenario, s
             "robot_time_s": round(sum(robot_time), 2),
             "cycle_time_s": round(float(np.median(cycles)), 2) if cycles else None,
             "part_success": json.dumps([bool(s) for s in success]),
-            "models": models,
             "part_robot_time_s": json.dumps([round(t, 3) for t in robot_time])}
 
 
@@ -143,8 +141,8 @@ def run_production(parts: int = 10, runs: int = 20, noise: float = 0.0005, budge
         pool = processes(workers)
         try:
             futures = [pool.submit(make_parts, e, chosen[e], i, cases[i], seed, parts, noise, budget) for e, i in todo]
-            for future in futures:  # in submission order: the file's order does not depend on the workers
-                row = future.result() | same
+            for (entry, _), future in zip(todo, futures):  # in submission order: workers never reorder the file
+                row = future.result() | same | {"models": models[entry]}
                 writer.writerow(row)
                 f.flush()
                 rows.append({k: str(v) for k, v in row.items()})
@@ -161,14 +159,8 @@ def run_production(parts: int = 10, runs: int = 20, noise: float = 0.0005, budge
 
 
 def read_rows(path: Path) -> list[dict]:
-    """The finished rows (a last line cut by a kill is dropped, from the file too); a file from before rows
-    named their models gets the column, empty, its header rewritten once."""
-    lines = finished_text(path).splitlines()
-    rows = list(csv.DictReader(lines))
-    if lines and next(csv.reader(lines[:1])) == [c for c in COLUMNS if c != "models"]:
-        rows = [r | {"models": ""} for r in rows]
-        rewrite_rows(path, COLUMNS, rows)
-    return rows
+    """The finished rows (a cut last line dropped, an older header rewritten once with the new columns)."""
+    return read_row_file(path, COLUMNS, ADDED_LATER)
 
 
 def _quartiles(values: list[float]) -> list[float] | None:

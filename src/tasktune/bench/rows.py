@@ -7,6 +7,8 @@ import csv
 import hashlib
 from pathlib import Path
 
+from ..errors import TaskTuneError
+
 # what in a model directory decides its proposals (the logs, curves and timings do not)
 MODEL_FILES = ("best_model.zip", "model.zip", "config.yaml")
 
@@ -30,6 +32,29 @@ def finished_text(path: Path) -> str:
 def matches(row: dict, settings: dict) -> bool:
     """Whether a row (read as text) was made with these settings."""
     return all(str(row[k]) == str(v) for k, v in settings.items())
+
+
+def parse_row_file(path: Path, text: str, columns: list[str], added_later: set[str]) -> tuple[list[dict], bool]:
+    """The complete rows of a row file's text, and whether its header is an older one: a header lacking only
+    columns added later gets them, empty, in every row; any other header is another version's file."""
+    lines = complete_lines(text).splitlines()
+    header = next(csv.reader(lines[:1]), None)
+    rows = list(csv.DictReader(lines))
+    if header is None or header == columns:
+        return rows, False
+    if set(columns) - set(header) <= added_later and set(header) <= set(columns):
+        return [{**dict.fromkeys(columns, ""), **r} for r in rows], True
+    raise TaskTuneError(f"{path}: written by another version of the benchmark (columns differ); "
+                        "move it away or choose another --out")
+
+
+def read_row_file(path: Path, columns: list[str], added_later: set[str]) -> list[dict]:
+    """The finished rows of a row file (a last line cut by a kill is dropped, from the file too); an older
+    header is rewritten once with the new columns, so that the rows appended next line up with it."""
+    rows, older = parse_row_file(path, finished_text(path), columns, added_later)
+    if older:
+        rewrite_rows(path, columns, rows)
+    return rows
 
 
 def rewrite_rows(path: Path, columns: list[str], rows: list[dict]) -> None:
