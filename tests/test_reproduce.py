@@ -11,8 +11,12 @@ from pathlib import Path
 import pytest
 
 from tasktune.bench.optimizers import ADDED_LATER, run_benchmark
+from tasktune.bench.rows import models_fingerprint
 from tasktune.cell.registry import CellChoice
 from tasktune.errors import TaskTuneError
+from tasktune.optim.plan import parse_entry, plan
+from tasktune.spec.loader import load_task
+from tasktune.spec.scenario import scenarios
 
 RESULTS = Path(__file__).resolve().parents[1] / "benchmarks" / "results"
 TIMING = ("wall_time_s", "wall_time_to_success_s")
@@ -83,3 +87,23 @@ def test_rows_of_a_model_shipped_again_are_measured_again_and_the_same_model_s_a
     assert len((out / "runs.csv").read_text().splitlines()) == 3  # the header and one row per entry
     assert after[entries[0]]["models"] not in ("", before[entries[0]]["models"])
     assert after["random:stages"] == before["random:stages"]
+
+
+def test_a_lookup_entry_is_fingerprinted_by_the_recordings_it_reads_not_by_its_name(tmp_path):
+    """`nearest@NAME` proposes from NAME's recordings: its rows must be measured again when a recording is
+    made again, though the name stays; a file counts by its bytes, wherever it lies."""
+    task = load_task("peg-in-hole")
+    spec = plan(task, "peg-in-hole", parse_entry("nearest@insertion-forces+bobyqa:stages"),
+                scenarios(task, 1, 0)[0], seed=0)
+    recordings = [Path(ref) for ref in spec.model_refs if ref.endswith(".h5")]
+    assert [p.name for p in recordings] == ["peg-in-hole-insertion.h5"] and recordings[0].is_file()
+    copy = tmp_path / "elsewhere" / recordings[0].name
+    copy.parent.mkdir()
+    shutil.copy(recordings[0], copy)
+    settings = [ref for ref in spec.model_refs if not ref.endswith(".h5")]
+    assert models_fingerprint([str(copy), *settings]) == models_fingerprint(spec.model_refs)
+    with open(copy, "ab") as f:
+        f.write(b"\0")  # recorded again
+    assert models_fingerprint([str(copy), *settings]) != models_fingerprint(spec.model_refs)
+    other = plan(task, "peg-in-hole", parse_entry("nearest@peg-in-hole-forces"), scenarios(task, 1, 0)[0], seed=0)
+    assert models_fingerprint(other.model_refs) != models_fingerprint(spec.model_refs)

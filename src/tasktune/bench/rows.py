@@ -68,7 +68,8 @@ def rewrite_rows(path: Path, columns: list[str], rows: list[dict]) -> None:
 def models_fingerprint(refs: list[str]) -> str:
     """The content of the trained models a row was measured with ('' for none), so that a row is reused only
     with the very same models: a model shipped again has its rows measured again, never mixed with old ones.
-    A directory counts by its files' bytes (wherever it lies), anything else (a name) by its text."""
+    A directory counts by its model files' bytes (wherever it lies), a file by its bytes, anything else (a
+    lookup's settings) by its text."""
     if not refs:
         return ""
     digest = hashlib.sha256()
@@ -78,6 +79,8 @@ def models_fingerprint(refs: list[str]) -> str:
             for name in MODEL_FILES:
                 if (path / name).is_file():
                     digest.update(name.encode() + b"\0" + (path / name).read_bytes())
+        elif path.is_file():
+            digest.update(path.name.encode() + b"\0" + path.read_bytes())
         else:
             digest.update(ref.encode())
         digest.update(b"\0")

@@ -84,6 +84,13 @@ def required_options(name: str) -> tuple[str, ...]:
     return tuple(_attribute(name, "required_options", ()))
 
 
+def model_files(name: str, model: str) -> list[str]:
+    """What a model option's proposals depend on, for fingerprints: a trained model's directory itself, or
+    what the optimizer names instead (a lookup: the recordings it reads and its settings)."""
+    files = _attribute(name, "model_files", None)
+    return [str(model)] if files is None else list(files(str(model)))
+
+
 def default_mode(name: str) -> str:
     """How the optimizer is used when no --mode is given (stage by stage, or all parameters at once)."""
     return _attribute(name, "default_mode", "stages")

@@ -29,6 +29,7 @@ from ..spec.scenario import Scenario
 from ..spec.schema import StageSpec
 from .base import Trial
 from .evaluators import Evaluator, stream
+from . import registry
 from .registry import ask_size, make_optimizer, planned_batch
 from .runlog import RunLog
 
@@ -84,9 +85,11 @@ class RunSpec:
 
     @property
     def model_refs(self) -> list[str]:
-        """The trained models (directories, or names a lookup reads) its phases and warm starts propose with."""
+        """What its phases and warm starts propose with: trained models' directories, or what a lookup reads
+        (its recordings and settings), as the optimizer names them."""
         phases = [*self.phases, *self.action_warm_starts.values()]
-        return sorted({str(p.options["model"]) for p in phases if "model" in p.options})
+        return sorted({ref for p in phases if "model" in p.options
+                       for ref in registry.model_files(p.optimizer, p.options["model"])})
 
     def load(self) -> TaskDefinition:
         return load_task(self.task, self.overrides)

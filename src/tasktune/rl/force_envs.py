@@ -340,13 +340,22 @@ class ForceEnv(gym.Env):
     def render(self):
         return self.picture.render(self.definition, lambda: self.tcp_positions()[:3], self.cell.cell())
 
-    def simulation_cost(self) -> dict:
-        """The recordings whose executions the model learned from, and their simulation time: a whole
-        peg-in-hole is judged by (and with `source: composed` also felt through) the grasp and insertion
-        recordings, the joint recording then giving only its range."""
+    def _learned_from(self) -> list:
+        """The recordings whose executions the model learns from: a whole peg-in-hole is judged by (and
+        with `source: composed` also felt through) the grasp and insertion recordings, the joint recording
+        then giving only its range."""
         in_hand = getattr(self.cell, "in_hand", None)
         used = [] if in_hand is not None and self.cell.source in COMPOSED else [self.field]
-        used += [] if in_hand is None else in_hand.fields()
+        return used + ([] if in_hand is None else in_hand.fields())
+
+    def recordings(self) -> list[Path]:
+        """Every recording file this environment reads (the one giving only its range too): what its
+        recorded answers, and so a lookup's proposals, depend on."""
+        return list(dict.fromkeys([self.field.path, *(field.path for field in self._learned_from())]))
+
+    def simulation_cost(self) -> dict:
+        """The recordings the model learned from, and their simulation time."""
+        used = self._learned_from()
         names = " + ".join(f"{field.path.name} ({field.grid.size} PyBullet executions)" for field in used)
         return {"source": f"the recording{'s' if len(used) > 1 else ''} {names}",
                 "simulation_time_s": round(sum(field.simulation_time_s for field in used), 1)}

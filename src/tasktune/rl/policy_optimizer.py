@@ -8,6 +8,7 @@ wrist force/torque history that the last execution measured in PyBullet. The rew
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import gymnasium as gym
@@ -83,6 +84,18 @@ class NearestRecordedOptimizer(PolicyOptimizer):
     Its model option names a force model of rl/hyperparams.yaml: `nearest@insertion-forces`."""
 
     name = "nearest"
+
+    @staticmethod
+    def model_files(model: str) -> list[str]:
+        """What its proposals depend on: the recordings its environment reads (by their bytes), and its
+        environment's settings in rl/hyperparams.yaml (by their text), never only the name."""
+        config = load_hyperparameters(model)
+        env = gym.make(config.env_id, **config.env_kwargs).unwrapped
+        try:
+            recordings = [str(path) for path in env.recordings()] if hasattr(env, "recordings") else []
+        finally:
+            env.close()
+        return [*recordings, f"{model}: {config.env_id} {json.dumps(config.env_kwargs, sort_keys=True)}"]
 
     @staticmethod
     def _policy(model: str):
