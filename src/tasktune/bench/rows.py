@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+from collections import Counter
 from pathlib import Path
 
 from ..errors import TaskTuneError
@@ -91,16 +92,16 @@ def drop_other_models(path: Path, rows: list[dict], columns: list[str], entry_co
                       settings: dict, progress: bool) -> list[dict]:
     """`rows` without those of these entries and settings measured with other models than `models` (per
     entry, its fingerprint), the file rewritten without them: they are measured again, not mixed in."""
-    stale = [r for r in rows if r[entry_column] in models and r.get("models", "") != models[r[entry_column]]
-             and matches(r, settings)]
-    if not stale:
+    def stale(row: dict) -> bool:
+        entry = row[entry_column]
+        return entry in models and row.get("models", "") != models[entry] and matches(row, settings)
+
+    kept = [r for r in rows if not stale(r)]
+    if len(kept) == len(rows):
         return rows
-    stale_ids = {id(r) for r in stale}
-    kept = [r for r in rows if id(r) not in stale_ids]
     rewrite_rows(path, columns, kept)
     if progress:
-        for entry in dict.fromkeys(r[entry_column] for r in stale):
-            count = sum(r[entry_column] == entry for r in stale)
+        for entry, count in Counter(r[entry_column] for r in rows if stale(r)).items():
             print(f"{path}: {count} rows of {entry} were measured with other models (or before models were "
                   "fingerprinted): measuring them again", flush=True)
     return kept

@@ -29,8 +29,7 @@ from ..spec.scenario import Scenario
 from ..spec.schema import StageSpec
 from .base import Trial
 from .evaluators import Evaluator, stream
-from . import registry
-from .registry import ask_size, make_optimizer, planned_batch
+from .registry import ask_size, make_optimizer, model_files, planned_batch
 from .runlog import RunLog
 
 
@@ -89,7 +88,7 @@ class RunSpec:
         (its recordings and settings), as the optimizer names them."""
         phases = [*self.phases, *self.action_warm_starts.values()]
         return sorted({ref for p in phases if "model" in p.options
-                       for ref in registry.model_files(p.optimizer, p.options["model"])})
+                       for ref in model_files(p.optimizer, p.options["model"])})
 
     def load(self) -> TaskDefinition:
         return load_task(self.task, self.overrides)

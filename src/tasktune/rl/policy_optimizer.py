@@ -86,21 +86,25 @@ class NearestRecordedOptimizer(PolicyOptimizer):
     name = "nearest"
 
     @staticmethod
-    def model_files(model: str) -> list[str]:
+    def _environment(model: str):
+        """The settings of the force model named `model` in rl/hyperparams.yaml, and its environment."""
+        config = load_hyperparameters(model)
+        return config, gym.make(config.env_id, **config.env_kwargs).unwrapped
+
+    @classmethod
+    def model_files(cls, model: str) -> list[str]:
         """What its proposals depend on: the recordings its environment reads (by their bytes), and its
         environment's settings in rl/hyperparams.yaml (by their text), never only the name."""
-        config = load_hyperparameters(model)
-        env = gym.make(config.env_id, **config.env_kwargs).unwrapped
+        config, env = cls._environment(model)
         try:
             recordings = [str(path) for path in env.recordings()] if hasattr(env, "recordings") else []
         finally:
             env.close()
         return [*recordings, f"{model}: {config.env_id} {json.dumps(config.env_kwargs, sort_keys=True)}"]
 
-    @staticmethod
-    def _policy(model: str):
-        config = load_hyperparameters(model)
-        env = gym.make(config.env_id, **config.env_kwargs).unwrapped
+    @classmethod
+    def _policy(cls, model: str):
+        _, env = cls._environment(model)
         try:
             return NearestRecordedPolicy(env), env
         except ValueError as exc:
