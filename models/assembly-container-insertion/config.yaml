@@ -5,7 +5,7 @@ env_kwargs:
   memory: 1
   distance_unit: 0.01
   success_level: 0.75
-seed: 0
+seed: 2
 total_timesteps: 100000
 max_steps: 20
 learning_rate: 0.001
@@ -24,3 +24,6 @@ net_arch:
 eval_freq: 2500
 eval_episodes: 100
 torch_threads: 1
+demonstrations: 0
+cloning_steps: 0
+twin_demonstrations: 0
