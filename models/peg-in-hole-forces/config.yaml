@@ -3,7 +3,7 @@ env_id: tasktune/PegInHoleForces-v0
 env_kwargs:
   vision_error: true
   source: composed
-seed: 0
+seed: 2
 total_timesteps: 190000
 max_steps: 20
 learning_rate: 0.001
@@ -22,3 +22,6 @@ net_arch:
 eval_freq: 10000
 eval_episodes: 100
 torch_threads: 1
+demonstrations: 0
+cloning_steps: 0
+twin_demonstrations: 0
