@@ -45,6 +45,22 @@ def once_per_session(tmp_path_factory, worker_id):
 
 
 @pytest.fixture(scope="session")
+def serial_logs(peg_task, tmp_path_factory, once_per_session):
+    """Every plan's run log on the serial evaluator: the reference the pool's and Ray's must equal."""
+    from tasktune.optim.evaluators import SerialEvaluator
+    from runlogs import every_log
+
+    def make():
+        evaluator = SerialEvaluator(peg_task)
+        try:
+            return every_log(evaluator, peg_task, tmp_path_factory.mktemp("serial"))
+        finally:
+            evaluator.close()
+
+    return once_per_session("evaluators-serial", make)
+
+
+@pytest.fixture(scope="session")
 def display():
     """A virtual X display (Xvfb) for the PyBullet GUI, started and stopped by this test session.
 

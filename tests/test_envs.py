@@ -11,6 +11,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 import tasktune
 from tasktune.rl.cell_model import SHAPES, Layout, ObjectGeometry
 from tasktune.rl.envs import REWARD_OFFSET, PositionEnv
+from tasktune.rl.ids import sim_id
 from tasktune.rl.generic_tasks import generic_clearance, hole_depth_for, nominal_parameters
 
 FICTITIOUS = ["tasktune/Position-v0", "tasktune/GenericPosition-v0"]
@@ -23,19 +24,46 @@ def test_every_id_is_registered_with_a_time_limit():
         assert gym.spec(env_id).max_episode_steps == 20, env_id
 
 
-@pytest.mark.parametrize("env_id", tasktune.ENV_IDS)
+# The assembly's simulator-backed twins execute the whole assembly before their insertion (a second of
+# PyBullet per reset or step, 14 resets in Gymnasium's checker): their class, backend and picture are the
+# ones PegInHoleForcesSim passes both checkers with, so they are checked on what they alone produce.
+ASSEMBLY_SIM = {sim_id(f"tasktune/{part}InsertionForces-v0") for part in ("Container", "Hexagon", "Lid")}
+
+
+def assert_renders(env):
+    env.reset(seed=0)
+    image = env.render()
+    assert image.dtype == np.uint8 and image.ndim == 3 and image.shape[2] == 3
+    assert image.shape[:2] == (240, 320) and image.std() > 10  # a picture, not a blank
+    assert set(env.metadata["render_modes"]) == {"rgb_array", "human"}
+
+
+@pytest.mark.parametrize("env_id", [i for i in tasktune.ENV_IDS if i not in ASSEMBLY_SIM])
 def test_every_id_passes_both_env_checkers_and_renders(env_id, display):
     """Gymnasium's checker also renders in every declared mode: "human" opens the PyBullet GUI on the
     virtual display."""
     env = gym.make(env_id, render_mode="rgb_array")
     gym_check_env(env.unwrapped)
     sb3_check_env(env.unwrapped, warn=True)
-    env.reset(seed=0)
-    image = env.render()
-    assert image.dtype == np.uint8 and image.ndim == 3 and image.shape[2] == 3
-    assert image.shape[:2] == (240, 320) and image.std() > 10  # a picture, not a blank
-    assert set(env.metadata["render_modes"]) == {"rgb_array", "human"}
+    assert_renders(env)
     env.close()
+
+
+@pytest.mark.parametrize("env_id", sorted(ASSEMBLY_SIM))
+def test_an_assembly_twin_has_its_checked_twins_spaces_and_returns_what_they_allow(env_id):
+    """Gymnasium's own passive checkers on what PyBullet returns (types, shapes, bounds, finite values),
+    with the spaces of the fictitious twin that passed both checkers."""
+    from gymnasium.utils.passive_env_checker import env_reset_passive_checker, env_step_passive_checker
+
+    fictitious = gym.make(env_id.replace("Sim-v0", "-v0"))
+    env = gym.make(env_id, render_mode="rgb_array")
+    assert env.observation_space == fictitious.observation_space and env.action_space == fictitious.action_space
+    obs, _ = env_reset_passive_checker(env.unwrapped, seed=0)
+    obs, *_ = env_step_passive_checker(env.unwrapped, env.action_space.sample())
+    assert np.all(np.isfinite(obs)) and env.observation_space.contains(obs)
+    assert_renders(env)
+    env.close()
+    fictitious.close()
 
 
 @pytest.mark.parametrize("env_id", tasktune.ENV_IDS)

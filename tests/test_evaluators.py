@@ -1,6 +1,7 @@
 """R4, determinism: serial, process-pool and Ray evaluators give bit-identical run logs on the real cell,
 with optimizers whose next proposal depends on what the last executions returned. The batch plan is the
-run's own (--batch), so how many workers run it decides its speed, never its result."""
+run's own (--batch), so how many workers run it decides its speed, never its result. Every plan on Ray's
+actors is checked on a cluster, in test_ray_cluster; a local Ray here runs the asked-ahead search."""
 
 import json
 import os
@@ -9,54 +10,14 @@ import pytest
 
 from tasktune.optim.evaluators import PoolEvaluator, RayEvaluator, SerialEvaluator
 from tasktune.optim.run import Optimization, Phase, RunSpec
-from tasktune.optim.runlog import RunLog
 from tasktune.spec.scenario import Scenario
+from runlogs import OPTIMIZERS, name, run_log, without_timing
 from tools import require_command, require_module
-
-# (optimizer, mode, batch): every kind of optimizer at its natural batch, and the batch methods with 2 at once
-OPTIMIZERS = [("hill-climb", "joint", None), ("random", "joint", None), ("cma", "joint", None),
-              ("tpe", "stages", None), ("gp", "stages", None), ("bobyqa", "stages", None),
-              ("hill-climb-batch", "joint", 2), ("cma", "joint", 2), ("tpe", "stages", 2)]
-TIMING = ("elapsed_s", "wall_time_s")  # when an execution ran and how long it took: not part of a result
-
-
-def spec(optimizer, mode, batch, task="peg-in-hole", budget=14):
-    scenario = Scenario((0.002, -0.001), {"grasp.x": 0.004, "insert.x": 0.006, "grasp.y": -0.003}).as_dict()
-    return RunSpec(task=task, phases=[Phase(optimizer, mode)], seed=3, budget=budget, until="budget",
-                   scenario=scenario, batch=batch)
-
-
-def without_timing(entry):
-    if isinstance(entry, dict):
-        return {k: without_timing(v) for k, v in entry.items() if k not in TIMING}
-    return entry
-
-
-def logged(directory) -> list:
-    """The run log as written to disk (header and every execution), timing left out."""
-    header, entries = RunLog(directory).read()
-    return [without_timing(header)] + [without_timing(e) for e in entries]
-
-
-def run_log(evaluator, definition, directory, *args, **kwargs) -> list:
-    log = RunLog(directory)
-    Optimization(spec(*args, **kwargs), evaluator, log, task=definition).run()
-    return logged(directory)
 
 
 @pytest.fixture(scope="module")
-def serial(peg_task, tmp_path_factory, once_per_session):
-    """Every optimizer's run log on the serial evaluator (the reference the others must give)."""
-    def make():
-        evaluator = SerialEvaluator(peg_task)
-        root = tmp_path_factory.mktemp("serial")
-        try:
-            return {name(o): run_log(evaluator, peg_task, root / name(o), *o) for o in OPTIMIZERS}
-        finally:
-            evaluator.close()
-
-    logs = once_per_session("evaluators-serial", make)
-    return {o: logs[name(o)] for o in OPTIMIZERS}
+def serial(serial_logs):
+    return {o: serial_logs[name(o)] for o in OPTIMIZERS}
 
 
 @pytest.fixture(scope="module")
@@ -140,18 +101,9 @@ def pool(peg_task):
     evaluator.close()
 
 
-def name(o):
-    return f"{o[0]}-{o[1]}-batch{o[2] or 'natural'}"
-
-
 @pytest.mark.parametrize("optimizer", OPTIMIZERS, ids=name)
 def test_two_workers_in_a_process_pool_write_the_serial_run_log(optimizer, peg_task, serial, pool, tmp_path):
     assert run_log(pool, peg_task, tmp_path, *optimizer) == serial[optimizer]
-
-
-@pytest.mark.parametrize("optimizer", OPTIMIZERS, ids=name)
-def test_two_ray_actors_write_the_serial_run_log(optimizer, peg_task, serial, ray_evaluator, tmp_path):
-    assert run_log(ray_evaluator, peg_task, tmp_path, *optimizer) == serial[optimizer]
 
 
 def test_the_assembly_by_actions_is_the_same_on_every_evaluator(tmp_path):
@@ -167,24 +119,6 @@ def test_the_assembly_by_actions_is_the_same_on_every_evaluator(tmp_path):
         finally:
             evaluator.close()
     assert len(logs[0]) == 11 and logs[0] == logs[1]
-
-
-def test_a_local_ray_for_one_process_at_a_time_has_one_cpu():
-    """`bench optimizers --ray --workers 1` runs one process at a time, as the pool does: the local
-    Ray it starts has one CPU (it had all of the machine's, which made a 1-worker baseline a 2-worker one)."""
-    require_module("ray", "the Ray extra: pip install 'tasktune[ray]'")
-    import subprocess
-    import sys
-    import tempfile
-
-    code = ("import os; from tasktune.optim.pools import processes; p = processes(1, ray=True); "
-            "print(p.workers); p.ray.shutdown()")
-    with tempfile.TemporaryDirectory(prefix="ray", dir="/tmp") as scratch:  # Ray's socket paths must be short
-        env = {**os.environ, "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0", "RAY_TMPDIR": scratch}
-        env.pop("RAY_ADDRESS", None)
-        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
-    assert out.returncode == 0, out.stderr[-500:]
-    assert out.stdout.strip().splitlines()[-1] == "1"
 
 
 def test_random_search_asked_ahead_stops_where_one_at_a_time_stops(peg_task, pool, ray_evaluator):
@@ -227,18 +161,22 @@ def test_a_pool_starts_every_worker_before_the_first_execution(peg_task):
 
 
 def test_one_worker_on_a_local_ray_is_one_actor_and_none_is_every_cpu():
-    """`record --ray --workers 1` (the scaling baseline) had two actors on this 2-CPU machine."""
+    """`record --ray --workers 1` (the scaling baseline) had two actors on this 2-CPU machine, and
+    `bench optimizers --ray --workers 1` ran two processes at a time: the local Ray a run of one worker
+    starts has one CPU, its pool of processes one process, its evaluator one actor."""
     require_module("ray", "the Ray extra: pip install 'tasktune[ray]'")
     import subprocess
     import sys
     import tempfile
 
-    code = ("import sys; from tasktune.optim.evaluators import make_evaluator; from tasktune.spec.loader import "
-            "load_task; import ray; n = None if sys.argv[1] == 'all' else int(sys.argv[1]); "
-            "e = make_evaluator(load_task('peg-in-hole'), n, ray=True); print(e.workers, "
+    code = ("import sys; from tasktune.optim.evaluators import make_evaluator; from tasktune.optim.pools import "
+            "processes; from tasktune.spec.loader import load_task; import ray; "
+            "n = None if sys.argv[1] == 'all' else int(sys.argv[1]); p = processes(n, ray=True).workers; "
+            "e = make_evaluator(load_task('peg-in-hole'), n, ray=True); print(p, e.workers, "
             "int(ray.cluster_resources()['CPU'])); e.close(); ray.shutdown()")
-    for workers, expected in (("1", "1 1"), ("all", f"{os.cpu_count()} {os.cpu_count()}")):
-        with tempfile.TemporaryDirectory(prefix="ray", dir="/tmp") as scratch:
+    cpus = os.cpu_count()
+    for workers, expected in (("1", "1 1 1"), ("all", f"{cpus} {cpus} {cpus}")):
+        with tempfile.TemporaryDirectory(prefix="ray", dir="/tmp") as scratch:  # Ray's socket paths must be short
             env = {**os.environ, "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0", "RAY_TMPDIR": scratch}
             env.pop("RAY_ADDRESS", None)
             out = subprocess.run([sys.executable, "-c", code, workers], capture_output=True, text=True, env=env,

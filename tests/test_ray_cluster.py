@@ -105,46 +105,35 @@ def test_an_optimization_on_the_cluster_is_the_serial_one(cluster, tmp_path, peg
     assert [r.task.reward for r in serial.records] == [e["task"]["reward"] for e in entries]
 
 
-PLANS = [("hill-climb", "joint", None), ("random", "joint", None), ("cma", "joint", None), ("tpe", "stages", None),
-         ("gp", "stages", None), ("bobyqa", "stages", None), ("hill-climb-batch", "joint", 2)]
 ON_THE_CLUSTER = """
 import json, sys
+from pathlib import Path
+from runlogs import every_log
 from tasktune.optim.evaluators import RayEvaluator
-from tasktune.optim.run import Optimization, Phase, RunSpec
 from tasktune.spec.loader import load_task
 task = load_task("peg-in-hole")
 evaluator = RayEvaluator(task, workers=2, address=sys.argv[1])
-logs = {}
-for optimizer, mode, batch in json.loads(sys.argv[2]):
-    spec = RunSpec(task="peg-in-hole", phases=[Phase(optimizer, mode)], seed=4, budget=10, until="budget",
-                   scenario={"vision_error": [0.002, 0.0], "programming_error": {"insert.x": 0.005}}, batch=batch)
-    logs[optimizer] = [[r.params, {k: v for k, v in r.task.as_dict().items() if k != "wall_time_s"}]
-                       for r in Optimization(spec, evaluator, task=task).run().records]
+logs = every_log(evaluator, task, Path(sys.argv[2]))
 evaluator.close()
 print(json.dumps(logs))
 """
 
 
-def test_every_optimizer_on_the_cluster_runs_as_it_runs_serially(cluster, peg_task):
-    """Two Ray actors of a separately started cluster against one process: the same executions, in the same
-    order, for each kind of optimizer (sequential, asked ahead, a generation, a batch of 2)."""
+def test_every_optimizer_on_the_cluster_runs_as_it_runs_serially(cluster, serial_logs, tmp_path):
+    """Two Ray actors of a separately started cluster against one process: the same run logs, execution for
+    execution, for each kind of optimizer (sequential, asked ahead, a generation, a batch of 2)."""
     import json
 
-    from tasktune.optim.evaluators import SerialEvaluator
-    from tasktune.optim.run import Optimization, Phase, RunSpec
-
-    done = subprocess.run([sys.executable, "-c", ON_THE_CLUSTER, cluster["address"], json.dumps(PLANS)],
-                          env={**os.environ, **cluster["env"]}, capture_output=True, text=True, timeout=600)
+    tests = Path(__file__).resolve().parent  # where runlogs is, for the driver the cluster runs
+    done = subprocess.run([sys.executable, "-c", ON_THE_CLUSTER, cluster["address"], str(tmp_path)],
+                          env={**os.environ, **cluster["env"], "PYTHONPATH": str(tests)}, capture_output=True,
+                          text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     remote = json.loads(done.stdout.strip().splitlines()[-1])
-    serial = SerialEvaluator(peg_task)
-    for optimizer, mode, batch in PLANS:
-        spec = RunSpec(task="peg-in-hole", phases=[Phase(optimizer, mode)], seed=4, budget=10, until="budget",
-                       scenario={"vision_error": [0.002, 0.0], "programming_error": {"insert.x": 0.005}}, batch=batch)
-        here = [[r.params, {k: v for k, v in r.task.as_dict().items() if k != "wall_time_s"}]
-                for r in Optimization(spec, serial, task=peg_task).run().records]
-        assert len(here) == 10 and json.loads(json.dumps(here)) == remote[optimizer], optimizer
-    serial.close()
+    assert remote.keys() == serial_logs.keys()
+    for plan, log in serial_logs.items():
+        assert len(log) == 15 and remote[plan] == log, plan  # the header and 14 executions
+
 
 def test_a_recording_on_the_cluster_is_the_serial_one(cluster, tmp_path):
     from tasktune.forces.recording import record
