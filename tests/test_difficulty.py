@@ -18,9 +18,9 @@ def test_the_recorded_wrench_tells_the_offset_and_a_constant_one_does_not():
     recorded = one_look_error(field) * 1000
     assert np.median(recorded) <= 1.0 + 1e-9 and np.mean(recorded > CONFUSED_MM) < 0.1
 
-    constant = copy.copy(field)
-    same = field(np.zeros(2))
-    constant.__class__ = type("Constant", (ForceField,), {"__call__": lambda self, offset: same})
+    constant = copy.copy(field)  # what the field gives at the correct position, wherever it is asked
+    constant.__class__ = type("Constant", (ForceField,),
+                              {"at": lambda self, offsets: field.at(np.zeros((len(offsets), 2)))})
     blind = one_look_error(constant) * 1000
     assert np.mean(blind > CONFUSED_MM) > 0.9  # every offset feels alike: the nearest wrench is anywhere
 

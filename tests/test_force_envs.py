@@ -227,3 +227,28 @@ def test_a_model_is_credited_with_the_recordings_it_learned_from(source, used):
             if f"{k}.h5" in cost["source"]] == [f"peg-in-hole-{k}" for k in used]
     shipped = json.loads((Path(tasktune.__file__).parents[2] / "models" / "peg-in-hole-forces" / "data.json").read_text())
     assert "peg-in-hole-peg-in-hole.h5" not in shipped["source"]  # the shipped model is the composed one
+
+
+def test_histories_are_resampled_as_np_interp_resamples_them_bit_for_bit_one_or_many_at_a_time():
+    """The features of a whole recording are computed at once (the lookup's table, the difficulty's):
+    each row must be what np.interp gives for that history alone, to the bit, or the lookup and every
+    model trained from its demonstrations would change."""
+    from tasktune.forces.field import ForceField
+    from tasktune.rl.force_envs import HISTORY_LENGTH, resampled, wrench_features
+
+    def one(history, samples):
+        at, t = np.linspace(0.0, 1.0, samples), np.linspace(0.0, 1.0, len(history))
+        return np.stack([np.interp(at, t, history[:, k]) for k in range(history.shape[1])], axis=1)
+
+    rng = np.random.default_rng(0)
+    for length in (1, 2, 3, 16, 17, 50, 64, 257):
+        for samples in (1, 2, 16, 33):
+            batch = rng.normal(size=(5, length, 6)) * rng.choice([1e-3, 1.0, 1e3])
+            assert all(np.array_equal(resampled(batch, samples)[i], one(batch[i], samples)) for i in range(5))
+    field = ForceField(shipped_recording("peg-in-hole", "insertion"))
+    offsets = field.grid.offsets()[::37]
+    many = wrench_features(field, *field.at(offsets), HISTORY_LENGTH)
+    for row, offset in zip(many, offsets):
+        look = field(offset)
+        assert np.array_equal(row, wrench_features(field, look.histories, look.durations, HISTORY_LENGTH))
+    assert many.shape == (len(offsets), 6 * HISTORY_LENGTH + 1) and np.abs(many).max() > 1  # real forces

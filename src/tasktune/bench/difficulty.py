@@ -36,8 +36,7 @@ CONFUSED_MM = 1.5  # a nearest wrench farther than the 8 adjacent points of the 
 
 def look_features(field: ForceField) -> np.ndarray:
     """Every grid point's wrench histories as a force model sees them (force_envs.wrench_features, noise-free)."""
-    looks = [field(offset) for offset in field.grid.offsets()]
-    return np.array([wrench_features(field, look.histories, look.durations, HISTORY_LENGTH) for look in looks])
+    return wrench_features(field, *field.at(field.grid.offsets()), HISTORY_LENGTH)
 
 
 def one_look_error(field: ForceField) -> np.ndarray:

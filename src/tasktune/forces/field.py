@@ -65,14 +65,21 @@ class ForceField:
         offset = np.asarray(offset, dtype=float).reshape(-1)
         if offset.shape != (len(self.grid.parameters),):
             raise ValueError(f"expected {len(self.grid.parameters)} offsets, got {offset.shape}")
-        values = self._interpolate(offset[None, :])[0]
+        histories, durations = self.at(offset[None, :])
+        return Lookup({p: h[0] for p, h in histories.items()}, {p: float(d[0]) for p, d in durations.items()},
+                      self.in_known_range(offset))
+
+    def at(self, offsets: np.ndarray) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+        """Many offsets (n, parameters) at once: each phase's histories (n, length, 6) and durations (n,),
+        row for row what each offset alone gives (one interpolation call instead of n)."""
+        values = self._interpolate(np.asarray(offsets, dtype=float))
         histories, durations, at = {}, {}, 0
         for phase in self.phases:
             size = self.length * 6
-            histories[phase] = values[at: at + size].reshape(self.length, 6)
-            durations[phase] = float(values[at + size])
+            histories[phase] = values[:, at: at + size].reshape(-1, self.length, 6)
+            durations[phase] = values[:, at + size]
             at += size + 1
-        return Lookup(histories, durations, self.in_known_range(offset))
+        return histories, durations
 
     def success_centre(self) -> np.ndarray:
         """The mean offset of the grid points that succeeded (zero for a grid coarser than 1 mm, or

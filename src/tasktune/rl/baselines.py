@@ -53,8 +53,7 @@ class NearestRecordedPolicy(ZeroPolicy):
         size = 6 * u.history_length + 1
         by_phases: dict[tuple, list] = {}  # the tables of the same phases read as one (the in-hand family)
         for field, offsets in tables:
-            by_phases.setdefault(tuple(field.phases), []).append(
-                (offsets, np.array([self._features(field(o)) for o in field.grid.offsets()])))
+            by_phases.setdefault(tuple(field.phases), []).append((offsets, self._features(field, field.grid.offsets())))
         self.tables = []  # (the feature indices of the tables' phases, their offsets, their features)
         for phases, parts in by_phases.items():
             columns = np.concatenate([np.arange(k * size, (k + 1) * size) for k, phase in enumerate(u.field.phases)
@@ -62,11 +61,14 @@ class NearestRecordedPolicy(ZeroPolicy):
             self.tables.append((columns, np.concatenate([o for o, _ in parts]),
                                 np.concatenate([f for _, f in parts])[:, columns]))
 
-    def _features(self, lookup) -> np.ndarray:
-        """A lookup's features as the env computes them, phases it does not hold left at zero."""
+    def _features(self, field, offsets) -> np.ndarray:
+        """The features of every offset's lookup as the env computes them, phases the field does not
+        hold left at zero."""
         u = self.env
-        zeros = {p: np.zeros((u.field.length, 6)) for p in u.field.phases}
-        return u.features(zeros | lookup.histories, dict.fromkeys(u.field.phases, 0.0) | lookup.durations)
+        histories, durations = field.at(offsets)
+        n = len(offsets)
+        zeros = {p: np.zeros((n, u.field.length, 6)) for p in u.field.phases}
+        return u.features(zeros | histories, {p: np.zeros(n) for p in u.field.phases} | durations)
 
     def predict(self, obs, deterministic: bool = True):
         felt = self.env.observed_features(obs)

@@ -57,19 +57,35 @@ COMPOSED = ("composed", IN_HAND)
 TASKS = {"grasp": "peg-in-hole", "insertion": "peg-in-hole", "peg-in-hole": "peg-in-hole"}  # else: the assembly
 
 
+def resampled(history: np.ndarray, samples: int) -> np.ndarray:
+    """(..., length, channels) histories resampled to `samples` evenly spaced times along their length:
+    np.interp's arithmetic, operation for operation (so bit for bit), for a whole batch at once."""
+    length = history.shape[-2]
+    if length == 1:
+        return np.repeat(history, samples, axis=-2)
+    t, at = np.linspace(0.0, 1.0, length), np.linspace(0.0, 1.0, samples)
+    j = np.searchsorted(t, at, side="right") - 1  # t[j] <= at < t[j + 1]
+    left = np.minimum(j, length - 2)
+    y0, y1 = history[..., left, :], history[..., left + 1, :]
+    slope = (y1 - y0) / (t[left + 1] - t[left])[:, None]
+    between = slope * (at - t[left])[:, None] + y0
+    on_a_sample = ((j == length - 1) | (t[left] == at))[:, None]
+    return np.where(on_a_sample, history[..., j, :], between)
+
+
 def wrench_features(field: ForceField, histories: dict, durations: dict, history_length: int) -> np.ndarray:
     """Each phase's wrench history resampled to `history_length` samples and divided by the recording's
     per-channel spread, with the phase's duration over its typical one: what a force model observes of an
-    execution (before the clip to FEATURE_LIMIT)."""
+    execution (before the clip to FEATURE_LIMIT). A batch of executions (histories (n, length, 6),
+    durations (n,)) gives (n, features), each row what that execution alone gives."""
     parts = []
-    at = np.linspace(0.0, 1.0, history_length)
     for phase in field.phases:
         history = np.asarray(histories[phase], dtype=float)
-        t = np.linspace(0.0, 1.0, len(history))
-        resampled = np.stack([np.interp(at, t, history[:, k]) for k in range(6)], axis=1)
-        parts.append((resampled / field.scales[phase]).reshape(-1))
-        parts.append([durations[phase] / field.typical_durations[phase]])
-    return np.concatenate(parts)
+        rows = history.shape[:-2]
+        parts.append((resampled(history, history_length) / field.scales[phase]).reshape(*rows, -1))
+        duration = np.asarray(durations[phase], dtype=float) / field.typical_durations[phase]
+        parts.append(duration.reshape(*rows, 1))
+    return np.concatenate(parts, axis=-1)
 
 
 class Recorded:
