@@ -38,12 +38,18 @@ def assert_renders(env):
     assert set(env.metadata["render_modes"]) == {"rgb_array", "human"}
 
 
+# One id of each env class and backend has Gymnasium's checker render in every declared mode (2 to 5 s an
+# id: "human" opens the PyBullet GUI); every id renders its rgb_array picture.
+RENDER_MODES_CHECKED = {i for base in ("Position", "PegInHoleForces", "GenericInsertionForces")
+                        for i in (f"tasktune/{base}-v0", sim_id(f"tasktune/{base}-v0"))}
+
+
 @pytest.mark.parametrize("env_id", [i for i in tasktune.ENV_IDS if i not in ASSEMBLY_SIM])
 def test_every_id_passes_both_env_checkers_and_renders(env_id, display):
     """Gymnasium's checker also renders in every declared mode: "human" opens the PyBullet GUI on the
     virtual display."""
     env = gym.make(env_id, render_mode="rgb_array")
-    gym_check_env(env.unwrapped)
+    gym_check_env(env.unwrapped, skip_render_check=env_id not in RENDER_MODES_CHECKED)
     sb3_check_env(env.unwrapped, warn=True)
     assert_renders(env)
     env.close()

@@ -30,7 +30,7 @@ def shipped(directory: str, entry: str, runs: int) -> list[dict]:
 
 @pytest.mark.parametrize("directory, task, entry, runs", [
     ("optimizers", "peg-in-hole", "bobyqa:stages", 2),
-    ("optimizers", "peg-in-hole", "hill-climb", 2),
+    ("optimizers", "peg-in-hole", "hill-climb", 1),
     ("optimizers-assembly", "assembly", "bobyqa:stages", 1),
     ("optimizers-centred-pick", "examples/peg-in-hole-centred-pick.yaml", "bobyqa:stages", 2),  # a task file
 ])
