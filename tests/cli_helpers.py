@@ -1,9 +1,13 @@
+import contextlib
+import io
 import json
 import os
 import signal
 import subprocess
 import sys
 import time
+import traceback
+from pathlib import Path
 
 ENTRY = [sys.executable, "-c", "import sys; from tasktune.console import main; sys.exit(main())"]
 
@@ -12,6 +16,35 @@ def tasktune(*args, cwd=None, timeout=300, env=None):
     """Run the installed console entry point as a user would."""
     full_env = {**os.environ, **(env or {})}
     return subprocess.run([*ENTRY, *args], capture_output=True, text=True, cwd=cwd, timeout=timeout, env=full_env)
+
+
+def tasktune_in_process(argv, cwd: Path) -> tuple[int, str, str]:
+    """Run the console entry point in this process (as a user would, but faster than a subprocess),
+    without a display (so that --gui is refused, not opened)."""
+    from tasktune.console import main
+
+    out, err = io.StringIO(), io.StringIO()
+    previous, display = os.getcwd(), os.environ.pop("DISPLAY", None)
+    os.chdir(cwd)
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = main(list(argv), route_c_stdout=False)
+            except SystemExit as exc:
+                code = exc.code
+            except Exception:  # what a user would see: the traceback, and Python's exit code 1
+                traceback.print_exc()
+                code = 1
+    finally:
+        os.chdir(previous)
+        if display is not None:
+            os.environ["DISPLAY"] = display
+    return code, out.getvalue(), err.getvalue()
+
+
+def tasktune_here(*args, cwd=".") -> subprocess.CompletedProcess:
+    """`tasktune ARGS` in this process, answered as `tasktune` answers (returncode, stdout, stderr)."""
+    return subprocess.CompletedProcess(args, *tasktune_in_process(args, Path(cwd)))
 
 
 def kill_when(args, ready, cwd=None, timeout=120, niceness=19):

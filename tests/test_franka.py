@@ -15,7 +15,7 @@ from tasktune.cell.franka.cell import WorkspaceError
 from tasktune.cell.registry import CellChoice
 from tasktune.spec.loader import load_task
 from tasktune.task.execution import Executor
-from tests.test_fuzz import tasktune_in_process
+from cli_helpers import tasktune_in_process
 
 pytest.importorskip("franky")
 pytest.importorskip("franky_sim")

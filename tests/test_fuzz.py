@@ -5,9 +5,7 @@ a traceback. Where the input is known to be invalid (a word where the schema wan
 unknown field, a required field deleted, a value no option accepts), it must be refused, and the
 one error line must name what is wrong; where every value is valid, a cheap command must succeed."""
 
-import contextlib
 import copy
-import io
 import itertools
 import json
 import os
@@ -21,7 +19,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from tasktune.console import main
+from cli_helpers import tasktune_in_process
 from tasktune.errors import TaskFileError, TaskTuneError
 from tasktune.spec.loader import load_task
 
@@ -99,28 +97,6 @@ def assert_one_line(exc: TaskTuneError, source: str | None = None):
     assert "\n" not in message and message.strip(), message
     if source is not None:
         assert message.startswith(source), message
-
-
-def tasktune_in_process(argv, cwd: Path) -> tuple[int, str, str]:
-    """Run the console entry point in this process (as a user would, but faster than a subprocess),
-    without a display (so that --gui is refused, not opened)."""
-    out, err = io.StringIO(), io.StringIO()
-    previous, display = os.getcwd(), os.environ.pop("DISPLAY", None)
-    os.chdir(cwd)
-    try:
-        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            try:
-                code = main(list(argv), route_c_stdout=False)
-            except SystemExit as exc:
-                code = exc.code
-            except Exception:  # what a user would see: the traceback, and Python's exit code 1
-                traceback.print_exc()
-                code = 1
-    finally:
-        os.chdir(previous)
-        if display is not None:
-            os.environ["DISPLAY"] = display
-    return code, out.getvalue(), err.getvalue()
 
 
 def error_lines(stderr: str) -> list[str]:

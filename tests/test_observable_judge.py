@@ -59,7 +59,7 @@ def test_run_judge_observable_keeps_the_keys_and_adds_the_truth(tmp_path):
 
 
 def run_json(argv, cwd):
-    from tests.test_fuzz import tasktune_in_process
+    from cli_helpers import tasktune_in_process
 
     code, out, _ = tasktune_in_process(argv, cwd)
     assert code == 0

@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from agents import assert_report_of, rollouts
-from cli_helpers import assert_one_line_error, json_output, kill_when, tasktune
+from cli_helpers import assert_one_line_error, json_output, kill_when, tasktune, tasktune_here
 from tasktune.errors import TaskTuneError
 from tasktune.rl.evaluate import evaluate, load_run
 from tasktune.rl.hyperparams import load_hyperparameters, parse_overrides
@@ -80,7 +80,15 @@ def test_hyperparameters_are_typed(item, message):
         parse_overrides("position", [item])
 
 
-def test_a_resumed_training_ends_with_the_uninterrupted_model(run_dir, tmp_path):
+@pytest.fixture(scope="module")
+def straight(tmp_path_factory):
+    """The run_dir's training, uninterrupted to 500 steps: what every resumed run must end with."""
+    out = tmp_path_factory.mktemp("straight")
+    train("position", out, steps=500, seed=1, progress=False, overrides=TINY)
+    return out
+
+
+def test_a_resumed_training_ends_with_the_uninterrupted_model(run_dir, straight, tmp_path):
     import shutil
 
     resumed = tmp_path / "resumed"
@@ -88,18 +96,16 @@ def test_a_resumed_training_ends_with_the_uninterrupted_model(run_dir, tmp_path)
     summary = train("position", resumed, steps=500, progress=False)
     assert summary["timesteps"] == 500  # 300 done before, 200 more
     assert (resumed / "logs" / "session_1" / "progress.csv").is_file()
-    straight = tmp_path / "straight"
-    train("position", straight, steps=500, seed=1, progress=False, overrides=TINY)
     assert_same_policy(policy_parameters(resumed), policy_parameters(straight))
     a, b = np.load(resumed / "evaluations.npz"), np.load(straight / "evaluations.npz")
     for key in ("timesteps", "results", "ep_lengths", "successes"):
         assert np.array_equal(a[key], b[key]), key
 
 
-def test_a_training_killed_with_sigkill_resumes_to_the_same_model(tmp_path):
+def test_a_training_killed_with_sigkill_resumes_to_the_same_model(straight, tmp_path):
     """A real `tasktune train` is killed mid-run, after its first checkpoint and before its last; the
     same command resumes it. The result is the model of a run that was never interrupted."""
-    args = ["train", "position", "--steps", "800", "--seed", "2", *sum((["--set", s] for s in TINY_SET), [])]
+    args = ["train", "position", "--steps", "500", "--seed", "1", *sum((["--set", s] for s in TINY_SET), [])]
     killed = tmp_path / "killed"
     pointer = killed / "checkpoints" / "LATEST"
     kill_when([*args, "--out", str(killed)], lambda: pointer.is_file() and int(pointer.read_text() or 0) >= 200,
@@ -107,8 +113,6 @@ def test_a_training_killed_with_sigkill_resumes_to_the_same_model(tmp_path):
     assert not (killed / "model.zip").exists()  # it did not finish
     done = tasktune(*args, "--out", str(killed))
     assert done.returncode == 0, done.stderr
-    straight = tmp_path / "straight"
-    train("position", straight, steps=800, seed=2, progress=False, overrides=TINY)
     assert_same_policy(policy_parameters(killed), policy_parameters(straight))
     assert np.array_equal(np.load(killed / "evaluations.npz")["results"], np.load(straight / "evaluations.npz")["results"])
 
@@ -248,12 +252,13 @@ def test_the_warm_start_executes_what_the_model_proposes_then_refines_its_best(t
 
 
 def test_bad_training_and_evaluation_input_is_one_line(tmp_path):
-    assert_one_line_error(tasktune("train", "nope"), "unknown model 'nope'")
-    assert_one_line_error(tasktune("train", "position", "--set", "learning_rat=1", "--out", str(tmp_path / "a")),
+    """In this process: the entry point as the console calls it (the fuzz tests run it so too)."""
+    assert_one_line_error(tasktune_here("train", "nope"), "unknown model 'nope'")
+    assert_one_line_error(tasktune_here("train", "position", "--set", "learning_rat=1", "--out", str(tmp_path / "a")),
                           "learning_rat", "unknown hyperparameter")
-    assert_one_line_error(tasktune("evaluate", str(tmp_path / "missing")), "no such model directory")
-    assert_one_line_error(tasktune("bench", "rl", str(tmp_path / "missing")), "no such model directory")
-    assert_one_line_error(tasktune("plot", str(tmp_path / "missing")), "missing")
+    assert_one_line_error(tasktune_here("evaluate", str(tmp_path / "missing")), "no such model directory")
+    assert_one_line_error(tasktune_here("bench", "rl", str(tmp_path / "missing")), "no such model directory")
+    assert_one_line_error(tasktune_here("plot", str(tmp_path / "missing")), "missing")
     # a model whose config no longer builds the environment it was trained on (here: one more remembered
     # execution) is refused before its first execution, naming the environment
     changed = tmp_path / "changed"
@@ -261,6 +266,6 @@ def test_bad_training_and_evaluation_input_is_one_line(tmp_path):
     config = yaml.safe_load((changed / "config.yaml").read_text())
     config["env_kwargs"]["memory"] = 1
     (changed / "config.yaml").write_text(yaml.safe_dump(config))
-    assert_one_line_error(tasktune("optimize", "--optimizer", "rl", "--model", str(changed), "--budget", "2",
+    assert_one_line_error(tasktune_here("optimize", "--optimizer", "rl", "--model", str(changed), "--budget", "2",
                                    "--vision-error", "none", "--out", str(tmp_path / "changed-run")),
                           "the model observes (204,)", "tasktune/PegInHoleForces-v0 gives (402,)")
