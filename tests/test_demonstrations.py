@@ -9,7 +9,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from cli_helpers import assert_one_line_error, json_output, kill_when, tasktune
+from cli_helpers import assert_one_line_error, json_output, kill_when, tasktune, tasktune_here
 from tasktune.rl.baselines import NearestRecordedPolicy
 from tasktune.rl.evaluate import load_run
 from tasktune.rl.train import latest_checkpoint, train
@@ -61,9 +61,9 @@ def test_a_run_killed_between_chunks_resumes_to_the_same_actor(cloned, tmp_path)
 
 
 def test_demonstrations_need_a_force_models_recording(tmp_path):
-    result = tasktune("train", "position", "--set", "demonstrations=100", "--out", str(tmp_path / "p"))
+    result = tasktune_here("train", "position", "--set", "demonstrations=100", "--out", str(tmp_path / "p"))
     assert_one_line_error(result, "demonstrations: the nearest recorded history needs a force model's environment")
-    result = tasktune("train", MODEL, "--steps", "100", "--out", str(tmp_path / "c"))
+    result = tasktune_here("train", MODEL, "--steps", "100", "--out", str(tmp_path / "c"))
     assert_one_line_error(result, "--steps: demonstrations (5000) exceed total_timesteps (100)")
 
 

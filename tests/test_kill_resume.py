@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from cli_helpers import assert_one_line_error, json_output, kill_when, tasktune
+from cli_helpers import assert_one_line_error, json_output, kill_when, tasktune, tasktune_here
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
 INSERTION = f"object_peg_in_hole={MODELS / 'insertion-forces'}"  # reads the wrist forces of every execution
@@ -48,12 +48,12 @@ def test_a_resume_on_a_changed_task_file_is_refused(tmp_path):
     task = tmp_path / "task.yaml"
     task.write_text(resources.files("tasktune.tasks").joinpath("peg-in-hole.yaml").read_text())
     run = tmp_path / "run"
-    json_output(tasktune("optimize", str(task), "--budget", "2", "--until", "budget", "--out", str(run), "--json"))
+    json_output(tasktune_here("optimize", str(task), "--budget", "2", "--until", "budget", "--out", str(run), "--json"))
     task.write_text(task.read_text().replace("radius: 0.032", "radius: 0.031"))
-    assert_one_line_error(tasktune("optimize", "--resume", str(run), "--budget", "4"),
+    assert_one_line_error(tasktune_here("optimize", "--resume", str(run), "--budget", "4"),
                           "cannot resume", "changed since the run started")
     task.write_text(task.read_text().replace("radius: 0.031", "radius: 0.032") + "\n# a comment does not count\n")
-    assert json_output(tasktune("optimize", "--resume", str(run), "--budget", "4", "--json"))["executions"] == 4
+    assert json_output(tasktune_here("optimize", "--resume", str(run), "--budget", "4", "--json"))["executions"] == 4
 
 
 def rows(path: Path) -> list[dict]:

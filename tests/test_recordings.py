@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from cli_helpers import assert_one_line_error, json_output, kill_when, tasktune
+from cli_helpers import assert_one_line_error, json_output, kill_when, tasktune, tasktune_here
 from tasktune.task.execution import Executor
 from tasktune.forces.field import ForceField
 from tasktune.forces.grid import Grid, execution_of
@@ -136,22 +136,23 @@ def test_interpolation_is_exact_at_grid_points_between_them_in_between_and_zero_
 
 
 def test_bad_recording_input_is_one_line(serial, tmp_path):
-    assert_one_line_error(tasktune("record", "insertion", "--set", SMALL[0], "--out", str(serial)), "--resume")
-    assert_one_line_error(tasktune("record", "nope", "--out", str(tmp_path / "x.h5")), "no recording 'nope'")
+    """In this process, as the fuzz tests run the entry point."""
+    assert_one_line_error(tasktune_here("record", "insertion", "--set", SMALL[0], "--out", str(serial)), "--resume")
+    assert_one_line_error(tasktune_here("record", "nope", "--out", str(tmp_path / "x.h5")), "no recording 'nope'")
     # a grid wider than the bounds on both sides (the check once read `not low_ok and high_ok`)
-    assert_one_line_error(tasktune("record", "insertion", "--set", "forces.recordings.insertion.span=0.2",
+    assert_one_line_error(tasktune_here("record", "insertion", "--set", "forces.recordings.insertion.span=0.2",
                                    "--out", str(tmp_path / "wide.h5")), "does not fit insert.x's bounds")
     assert not (tmp_path / "wide.h5").exists()
-    assert_one_line_error(tasktune("record", "--resume", str(tmp_path / "missing.h5")), "no such recording")
+    assert_one_line_error(tasktune_here("record", "--resume", str(tmp_path / "missing.h5")), "no such recording")
     garbage = tmp_path / "garbage.h5"
     garbage.write_bytes(b"not hdf5 at all")
-    assert_one_line_error(tasktune("record", "--resume", str(garbage)), "not a readable HDF5 recording")
+    assert_one_line_error(tasktune_here("record", "--resume", str(garbage)), "not a readable HDF5 recording")
     other = tmp_path / "other.h5"
     other.write_bytes(serial.read_bytes())
     with h5py.File(other, "r+") as f:
         f.attrs["task_hash"] = "0" * 64
-    assert_one_line_error(tasktune("record", "--resume", str(other)), "changed since the recording started")
-    assert_one_line_error(tasktune("record", "--resume", str(serial), "--out", str(tmp_path / "y.h5")), "--resume")
+    assert_one_line_error(tasktune_here("record", "--resume", str(other)), "changed since the recording started")
+    assert_one_line_error(tasktune_here("record", "--resume", str(serial), "--out", str(tmp_path / "y.h5")), "--resume")
 
 
 def test_plot_of_the_shipped_grasp_recording_answers_the_flat_finger_question(tmp_path):
