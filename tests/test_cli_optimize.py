@@ -8,7 +8,7 @@ import tempfile
 import numpy as np
 from PIL import Image
 
-from cli_helpers import assert_one_line_error, json_output, tasktune
+from cli_helpers import assert_one_line_error, json_output, tasktune, tasktune_here
 
 HOLE = np.array([0.5, 0.15])  # the built-in hole's position; its floor is the table
 
@@ -57,11 +57,11 @@ def test_existing_run_directory_is_not_overwritten(tmp_path):
 
 
 def test_bad_optimize_arguments_are_one_line(tmp_path):
-    assert_one_line_error(tasktune("optimize", "--optimizer", "nope", "--out", str(tmp_path / "a")), "nope")
-    assert_one_line_error(tasktune("optimize", "--programming-error", "grasp.q=1", "--out", str(tmp_path / "b")),
+    assert_one_line_error(tasktune_here("optimize", "--optimizer", "nope", "--out", str(tmp_path / "a")), "nope")
+    assert_one_line_error(tasktune_here("optimize", "--programming-error", "grasp.q=1", "--out", str(tmp_path / "b")),
                           "grasp.q")
-    assert_one_line_error(tasktune("optimize", "--budget", "0"), "--budget")
-    assert_one_line_error(tasktune("optimize", "--resume", str(tmp_path / "missing")), "no run log")
+    assert_one_line_error(tasktune_here("optimize", "--budget", "0"), "--budget")
+    assert_one_line_error(tasktune_here("optimize", "--resume", str(tmp_path / "missing")), "no run log")
 
 
 def test_pybullet_s_own_output_stays_out_of_what_users_read():
