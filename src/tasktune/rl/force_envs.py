@@ -59,7 +59,8 @@ TASKS = {"grasp": "peg-in-hole", "insertion": "peg-in-hole", "peg-in-hole": "peg
 
 def resampled(history: np.ndarray, samples: int) -> np.ndarray:
     """(..., length, channels) histories resampled to `samples` evenly spaced times along their length:
-    np.interp's arithmetic, operation for operation (so bit for bit), for a whole batch at once."""
+    np.interp's arithmetic, operation for operation (so bit for bit on finite histories), for a whole
+    batch at once."""
     length = history.shape[-2]
     if length == 1:
         return np.repeat(history, samples, axis=-2)
