@@ -4,7 +4,7 @@ env_kwargs:
   vision_error: true
   source: in-hand
 seed: 2
-total_timesteps: 100000
+total_timesteps: 190000
 max_steps: 20
 learning_rate: 0.001
 buffer_size: 200000
