@@ -27,7 +27,7 @@ def test_every_id_is_registered_with_a_time_limit():
 # The assembly's simulator-backed twins execute the whole assembly before their insertion (a second of
 # PyBullet per reset or step, 14 resets in Gymnasium's checker): their class, backend and picture are the
 # ones PegInHoleForcesSim passes both checkers with, so they are checked on what they alone produce.
-ASSEMBLY_SIM = {sim_id(f"tasktune/{part}InsertionForces-v0") for part in ("Container", "Hexagon", "Lid")}
+ASSEMBLY_SIM = {sim_id(f): f for f in (f"tasktune/{part}InsertionForces-v0" for part in ("Container", "Hexagon", "Lid"))}
 
 
 def assert_renders(env):
@@ -61,7 +61,7 @@ def test_an_assembly_twin_has_its_checked_twins_spaces_and_returns_what_they_all
     with the spaces of the fictitious twin that passed both checkers."""
     from gymnasium.utils.passive_env_checker import env_reset_passive_checker, env_step_passive_checker
 
-    fictitious = gym.make(env_id.replace("Sim-v0", "-v0"))
+    fictitious = gym.make(ASSEMBLY_SIM[env_id])  # the fictitious twin sim_id derived this id from
     env = gym.make(env_id, render_mode="rgb_array")
     assert env.observation_space == fictitious.observation_space and env.action_space == fictitious.action_space
     obs, _ = env_reset_passive_checker(env.unwrapped, seed=0)
