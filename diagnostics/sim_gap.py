@@ -1,5 +1,6 @@
 """Diagnostic for the Peg-in-hole forces model's gap between its fictitious env and PyBullet (issue 20):
-where, in PyBullet, does a model trained on the composed 1 mm recordings stop proposing the right move?
+where, in PyBullet, does a model stop proposing the right move? (Written for the models trained on the
+composed 1 mm recordings, the shipped source until the in-hand recordings replaced them.)
 
 Each PyBullet episode (vision errors, as `evaluate --sim`) is replayed step by step in the fictitious env:
 at every step the fictitious env is put in the PyBullet env's state (parameters, errors, memory) and shows,

@@ -195,15 +195,20 @@ def test_a_force_model_optimizes_the_insertion_from_the_forces_it_measures(tmp_p
 
 
 def test_a_model_s_own_settings_make_its_pybullet_twin():
-    """The shipped peg-in-hole forces model trains on composed histories; its twin takes the same
-    settings (and measures its own histories), as `tasktune evaluate --sim` needs."""
+    """The shipped peg-in-hole forces model trains on the in-hand recordings (the peg held off-centre too);
+    its twin takes the same settings (and measures its own histories), as `tasktune evaluate --sim` needs,
+    and its data.json credits the recordings that env learns from."""
     from tasktune.rl.evaluate import load_config, sim_twin
 
-    config = load_config(ROOT / "models" / "peg-in-hole-forces")
+    directory = ROOT / "models" / "peg-in-hole-forces"
+    config = load_config(directory)
     env = gym.make(sim_twin(config.env_id), **config.env_kwargs)
-    assert env.unwrapped.source == config.env_kwargs["source"] == "composed"
-    assert env.observation_space == gym.make(config.env_id, **config.env_kwargs).observation_space
+    fictitious = gym.make(config.env_id, **config.env_kwargs)
+    assert env.unwrapped.source == config.env_kwargs["source"] == "in-hand"
+    assert env.observation_space == fictitious.observation_space
+    assert json.loads((directory / "data.json").read_text()) == fictitious.unwrapped.simulation_cost()
     env.close()
+    fictitious.close()
     with pytest.raises(ValueError, match="source"):
         gym.make(sim_twin(config.env_id), source="elsewhere")
 
@@ -225,8 +230,6 @@ def test_a_model_is_credited_with_the_recordings_it_learned_from(source, used):
     assert cost["simulation_time_s"] == pytest.approx(expected, abs=0.05)
     assert [k for k in ("peg-in-hole-peg-in-hole", "peg-in-hole-grasp", "peg-in-hole-insertion")
             if f"{k}.h5" in cost["source"]] == [f"peg-in-hole-{k}" for k in used]
-    shipped = json.loads((Path(tasktune.__file__).parents[2] / "models" / "peg-in-hole-forces" / "data.json").read_text())
-    assert "peg-in-hole-peg-in-hole.h5" not in shipped["source"]  # the shipped model is the composed one
 
 
 def test_histories_are_resampled_as_np_interp_resamples_them_bit_for_bit_one_or_many_at_a_time():

@@ -2,7 +2,7 @@ model: peg-in-hole-forces
 env_id: tasktune/PegInHoleForces-v0
 env_kwargs:
   vision_error: true
-  source: composed
+  source: in-hand
 seed: 2
 total_timesteps: 190000
 max_steps: 20

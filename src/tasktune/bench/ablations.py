@@ -41,8 +41,10 @@ ABLATIONS = {a.name: a for a in (
              "the container model with every recorded success counted (no success_level: 0.75 of the "
              "recording's success region)"),
     Ablation("forces-joint-recording", "peg-in-hole-forces", {"source": "joint"},
-             "Peg-in-hole forces on the joint 4-axis recording instead of the grasp and insertion recordings "
-             "composed"),
+             "Peg-in-hole forces on the joint 4-axis recording (the paper's) instead of the in-hand recordings"),
+    Ablation("forces-composed-recording", "peg-in-hole-forces", {"source": "composed"},
+             "Peg-in-hole forces on the grasp and insertion recordings composed through the in-hand offset (the "
+             "insertion recorded with the peg held centred only) instead of the in-hand recordings"),
     Ablation("generalist-memory", "generic-insertion-forces", {"memory": 1, "distance_unit": 0.01},
              "the generalist with the assembly models' settings: the previous execution also observed, eq. (7)'s "
              "distances in centimetres"),

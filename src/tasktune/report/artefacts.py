@@ -97,9 +97,10 @@ OURS_TABLE1 = {
     "grasp-forces": "fictitious, the shipped grasp recording interpolated (40 × 40 points, 1 mm); reward eq. (7) − 1",
     "insertion-forces": "fictitious, the shipped insertion recording interpolated (40 × 40 points, 1 mm); "
                         "reward eq. (7) − 1",
-    "peg-in-hole-forces": "fictitious, histories composed from the shipped 1 mm grasp and insertion recordings through "
-                          "the in-hand offset (source: composed; the paper's 8⁴ = 4096-point 5 mm whole-task recording "
-                          "with source: joint); reward eq. (7) − 1",
+    "peg-in-hole-forces": "fictitious, histories from the in-hand recordings: the 1 mm grasp by commanded parameters "
+                          "and the 1 mm insertion at nine holds of the peg (source: in-hand; source: composed takes "
+                          "the centred insertion through the in-hand offset, source: joint the paper's 8⁴ = 4096-point "
+                          "5 mm whole-task recording); reward eq. (7) − 1",
 }
 
 

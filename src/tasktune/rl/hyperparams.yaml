@@ -46,9 +46,10 @@ insertion-forces:
 
 peg-in-hole-forces:
   env_id: tasktune/PegInHoleForces-v0
-  # "composed": the 1 mm recordings through the in-hand offset; the paper's 5 mm joint recording
-  # ("joint") left it at 60-70 % success after 140,000 steps (measured)
-  env_kwargs: {vision_error: true, source: composed}
+  # "in-hand": the 1 mm recordings made with the peg held off-centre too; "composed" (the centred recordings
+  # through the in-hand offset) misread an off-centre peg in PyBullet (diagnostics/sim_gap.py), and the
+  # paper's 5 mm joint recording ("joint") left it at 60-70 % success after 140,000 steps (measured)
+  env_kwargs: {vision_error: true, source: in-hand}
   total_timesteps: 190000
   net_arch: [256, 256]
   action_noise_std: 0.1

@@ -2,9 +2,9 @@ model: peg-in-hole-forces
 env_id: tasktune/PegInHoleForces-v0
 env_kwargs:
   vision_error: true
-  source: composed
+  source: in-hand
 seed: 0
-total_timesteps: 30000
+total_timesteps: 190000
 max_steps: 20
 learning_rate: 0.001
 buffer_size: 200000
@@ -22,3 +22,6 @@ net_arch:
 eval_freq: 10000
 eval_episodes: 100
 torch_threads: 1
+demonstrations: 0
+cloning_steps: 0
+twin_demonstrations: 0
