@@ -155,9 +155,8 @@ def bench_zoo(
 
 @bench_app.command("ablations")
 def bench_ablations(
-    only: Optional[str] = typer.Option(None, "--only", help="Comma-separated ablations (default all: "
-                                       "container-memory, container-success-level, forces-joint-recording, "
-                                       "forces-composed-recording, generalist-memory, position-reward-offset)."),
+    only: Optional[str] = typer.Option(None, "--only", help="Comma-separated ablations of bench/ablations.py "
+                                       "(default: all of them; an unknown one is refused with their names)."),
     steps: int = typer.Option(30_000, "--steps", min=1, help="Learning steps of every training (the control's too)."),
     seeds: str = typer.Option("0", "--seeds", help="Comma-separated training seeds."),
     workers: int = typer.Option(2, "--workers", min=1, help="Trainings run in parallel (one CPU each)."),
