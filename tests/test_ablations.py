@@ -6,7 +6,7 @@ import json
 import numpy as np
 import yaml
 
-from cli_helpers import json_output, tasktune
+from cli_helpers import json_output, tasktune_here
 from tasktune.rl.hyperparams import from_file, load_hyperparameters
 from tasktune.rl.train import make_env
 
@@ -15,7 +15,7 @@ def test_bench_ablations_trains_the_ablation_beside_its_control_and_reports_thei
     out = tmp_path / "ablations"
     args = ["bench", "ablations", "--only", "container-memory", "--steps", "100", "--workers", "2",
             "--out", str(out), "--json"]
-    report = json_output(tasktune(*args))
+    report = json_output(tasktune_here(*args))
     model = "assembly-container-insertion"
     control, ablated = out / model / "shipped-s0", out / model / "container-memory-s0"
     configs = {d.name: from_file(yaml.safe_load((d / "config.yaml").read_text()), str(d)) for d in (control, ablated)}
@@ -36,11 +36,11 @@ def test_bench_ablations_trains_the_ablation_beside_its_control_and_reports_thei
     assert (out / "ablations.png").stat().st_size > 5_000
 
     stamps = {d: (d / "evaluations.npz").stat().st_mtime_ns for d in (control, ablated)}
-    again = json_output(tasktune(*args))  # finished trainings are read, not trained again
+    again = json_output(tasktune_here(*args))  # finished trainings are read, not trained again
     assert again["rows"] == report["rows"]
     assert {d: (d / "evaluations.npz").stat().st_mtime_ns for d in stamps} == stamps
 
-    more = json_output(tasktune(*[a if a != "container-memory" else "container-success-level" for a in args]))
+    more = json_output(tasktune_here(*[a if a != "container-memory" else "container-success-level" for a in args]))
     assert [r["ablation"] for r in more["rows"]] == ["container-memory", "container-success-level"]  # added to
     assert more["rows"][0] == report["rows"][0]
     assert {d: (d / "evaluations.npz").stat().st_mtime_ns for d in stamps} == stamps  # its control reused

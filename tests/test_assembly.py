@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from cli_helpers import json_output, tasktune
+from cli_helpers import json_output, tasktune_here
 from tasktune.task.execution import Executor
 from tasktune.spec.loader import action_stages, load_task
 from tasktune.judge.truth import judge_action
@@ -77,7 +77,7 @@ def test_a_hexagon_turned_30_degrees_does_not_go_in():
 
 
 def test_run_reports_every_action_and_the_per_part_errors():
-    out = json_output(tasktune("run", "assembly", "--vision-error", "hexagon=0.004,0", "--json"))
+    out = json_output(tasktune_here("run", "assembly", "--vision-error", "hexagon=0.004,0", "--json"))
     assert [a["name"] for a in out["actions"]] == ["insert_container", "place_hexagon", "close_lid"]
     assert out["vision_errors"]["hexagon"] == [0.004, 0.0]
     assert all(v == [0.0, 0.0] for k, v in out["vision_errors"].items() if k != "hexagon")
@@ -86,7 +86,7 @@ def test_run_reports_every_action_and_the_per_part_errors():
 
 def test_the_actions_mode_tunes_an_action_only_after_the_earlier_one_succeeds(tmp_path):
     run = tmp_path / "run"
-    out = json_output(tasktune("optimize", "assembly", "--mode", "actions", "--optimizer", "bobyqa", "--seed", "2",
+    out = json_output(tasktune_here("optimize", "assembly", "--mode", "actions", "--optimizer", "bobyqa", "--seed", "2",
                                "--budget", "40", "--until", "success", "--vision-error", "none",
                                "--programming-error", "container.insert.x=0.004,hexagon.insert.y=-0.003",
                                # the task's radius for its 2-parameter stages (1.0) overshoots a 4 mm

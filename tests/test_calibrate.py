@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
-from cli_helpers import assert_one_line_error, json_output, tasktune
+from cli_helpers import assert_one_line_error, json_output, tasktune_here
 from tasktune.rl.calibrate import default_calibration_path
 from tasktune.rl.cell_model import CellConstants, predict
 from tasktune.rl.envs import PositionEnv
@@ -44,7 +44,7 @@ def test_calibrate_write_fits_the_cell_and_writes_where_it_is_told(tmp_path):
     cases = {"fit": saved["fit"][:50], "check": saved["check"][:50]}
     (tmp_path / "cases.json").write_text(json.dumps(cases))
     written = tmp_path / "calibration.yaml"
-    report = json_output(tasktune("calibrate", "--from-cases", str(tmp_path / "cases.json"), "--write",
+    report = json_output(tasktune_here("calibrate", "--from-cases", str(tmp_path / "cases.json"), "--write",
                                   "--calibration", str(written), "--json", cwd=tmp_path))
     assert hashlib.sha256(default_calibration_path().read_bytes()).hexdigest() == shipped
 
@@ -79,7 +79,7 @@ def test_the_cases_a_calibration_collects_are_pybullet_s_outcomes(executor):
 def test_calibration_names_a_file_only_with_write(tmp_path):
     """--calibration says where --write saves: alone, or in a directory that does not exist, it is refused
     in one line before any execution."""
-    assert_one_line_error(tasktune("calibrate", "--calibration", str(tmp_path / "c.yaml")), "--calibration",
+    assert_one_line_error(tasktune_here("calibrate", "--calibration", str(tmp_path / "c.yaml")), "--calibration",
                           "--write")
-    assert_one_line_error(tasktune("calibrate", "--write", "--calibration", str(tmp_path / "no" / "c.yaml")),
+    assert_one_line_error(tasktune_here("calibrate", "--write", "--calibration", str(tmp_path / "no" / "c.yaml")),
                           "--calibration", "no such directory")

@@ -22,7 +22,7 @@ def assert_a_plot(path, min_width=400) -> None:
 
 def test_optimize_succeeds_stops_there_and_leaves_its_artifacts(tmp_path):
     """The default (BOBYQA by stages) on a sampled scenario: it reaches success and stops at it."""
-    out = json_output(tasktune("optimize", "peg-in-hole", "--seed", "2", "--budget", "150",
+    out = json_output(tasktune_here("optimize", "peg-in-hole", "--seed", "2", "--budget", "150",
                                "--out", str(tmp_path / "run"), "--json"))
     assert out["optimizer"] == "bobyqa" and out["seed"] == 2
     assert out["success"] and out["executions_to_success"] == out["executions"] <= 150
@@ -37,11 +37,11 @@ def test_optimize_succeeds_stops_there_and_leaves_its_artifacts(tmp_path):
 
 def test_a_finished_run_continues_with_a_raised_budget_without_redoing(tmp_path):
     run = tmp_path / "run"
-    first = json_output(tasktune("optimize", "--optimizer", "random", "--seed", "5", "--budget", "4",
+    first = json_output(tasktune_here("optimize", "--optimizer", "random", "--seed", "5", "--budget", "4",
                                  "--until", "budget", "--out", str(run), "--json"))
     assert first["executions"] == 4
     before = (run / "runlog.jsonl").read_text().splitlines()
-    again = json_output(tasktune("optimize", "--resume", str(run), "--budget", "7", "--json"))
+    again = json_output(tasktune_here("optimize", "--resume", str(run), "--budget", "7", "--json"))
     after = (run / "runlog.jsonl").read_text().splitlines()
     assert again["executions"] == 7 and after[:5] == before
     assert [json.loads(l)["i"] for l in after[1:]] == list(range(1, 8))
@@ -50,9 +50,9 @@ def test_a_finished_run_continues_with_a_raised_budget_without_redoing(tmp_path)
 def test_existing_run_directory_is_not_overwritten(tmp_path):
     """A second run into a run directory is refused (pointing at --resume) and leaves it as it was."""
     run = tmp_path / "run"
-    json_output(tasktune("optimize", "--budget", "1", "--out", str(run), "--json"))
+    json_output(tasktune_here("optimize", "--budget", "1", "--out", str(run), "--json"))
     before = {p.name: p.read_bytes() for p in run.iterdir()}
-    assert_one_line_error(tasktune("optimize", "--budget", "1", "--out", str(run)), "--resume")
+    assert_one_line_error(tasktune_here("optimize", "--budget", "1", "--out", str(run)), "--resume")
     assert {p.name: p.read_bytes() for p in run.iterdir()} == before
 
 
@@ -90,7 +90,7 @@ def test_demo_finds_parameters_that_insert_the_peg():
     """`tasktune demo` (what `make demo` runs): the operator's programmed parameters jam, BOBYQA finds
     others within its 200 executions, and the `tasktune run` line it prints, run as printed (without
     the video), seats the peg in the hole in PyBullet."""
-    proc = tasktune("demo")
+    proc = tasktune_here("demo")
     assert proc.returncode == 0, proc.stderr
     text = proc.stdout
     programmed, found = text.split("what bobyqa found")
@@ -102,7 +102,7 @@ def test_demo_finds_parameters_that_insert_the_peg():
     sets = re.findall(r"--set (\S+)", command)
     assert [s.split("=")[0] for s in sets] == ["grasp.x", "grasp.y", "grasp.z", "insert.x", "insert.y", "insert.z"]
     assert command.startswith("tasktune run peg-in-hole") and "--video" in command
-    replay = json_output(tasktune("run", "peg-in-hole", "--vision-error", vision,
+    replay = json_output(tasktune_here("run", "peg-in-hole", "--vision-error", vision,
                                   *sum((["--set", s] for s in sets), []), "--json"))
     assert replay["inserted"] and replay["vision_error"] == [float(v) for v in vision.split(",")]
     base = np.array(replay["object_poses"]["peg"]["position"])

@@ -70,5 +70,5 @@ def test_demonstrations_need_a_force_models_recording(tmp_path):
 @pytest.mark.parametrize("shipped", [SHIPPED, SHIPPED.parent / "assembly-lid-insertion-cloned",
                                      SHIPPED.parent / "assembly-lid-insertion-twin"], ids=lambda p: p.name)
 def test_a_shipped_cloned_assembly_model_inserts_its_part_in_pybullet(shipped):
-    report = json_output(tasktune("evaluate", str(shipped), "--sim", "--episodes", "3", "--seed", "5", "--json"))
+    report = json_output(tasktune_here("evaluate", str(shipped), "--sim", "--episodes", "3", "--seed", "5", "--json"))
     assert report["success_rate"] == 1.0 and report["required_steps_median"] <= 5

@@ -6,7 +6,7 @@ import copy
 
 import numpy as np
 
-from cli_helpers import json_output, tasktune
+from cli_helpers import json_output, tasktune_here
 from tasktune.bench.difficulty import CONFUSED_MM, one_look_error
 from tasktune.forces.field import ForceField
 from tasktune.forces.recording import summarize
@@ -27,7 +27,7 @@ def test_the_recorded_wrench_tells_the_offset_and_a_constant_one_does_not():
 
 def test_bench_difficulty_reports_each_parts_seated_region_from_its_recording(tmp_path):
     out = tmp_path / "difficulty.json"
-    report = json_output(tasktune("bench", "difficulty", "--out", str(out), "--json"))
+    report = json_output(tasktune_here("bench", "difficulty", "--out", str(out), "--json"))
     rows = {r["part"]: r for r in report["rows"]}
     assert set(rows) >= {"container", "hexagon", "lid"}
     for part in ("container", "hexagon", "lid"):

@@ -31,11 +31,15 @@ def ray_evaluator(peg_task, tmp_path_factory):
     ray.shutdown()
 
 
-LISTENING = """
-import json, os, subprocess
+LOCAL_RAY = """
+import json, os, subprocess, sys
 import ray  # imported before tasktune sets the variable, as a caller's script may
-from tasktune.optim.pools import connect_ray
-connect_ray(1)
+from tasktune.optim.evaluators import make_evaluator
+from tasktune.optim.pools import processes
+from tasktune.spec.loader import load_task
+n = None if sys.argv[1] == "all" else int(sys.argv[1])
+pool = processes(n, ray=True).workers
+evaluator = make_evaluator(load_task("peg-in-hole"), n, ray=True)
 parents = {}
 for entry in os.listdir("/proc"):
     if entry.isdigit():
@@ -49,34 +53,37 @@ while grown:
     ours |= new
     grown = bool(new)
 listing = subprocess.run(["ss", "-ltnpH"], capture_output=True, text=True, check=True).stdout
-print(json.dumps([l.split()[3] for l in listing.splitlines() if any(f"pid={pid}," in l for pid in ours)]))
+listening = [l.split()[3] for l in listing.splitlines() if any(f"pid={pid}," in l for pid in ours)]
+print(json.dumps({"sizes": [pool, evaluator.workers, int(ray.cluster_resources()["CPU"])], "listening": listening}))
+evaluator.close()
 ray.shutdown()
 """
 
 
-def test_a_local_ray_listens_on_loopback_only():
-    """connect_ray keeps a local Ray on 127.0.0.1 even when ray was imported before the variable was
-    set (Ray reads it at import; set after, its daemons listened on every interface)."""
-    import json
+def test_a_local_ray_has_the_cpus_asked_for_and_listens_on_loopback_only():
+    """`record --ray --workers 1` (the scaling baseline) had two actors on this 2-CPU machine, and
+    `bench optimizers --ray --workers 1` ran two processes at a time: the local Ray a run of one worker
+    starts has one CPU, its pool of processes one process, its evaluator one actor; with no number, every
+    CPU. And connect_ray keeps that local Ray on 127.0.0.1 even when ray was imported before the variable
+    was set (Ray reads it at import; set after, its daemons listened on every interface)."""
     import subprocess
     import sys
+    import tempfile
 
     require_module("ray", "the Ray extra: pip install 'tasktune[ray]'")
     require_command("ss", "iproute2", "the local Ray's sockets are listed with it")
-    import shutil
-    import tempfile
-
-    scratch = tempfile.mkdtemp(prefix="ray", dir="/tmp")  # short: Ray's socket paths have a length limit
-    env = {k: v for k, v in os.environ.items() if k != "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"}
-    env["RAY_TMPDIR"] = scratch
-    try:
-        done = subprocess.run([sys.executable, "-c", LISTENING], env=env, capture_output=True, text=True, timeout=120)
-    finally:
-        shutil.rmtree(scratch, ignore_errors=True)
-    assert done.returncode == 0, done.stderr[-2000:]
-    addresses = json.loads(done.stdout.strip().splitlines()[-1])
-    assert addresses, "no listening socket of the local Ray found"
-    assert all(a.startswith(("127.0.0.1:", "[::ffff:127.0.0.1]:")) for a in addresses), addresses
+    cpus = os.cpu_count()
+    for workers, expected in (("1", [1, 1, 1]), ("all", [cpus] * 3)):
+        with tempfile.TemporaryDirectory(prefix="ray", dir="/tmp") as scratch:  # Ray's socket paths must be short
+            env = {k: v for k, v in os.environ.items() if k not in ("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "RAY_ADDRESS")}
+            env["RAY_TMPDIR"] = scratch
+            done = subprocess.run([sys.executable, "-c", LOCAL_RAY, workers], capture_output=True, text=True,
+                                  env=env, timeout=120)
+        assert done.returncode == 0, done.stderr[-2000:]
+        report = json.loads(done.stdout.strip().splitlines()[-1])
+        assert report["sizes"] == expected, workers
+        assert report["listening"], "no listening socket of the local Ray found"
+        assert all(a.startswith(("127.0.0.1:", "[::ffff:127.0.0.1]:")) for a in report["listening"]), report
 
 
 def test_the_trajectories_depend_on_the_feedback(serial):
@@ -158,28 +165,3 @@ def test_a_pool_starts_every_worker_before_the_first_execution(peg_task):
         assert len(processes) == 2 and all(p.is_alive() for p in processes)
     finally:
         evaluator.close()
-
-
-def test_one_worker_on_a_local_ray_is_one_actor_and_none_is_every_cpu():
-    """`record --ray --workers 1` (the scaling baseline) had two actors on this 2-CPU machine, and
-    `bench optimizers --ray --workers 1` ran two processes at a time: the local Ray a run of one worker
-    starts has one CPU, its pool of processes one process, its evaluator one actor."""
-    require_module("ray", "the Ray extra: pip install 'tasktune[ray]'")
-    import subprocess
-    import sys
-    import tempfile
-
-    code = ("import sys; from tasktune.optim.evaluators import make_evaluator; from tasktune.optim.pools import "
-            "processes; from tasktune.spec.loader import load_task; import ray; "
-            "n = None if sys.argv[1] == 'all' else int(sys.argv[1]); p = processes(n, ray=True).workers; "
-            "e = make_evaluator(load_task('peg-in-hole'), n, ray=True); print(p, e.workers, "
-            "int(ray.cluster_resources()['CPU'])); e.close(); ray.shutdown()")
-    cpus = os.cpu_count()
-    for workers, expected in (("1", "1 1 1"), ("all", f"{cpus} {cpus} {cpus}")):
-        with tempfile.TemporaryDirectory(prefix="ray", dir="/tmp") as scratch:  # Ray's socket paths must be short
-            env = {**os.environ, "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0", "RAY_TMPDIR": scratch}
-            env.pop("RAY_ADDRESS", None)
-            out = subprocess.run([sys.executable, "-c", code, workers], capture_output=True, text=True, env=env,
-                                 timeout=120)
-        assert out.returncode == 0, out.stderr[-500:]
-        assert out.stdout.strip().splitlines()[-1] == expected

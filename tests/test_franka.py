@@ -104,22 +104,25 @@ def test_a_bad_cell_file_names_its_field(tmp_path):
 
 
 def test_a_killed_optimization_on_franka_sim_resumes_to_success_with_every_execution_once(tmp_path):
-    """BOBYQA by stages with the observable judge, from a 3 mm insertion error: killed after its first
-    execution (the embedded robot server dies with it), resumed in a new process, it reaches success;
-    the run log holds executions 1..n once each."""
+    """BOBYQA by stages with the observable judge, from a 5 mm insertion error (its first step, 5 mm along
+    x, is the hole: two executions, seconds each): killed after its first execution (the embedded robot
+    server dies with it), resumed in a new process, it reaches success; the run log holds executions 1..n
+    once each."""
     from cli_helpers import kill_when
     from tests.test_kill_resume import log_lines
 
     run = tmp_path / "run"
     args = ["optimize", "peg-in-hole", "--cell", "franka-sim", "--judge", "observable", "--vision-error", "none",
-            "--programming-error", "insert.x=0.003", "--budget", "12", "--out", str(run)]
+            "--programming-error", "insert.x=-0.005", "--budget", "12", "--out", str(run)]
     kill_when(args, lambda: len(log_lines(run)) >= 2, timeout=240, niceness=0)
     before = len(log_lines(run)) - 1
     code, out, err = tasktune_in_process(["optimize", "--resume", str(run), "--json"], tmp_path)
     assert code == 0, err
     report = json.loads(out)
-    indices = [json.loads(line)["i"] for line in log_lines(run)[1:]]
+    entries = [json.loads(line) for line in log_lines(run)[1:]]
+    indices = [e["i"] for e in entries]
     assert indices == list(range(1, len(indices) + 1)) and len(indices) > before
+    assert not entries[0]["task"]["success"]  # the programmed insertion, 5 mm off, jams on the rim
     assert report["success"] and report["executions_to_success"] <= 12
 
 

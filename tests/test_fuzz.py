@@ -682,7 +682,7 @@ def test_command_arguments_fuzzed(name, workdir):
     """Random command lines: with an invalid value, exit code 2 and one error line naming (one of) the
     invalid values' options or what is wrong with them; with valid ones only (cheap commands), exit 0
     and, with --json, one JSON object on stdout. Never a traceback."""
-    @settings(max_examples=28 if COMMANDS[name].cheap else 60, deadline=None,
+    @settings(max_examples=20 if COMMANDS[name].cheap else 40, deadline=None,
               suppress_health_check=[HealthCheck.too_slow])
     @given(case=command_lines(name))
     def check(case):

@@ -13,7 +13,7 @@ from tasktune.errors import TaskTuneError
 from tasktune.rl.generic_insertion import TRAINING_VARIANTS, Fit, training_recordings
 from tasktune.spec.loader import load_task
 
-from cli_helpers import assert_one_line_error, json_output, tasktune as run_cli
+from cli_helpers import assert_one_line_error, json_output, tasktune_here as run_cli
 
 ROOT = Path(__file__).parents[1]
 HELD_OUT = sorted((ROOT / "examples" / "generic-insertion").glob("*.yaml"))

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from cli_helpers import assert_one_line_error, json_output, kill_when, tasktune, tasktune_here
+from cli_helpers import assert_one_line_error, json_output, kill_when, tasktune_here
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
 INSERTION = f"object_peg_in_hole={MODELS / 'insertion-forces'}"  # reads the wrist forces of every execution
@@ -31,11 +31,11 @@ def trajectory(run: Path) -> list[tuple]:
                          ids=["bobyqa-stages", "force-model-warm-start"])
 def test_a_killed_optimization_resumes_to_the_uninterrupted_trajectory(extra, tmp_path):
     args = ["optimize", "--seed", "4", "--budget", "14", "--until", "budget", *extra]
-    straight = json_output(tasktune(*args, "--out", str(tmp_path / "straight"), "--json"))
+    straight = json_output(tasktune_here(*args, "--out", str(tmp_path / "straight"), "--json"))
     killed = tmp_path / "killed"
     kill_when([*args, "--out", str(killed)], lambda: len(log_lines(killed)) >= 7)
     assert 6 <= len(log_lines(killed)) - 1 < 14  # killed mid-run (the last line may be cut)
-    resumed = json_output(tasktune("optimize", "--resume", str(killed), "--json"))
+    resumed = json_output(tasktune_here("optimize", "--resume", str(killed), "--json"))
     assert trajectory(killed) == trajectory(tmp_path / "straight")
     assert [t[0] for t in trajectory(killed)] == list(range(1, 15))  # none lost, none twice
     for key in ("best_params", "best_reward", "executions", "executions_to_success", "executions_to_centering"):
@@ -68,16 +68,16 @@ def test_a_killed_benchmark_resumes_with_every_process_once(tmp_path):
     args = ["bench", "optimizers", "--optimizers", "hill-climb:stages,cma", "--runs", "2", "--budget", "8",
             "--workers", "2"]
     straight, killed = tmp_path / "straight", tmp_path / "killed"
-    done = tasktune(*args[:-1], "1", "--out", str(straight))
+    done = tasktune_here(*args[:-1], "1", "--out", str(straight))
     assert done.returncode == 0, done.stderr
     csv_path = killed / "runs.csv"
     kill_when([*args, "--out", str(killed)], lambda: csv_path.is_file() and len(csv_path.read_text().splitlines()) >= 3)
     assert len(rows(csv_path)) < 4
-    again = tasktune(*args, "--out", str(killed))
+    again = tasktune_here(*args, "--out", str(killed))
     assert again.returncode == 0, again.stderr
     assert rows(csv_path) == rows(straight / "runs.csv")  # four processes, each once, identical outcomes
     # a rerun with another budget adds its own rows and never mixes them into this table
-    other = tasktune(*[a if a != "8" else "2" for a in args], "--out", str(killed))
+    other = tasktune_here(*[a if a != "8" else "2" for a in args], "--out", str(killed))
     assert other.returncode == 0, other.stderr
     budgets = [r["budget"] for r in rows(csv_path)]
     assert budgets.count("8") == 4 and budgets.count("2") == 4
@@ -89,9 +89,9 @@ def test_workers_and_a_resume_on_other_workers_leave_the_run_log_as_it_is(tmp_pa
     workers set its population). Now 1 worker, 2 workers, and 1 worker resumed on 2 write the same log."""
     args = ["optimize", "-o", "cma", "--seed", "5", "--until", "budget", "--vision-error", "0.003,0.003", "--json"]
     one, two, resumed = tmp_path / "one", tmp_path / "two", tmp_path / "resumed"
-    best = [json_output(tasktune(*args, "--budget", "16", "--workers", w, "--out", str(d)))["best_params"]
+    best = [json_output(tasktune_here(*args, "--budget", "16", "--workers", w, "--out", str(d)))["best_params"]
             for w, d in (("1", one), ("2", two))]
-    json_output(tasktune(*args, "--budget", "8", "--workers", "1", "--out", str(resumed)))  # mid-population
-    json_output(tasktune("optimize", "--resume", str(resumed), "--budget", "16", "--workers", "2", "--json"))
+    json_output(tasktune_here(*args, "--budget", "8", "--workers", "1", "--out", str(resumed)))  # mid-population
+    json_output(tasktune_here("optimize", "--resume", str(resumed), "--budget", "16", "--workers", "2", "--json"))
     assert best[0] == best[1]
     assert len(trajectory(one)) == 16 and trajectory(one) == trajectory(two) == trajectory(resumed)

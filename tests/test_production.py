@@ -12,7 +12,7 @@ from tasktune.bench.production import break_even, part_errors, read_rows, run_pr
 from tasktune.spec.loader import load_task
 from tasktune.spec.scenario import scenarios
 
-from cli_helpers import assert_one_line_error, tasktune
+from cli_helpers import assert_one_line_error, tasktune_here
 
 CASE = scenarios(load_task("peg-in-hole"), 3, 2024)[1]
 
@@ -80,7 +80,7 @@ def test_an_interrupted_production_resumes_without_redoing_its_rows(produced):
 
 
 def test_an_unknown_entry_is_one_line_naming_the_known_ones(tmp_path):
-    proc = tasktune("bench", "production", "--entries", "spiral", "--out", str(tmp_path), cwd=tmp_path)
+    proc = tasktune_here("bench", "production", "--entries", "spiral", "--out", str(tmp_path), cwd=tmp_path)
     assert_one_line_error(proc, "--entries", "search+bobyqa:stages")
     assert not (tmp_path / "rows.csv").exists()
 

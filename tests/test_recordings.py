@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from cli_helpers import assert_one_line_error, json_output, kill_when, tasktune, tasktune_here
+from cli_helpers import assert_one_line_error, json_output, kill_when, tasktune_here
 from tasktune.task.execution import Executor
 from tasktune.forces.field import ForceField
 from tasktune.forces.grid import Grid, execution_of
@@ -100,7 +100,7 @@ def test_a_recording_killed_with_sigkill_resumes_to_the_same_file(serial, tmp_pa
     assert 8 <= done() < 25
     with h5py.File(killed, "r", libver="latest", swmr=True) as f:
         assert f["forces/insertion"].chunks == (1, 64, 6)  # while recording, a point per chunk
-    resumed = json_output(tasktune("record", "--resume", str(killed), "--json"))
+    resumed = json_output(tasktune_here("record", "--resume", str(killed), "--json"))
     assert resumed["complete"] and resumed["executed"] < 25 - 7
     assert_same_recording(serial, killed)
 
@@ -114,7 +114,7 @@ def test_an_interrupted_recording_resumed_on_two_workers_is_the_serial_file(seri
     with h5py.File(partial, "r+") as f:
         f["done"][10:] = False
         f["forces/insertion"][10:] = 999.0
-    resumed = json_output(tasktune("record", "--resume", str(partial), "--workers", "2", "--json"))
+    resumed = json_output(tasktune_here("record", "--resume", str(partial), "--workers", "2", "--json"))
     assert resumed["complete"] and resumed["executed"] == 15 and resumed["workers"] == 2
     assert_same_recording(serial, partial)
 
@@ -164,7 +164,7 @@ def test_plot_of_the_shipped_grasp_recording_answers_the_flat_finger_question(tm
 
     grasp = tmp_path / "grasp.h5"
     shutil.copyfile(shipped_recording("peg-in-hole", "grasp"), grasp)
-    proc = tasktune("plot", str(grasp))
+    proc = tasktune_here("plot", str(grasp))
     assert proc.returncode == 0, proc.stderr
     for picture in ("grasp.png", "grasp-observability.png"):  # beside the recording, with something drawn
         with Image.open(tmp_path / picture) as image:
@@ -175,7 +175,7 @@ def test_plot_of_the_shipped_grasp_recording_answers_the_flat_finger_question(tm
     assert held["grasp.x"] > 0.8
     insertion = tmp_path / "insertion.h5"
     shutil.copyfile(shipped_recording("peg-in-hole", "insertion"), insertion)
-    proc = tasktune("plot", str(insertion))
+    proc = tasktune_here("plot", str(insertion))
     assert proc.returncode == 0 and "where the part is held" not in proc.stdout
     assert not (tmp_path / "insertion-observability.png").exists()
 
@@ -186,7 +186,7 @@ def test_bench_record_times_a_small_recording(tmp_path):
     to --out, and nothing else left behind (the recording goes to a temporary directory)."""
     cwd = tmp_path / "cwd"
     cwd.mkdir()
-    out = json_output(tasktune("bench", "record", "--kinds", "insertion", "--workers", "1",
+    out = json_output(tasktune_here("bench", "record", "--kinds", "insertion", "--workers", "1",
                                "--set", "forces.recordings.insertion.points=3", "--out", str(tmp_path / "rec.json"),
                                "--json", cwd=cwd))
     assert json.loads((tmp_path / "rec.json").read_text()) == out

@@ -239,12 +239,12 @@ def test_the_report_command_builds_the_page_from_the_artefacts_it_finds(tmp_path
     """`tasktune report` on a root holding only the optimizer benchmark: the page and its Markdown,
     Table 3's rows from that CSV, its box plot drawn, section IV-C's line recomputed here, and one
     `missing` line, with the command that makes it, per artefact absent from the root."""
-    from cli_helpers import tasktune
+    from cli_helpers import tasktune_here
 
     root = tmp_path / "root"
     shutil.copytree(OPTIMIZERS, root / "benchmarks" / "results" / "optimizers")
     out = tmp_path / "report"
-    done = tasktune("report", "--out", str(out), "--root", str(root), "--no-sim")
+    done = tasktune_here("report", "--out", str(out), "--root", str(root), "--no-sim")
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
     pictures = sorted(p.name for p in (out / "img").iterdir())

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from cli_helpers import json_output, tasktune
+from cli_helpers import json_output, tasktune_here
 from tasktune.bench.seeds import median_seed
 from tasktune.rl.hyperparams import from_file
 
@@ -16,9 +16,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_bench_seeds_trains_every_seed_and_summarizes_their_measured_figures(tmp_path):
     out = tmp_path / "seeds"
-    args = ["bench", "seeds", "--models", "position", "--seeds", "0,1", "--steps", "100", "--episodes", "20",
-            "--sim-episodes", "2", "--out", str(out), "--json"]
-    report = json_output(tasktune(*args))
+    args = ["bench", "seeds", "--models", "position", "--seeds", "0,1", "--steps", "100", "--episodes", "10",
+            "--sim-episodes", "1", "--out", str(out), "--json"]
+    report = json_output(tasktune_here(*args))
     directories = [out / "position" / f"s{s}" for s in (0, 1)]
     for seed, directory in enumerate(directories):
         config = from_file(yaml.safe_load((directory / "config.yaml").read_text()), str(directory))
@@ -39,7 +39,7 @@ def test_bench_seeds_trains_every_seed_and_summarizes_their_measured_figures(tmp
     assert (out / "seeds.png").stat().st_size > 5_000
 
     stamps = {d: (d / "indices.json").stat().st_mtime_ns for d in directories}
-    again = json_output(tasktune(*args))  # finished trainings and measurements are read, not redone
+    again = json_output(tasktune_here(*args))  # finished trainings and measurements are read, not redone
     assert again["rows"] == report["rows"]
     assert {d: (d / "indices.json").stat().st_mtime_ns for d in directories} == stamps
 

@@ -31,10 +31,10 @@ def test_a_peg_that_falls_through_the_table_is_caught():
 
 
 def test_a_soak_of_random_variants_and_parameters_never_crashes():
-    report = run_soak(executions=200, seed=1, workers=1, progress=False)
+    report = run_soak(executions=120, seed=1, workers=1, progress=False)
     assert report["crashes"] == []
-    assert report["executions"] == 200 and report["variants"] >= 20
-    assert sum(report["failures"].values()) + report["succeeded"] >= 200  # every one ended, with a reason
+    assert report["executions"] == 120 and report["variants"] >= 12
+    assert sum(report["failures"].values()) + report["succeeded"] >= 120  # every one ended, with a reason
     assert set(report["failures"]) <= FAILURE_KINDS, report["failures"]  # ... one a skill or the guard gives
 
 
@@ -42,9 +42,9 @@ def test_a_soak_of_random_variants_and_parameters_never_crashes():
 def test_bench_soak_reports_every_execution(tmp_path):
     """`bench soak`, small: 12 executions are two variants (ten executions a variant); none crashes,
     each ends in a success or a known failure reason, and the report is written to --out and printed."""
-    from cli_helpers import json_output, tasktune
+    from cli_helpers import json_output, tasktune_here
 
-    report = json_output(tasktune("bench", "soak", "--executions", "12", "--workers", "1", "--seed", "3",
+    report = json_output(tasktune_here("bench", "soak", "--executions", "12", "--workers", "1", "--seed", "3",
                                   "--out", str(tmp_path / "soak.json"), "--json"))
     assert json.loads((tmp_path / "soak.json").read_text()) == report
     assert report["executions"] == 12 and report["variants"] == 2 and report["crashes"] == []

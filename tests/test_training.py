@@ -150,17 +150,17 @@ def test_cli_evaluate_plot_and_rl_optimizer(run_dir, tmp_path):
     learning curves; `optimize -o rl` executes the programmed parameters, then the model's moves."""
     from PIL import Image
 
-    out = json_output(tasktune("evaluate", str(run_dir), "--episodes", "3", "--json"))
+    out = json_output(tasktune_here("evaluate", str(run_dir), "--episodes", "3", "--json"))
     agent, config = load_run(run_dir)
     assert_report_of(out, rollouts(agent, config.env_id, dict(config.env_kwargs), config.max_steps, 3, 12345),
                      config.max_steps)
-    proc = tasktune("plot", str(run_dir))
+    proc = tasktune_here("plot", str(run_dir))
     assert proc.returncode == 0, proc.stderr
     assert "".join(proc.stdout.split()) == str(run_dir / "learning.png")  # the console wraps a long path
     with Image.open(run_dir / "learning.png") as picture:  # panels side by side, something drawn
         assert picture.size[0] > picture.size[1] >= 200
         assert np.asarray(picture.convert("L"), dtype=float).std() > 10
-    opt = json_output(tasktune("optimize", "--optimizer", "rl", "--model", str(run_dir), "--budget", "3",
+    opt = json_output(tasktune_here("optimize", "--optimizer", "rl", "--model", str(run_dir), "--budget", "3",
                                "--until", "budget", "--vision-error", "none", "--out", str(tmp_path / "rl"), "--json"))
     records = [json.loads(line) for line in (tmp_path / "rl" / "runlog.jsonl").read_text().splitlines()[1:]]
     assert opt["optimizer"] == "rl" and opt["executions"] == len(records) == 3
@@ -178,7 +178,7 @@ def shipped_in_pybullet():
 
 def test_evaluate_sim_runs_the_model_in_pybullet(shipped_in_pybullet):
     """`evaluate --sim`: the episodes execute in the PyBullet twin, and the report is theirs."""
-    out = json_output(tasktune("evaluate", str(SHIPPED), "--sim", "--episodes", "2", "--json"))
+    out = json_output(tasktune_here("evaluate", str(SHIPPED), "--sim", "--episodes", "2", "--json"))
     assert out["env_id"] == "tasktune/PositionSim-v0" and out["vision_error"] is False
     assert_report_of(out, shipped_in_pybullet, load_run(SHIPPED)[1].max_steps)
     assert out["model"] == str(SHIPPED / "best_model.zip")
@@ -189,7 +189,7 @@ def test_bench_rl_reports_table_2_for_a_model(shipped_in_pybullet, tmp_path):
     the simulation time behind it, success with and without vision errors (rolled out here), the goals
     as success >= 95 %, the PyBullet episodes; the JSON and its Markdown table written to --out."""
     agent, config = load_run(SHIPPED)
-    out = json_output(tasktune("bench", "rl", str(SHIPPED), "--episodes", "4", "--sim-episodes", "2",
+    out = json_output(tasktune_here("bench", "rl", str(SHIPPED), "--episodes", "4", "--sim-episodes", "2",
                                "--out", str(tmp_path / "rl.json"), "--json"))
     (row,) = out["models"]
     assert json.loads((tmp_path / "rl.json").read_text()) == out
@@ -220,7 +220,7 @@ def test_a_shipped_model_is_small_and_acts_as_the_trained_one(run_dir, tmp_path)
     evaluation, a file a fraction of the size, still loadable by SB3."""
     from stable_baselines3 import TD3
 
-    proc = tasktune("ship", str(run_dir), "--out", str(tmp_path / "shipped"))
+    proc = tasktune_here("ship", str(run_dir), "--out", str(tmp_path / "shipped"))
     assert proc.returncode == 0, proc.stderr
     shipped = tmp_path / "shipped"
     assert (shipped / "best_model.zip").stat().st_size < 0.5 * (run_dir / "best_model.zip").stat().st_size
@@ -236,7 +236,7 @@ def test_a_shipped_model_is_small_and_acts_as_the_trained_one(run_dir, tmp_path)
 
 
 def test_the_warm_start_executes_what_the_model_proposes_then_refines_its_best(tmp_path):
-    out = json_output(tasktune("optimize", "--warm-start", str(SHIPPED), "--seed", "1", "--budget", "8",
+    out = json_output(tasktune_here("optimize", "--warm-start", str(SHIPPED), "--seed", "1", "--budget", "8",
                                "--until", "budget", "--out", str(tmp_path / "warm"), "--json"))
     lines = (tmp_path / "warm" / "runlog.jsonl").read_text().splitlines()
     header, records = json.loads(lines[0]), [json.loads(line) for line in lines[1:]]

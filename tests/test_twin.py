@@ -9,7 +9,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from cli_helpers import json_output, kill_when, tasktune
+from cli_helpers import json_output, kill_when, tasktune, tasktune_here
 from tasktune.errors import TaskTuneError
 from tasktune.rl.evaluate import load_run
 from tasktune.rl.hyperparams import load_hyperparameters
@@ -87,5 +87,5 @@ def test_twin_demonstrations_need_cloning_a_budget_and_a_force_models_twin(tmp_p
 def test_the_shipped_twin_model_inserts_the_peg_in_pybullet_within_five_executions():
     """Seeds 1000-1003: episodes of neither its training (the twin's are seeded from 1,000,000) nor bench rl."""
     shipped = Path(__file__).resolve().parents[1] / "models" / MODEL
-    report = json_output(tasktune("evaluate", str(shipped), "--sim", "--episodes", "4", "--seed", "1000", "--json"))
+    report = json_output(tasktune_here("evaluate", str(shipped), "--sim", "--episodes", "4", "--seed", "1000", "--json"))
     assert report["success_rate"] == 1.0 and report["required_steps_max"] <= 5
