@@ -45,6 +45,9 @@ ABLATIONS = {a.name: a for a in (
     Ablation("forces-composed-recording", "peg-in-hole-forces", {"source": "composed"},
              "Peg-in-hole forces on the grasp and insertion recordings composed through the in-hand offset (the "
              "insertion recorded with the peg held centred only) instead of the in-hand recordings"),
+    Ablation("forces-memory", "peg-in-hole-forces", {"memory": 1},
+             "Peg-in-hole forces observing the previous execution too (its parameters and forces), as the assembly "
+             "models do"),
     Ablation("generalist-memory", "generic-insertion-forces", {"memory": 1, "distance_unit": 0.01},
              "the generalist with the assembly models' settings: the previous execution also observed, eq. (7)'s "
              "distances in centimetres"),
