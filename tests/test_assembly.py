@@ -87,11 +87,11 @@ def test_run_reports_every_action_and_the_per_part_errors():
 def test_the_actions_mode_tunes_an_action_only_after_the_earlier_one_succeeds(tmp_path):
     run = tmp_path / "run"
     out = json_output(tasktune_here("optimize", "assembly", "--mode", "actions", "--optimizer", "bobyqa", "--seed", "2",
-                               "--budget", "40", "--until", "success", "--vision-error", "none",
-                               "--programming-error", "container.insert.x=0.004,hexagon.insert.y=-0.003",
-                               # the task's radius for its 2-parameter stages (1.0) overshoots a 4 mm
-                               # error in six parameters at once: BOBYQA's default here
-                               "--set", "optimizers.bobyqa.rhobeg=0.5", "--out", str(run), "--json"))
+                                    "--budget", "40", "--until", "success", "--vision-error", "none",
+                                    "--programming-error", "container.insert.x=0.004,hexagon.insert.y=-0.003",
+                                    # the task's radius for its 2-parameter stages (1.0) overshoots a 4 mm
+                                    # error in six parameters at once: BOBYQA's default here
+                                    "--set", "optimizers.bobyqa.rhobeg=0.5", "--out", str(run), "--json"))
     records = [json.loads(line) for line in (run / "runlog.jsonl").read_text().splitlines()[1:]]
     assert out["executions"] == len(records) < 40  # it stops at the whole task's first success, the lid's
     assert records[-1]["action"] == "close_lid" and records[-1]["task"]["success"]

@@ -45,7 +45,7 @@ def test_calibrate_write_fits_the_cell_and_writes_where_it_is_told(tmp_path):
     (tmp_path / "cases.json").write_text(json.dumps(cases))
     written = tmp_path / "calibration.yaml"
     report = json_output(tasktune_here("calibrate", "--from-cases", str(tmp_path / "cases.json"), "--write",
-                                  "--calibration", str(written), "--json", cwd=tmp_path))
+                                       "--calibration", str(written), "--json", cwd=tmp_path))
     assert hashlib.sha256(default_calibration_path().read_bytes()).hexdigest() == shipped
 
     assert written.read_text().startswith("# Written by `tasktune calibrate --write`")

@@ -23,7 +23,7 @@ def assert_a_plot(path, min_width=400) -> None:
 def test_optimize_succeeds_stops_there_and_leaves_its_artifacts(tmp_path):
     """The default (BOBYQA by stages) on a sampled scenario: it reaches success and stops at it."""
     out = json_output(tasktune_here("optimize", "peg-in-hole", "--seed", "2", "--budget", "150",
-                               "--out", str(tmp_path / "run"), "--json"))
+                                    "--out", str(tmp_path / "run"), "--json"))
     assert out["optimizer"] == "bobyqa" and out["seed"] == 2
     assert out["success"] and out["executions_to_success"] == out["executions"] <= 150
     assert out["executions_to_centering"] <= out["executions_to_success"]
@@ -38,7 +38,7 @@ def test_optimize_succeeds_stops_there_and_leaves_its_artifacts(tmp_path):
 def test_a_finished_run_continues_with_a_raised_budget_without_redoing(tmp_path):
     run = tmp_path / "run"
     first = json_output(tasktune_here("optimize", "--optimizer", "random", "--seed", "5", "--budget", "4",
-                                 "--until", "budget", "--out", str(run), "--json"))
+                                      "--until", "budget", "--out", str(run), "--json"))
     assert first["executions"] == 4
     before = (run / "runlog.jsonl").read_text().splitlines()
     again = json_output(tasktune_here("optimize", "--resume", str(run), "--budget", "7", "--json"))
@@ -103,7 +103,7 @@ def test_demo_finds_parameters_that_insert_the_peg():
     assert [s.split("=")[0] for s in sets] == ["grasp.x", "grasp.y", "grasp.z", "insert.x", "insert.y", "insert.z"]
     assert command.startswith("tasktune run peg-in-hole") and "--video" in command
     replay = json_output(tasktune_here("run", "peg-in-hole", "--vision-error", vision,
-                                  *sum((["--set", s] for s in sets), []), "--json"))
+                                       *sum((["--set", s] for s in sets), []), "--json"))
     assert replay["inserted"] and replay["vision_error"] == [float(v) for v in vision.split(",")]
     base = np.array(replay["object_poses"]["peg"]["position"])
     assert np.linalg.norm(base[:2] - HOLE) < 0.002 and abs(base[2]) < 0.005

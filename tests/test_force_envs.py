@@ -185,8 +185,8 @@ def test_a_force_model_optimizes_the_insertion_from_the_forces_it_measures(tmp_p
 
     model = Path(__file__).resolve().parents[1] / "models" / "insertion-forces"
     out = json_output(tasktune_here("optimize", "--action-model", f"object_peg_in_hole={model}", "--seed", "5",
-                               "--vision-error", "0.003,0", "--programming-error", "insert.y=0.004",
-                               "--budget", "20", "--out", str(tmp_path / "run"), "--json"))
+                                    "--vision-error", "0.003,0", "--programming-error", "insert.y=0.004",
+                                    "--budget", "20", "--out", str(tmp_path / "run"), "--json"))
     assert out["success"] and out["executions"] <= 8
     records = [json.loads(line) for line in (tmp_path / "run" / "runlog.jsonl").read_text().splitlines()[1:]]
     by_model = [r for r in records if r["optimizer"] == "rl"]

@@ -141,7 +141,7 @@ def test_bad_recording_input_is_one_line(serial, tmp_path):
     assert_one_line_error(tasktune_here("record", "nope", "--out", str(tmp_path / "x.h5")), "no recording 'nope'")
     # a grid wider than the bounds on both sides (the check once read `not low_ok and high_ok`)
     assert_one_line_error(tasktune_here("record", "insertion", "--set", "forces.recordings.insertion.span=0.2",
-                                   "--out", str(tmp_path / "wide.h5")), "does not fit insert.x's bounds")
+                                        "--out", str(tmp_path / "wide.h5")), "does not fit insert.x's bounds")
     assert not (tmp_path / "wide.h5").exists()
     assert_one_line_error(tasktune_here("record", "--resume", str(tmp_path / "missing.h5")), "no such recording")
     garbage = tmp_path / "garbage.h5"
@@ -187,8 +187,8 @@ def test_bench_record_times_a_small_recording(tmp_path):
     cwd = tmp_path / "cwd"
     cwd.mkdir()
     out = json_output(tasktune_here("bench", "record", "--kinds", "insertion", "--workers", "1",
-                               "--set", "forces.recordings.insertion.points=3", "--out", str(tmp_path / "rec.json"),
-                               "--json", cwd=cwd))
+                                    "--set", "forces.recordings.insertion.points=3",
+                                    "--out", str(tmp_path / "rec.json"), "--json", cwd=cwd))
     assert json.loads((tmp_path / "rec.json").read_text()) == out
     (row,) = out["recordings"]
     assert (out["task"], row["kind"], row["points"], row["workers"], row["paper_minutes"]) == \

@@ -45,7 +45,7 @@ def test_bench_soak_reports_every_execution(tmp_path):
     from cli_helpers import json_output, tasktune_here
 
     report = json_output(tasktune_here("bench", "soak", "--executions", "12", "--workers", "1", "--seed", "3",
-                                  "--out", str(tmp_path / "soak.json"), "--json"))
+                                       "--out", str(tmp_path / "soak.json"), "--json"))
     assert json.loads((tmp_path / "soak.json").read_text()) == report
     assert report["executions"] == 12 and report["variants"] == 2 and report["crashes"] == []
     assert set(report["failures"]) <= FAILURE_KINDS, report["failures"]

@@ -161,7 +161,8 @@ def test_cli_evaluate_plot_and_rl_optimizer(run_dir, tmp_path):
         assert picture.size[0] > picture.size[1] >= 200
         assert np.asarray(picture.convert("L"), dtype=float).std() > 10
     opt = json_output(tasktune_here("optimize", "--optimizer", "rl", "--model", str(run_dir), "--budget", "3",
-                               "--until", "budget", "--vision-error", "none", "--out", str(tmp_path / "rl"), "--json"))
+                                    "--until", "budget", "--vision-error", "none", "--out", str(tmp_path / "rl"),
+                                    "--json"))
     records = [json.loads(line) for line in (tmp_path / "rl" / "runlog.jsonl").read_text().splitlines()[1:]]
     assert opt["optimizer"] == "rl" and opt["executions"] == len(records) == 3
     assert [r["i"] for r in records] == [1, 2, 3] and {r["optimizer"] for r in records} == {"rl"}
@@ -190,7 +191,7 @@ def test_bench_rl_reports_table_2_for_a_model(shipped_in_pybullet, tmp_path):
     as success >= 95 %, the PyBullet episodes; the JSON and its Markdown table written to --out."""
     agent, config = load_run(SHIPPED)
     out = json_output(tasktune_here("bench", "rl", str(SHIPPED), "--episodes", "4", "--sim-episodes", "2",
-                               "--out", str(tmp_path / "rl.json"), "--json"))
+                                    "--out", str(tmp_path / "rl.json"), "--json"))
     (row,) = out["models"]
     assert json.loads((tmp_path / "rl.json").read_text()) == out
     summary = json.loads((SHIPPED / "training_summary.json").read_text())
@@ -237,7 +238,7 @@ def test_a_shipped_model_is_small_and_acts_as_the_trained_one(run_dir, tmp_path)
 
 def test_the_warm_start_executes_what_the_model_proposes_then_refines_its_best(tmp_path):
     out = json_output(tasktune_here("optimize", "--warm-start", str(SHIPPED), "--seed", "1", "--budget", "8",
-                               "--until", "budget", "--out", str(tmp_path / "warm"), "--json"))
+                                    "--until", "budget", "--out", str(tmp_path / "warm"), "--json"))
     lines = (tmp_path / "warm" / "runlog.jsonl").read_text().splitlines()
     header, records = json.loads(lines[0]), [json.loads(line) for line in lines[1:]]
     assert out["executions"] == len(records) == 8
@@ -267,5 +268,5 @@ def test_bad_training_and_evaluation_input_is_one_line(tmp_path):
     config["env_kwargs"]["memory"] = 1
     (changed / "config.yaml").write_text(yaml.safe_dump(config))
     assert_one_line_error(tasktune_here("optimize", "--optimizer", "rl", "--model", str(changed), "--budget", "2",
-                                   "--vision-error", "none", "--out", str(tmp_path / "changed-run")),
+                                        "--vision-error", "none", "--out", str(tmp_path / "changed-run")),
                           "the model observes (204,)", "tasktune/PegInHoleForces-v0 gives (402,)")
