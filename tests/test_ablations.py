@@ -13,7 +13,7 @@ from tasktune.rl.train import make_env
 
 def test_bench_ablations_trains_the_ablation_beside_its_control_and_reports_their_evaluations(tmp_path):
     out = tmp_path / "ablations"
-    args = ["bench", "ablations", "--only", "container-memory", "--steps", "100", "--workers", "2",
+    args = ["bench", "ablations", "--only", "container-memory", "--steps", "100", "--seeds", "0", "--workers", "2",
             "--out", str(out), "--json"]
     report = json_output(tasktune_here(*args))
     model = "assembly-container-insertion"

@@ -51,3 +51,21 @@ def test_a_measured_table_in_the_readme_is_its_artefact_s(name):
         starts = [i for i, line in enumerate(readme) if line == expected[0]]
         assert any(readme[i:i + len(expected)] == expected for i in starts), \
             f"{name}: the README's copy of its table {k + 1} differs from its artefact (paste it again)"
+
+
+@pytest.mark.parametrize("page", ["README.md", "report/report.md"])
+def test_every_relative_link_names_a_file_git_tracks(page):
+    """A link to a moved or deleted file (README once linked src/tasktune/success.py) fails here."""
+    import os
+    import re
+    import subprocess
+    from pathlib import PurePosixPath
+
+    tracked = set(subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True,
+                                 check=True).stdout.split())
+    folders = {str(parent) for path in tracked for parent in PurePosixPath(path).parents}
+    base = os.path.dirname(page)
+    links = re.findall(r"\]\(((?!https?:|#|mailto:)[^)#\s]+)", (ROOT / page).read_text())
+    assert links, f"{page} links no file"
+    broken = sorted({link for link in links if os.path.normpath(os.path.join(base, link)) not in tracked | folders})
+    assert broken == [], f"{page} links files git does not track: {broken}"

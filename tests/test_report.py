@@ -16,6 +16,7 @@ import pytest
 from PIL import Image
 
 from tasktune.report import build_report, paper
+from tasktune.report.artefacts import markdown_table
 from tools import missing, require_module
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -164,6 +165,11 @@ def test_report_in_a_browser(tmp_path):
             page.screenshot(path=str(out / "screenshot.png"), full_page=True)
             page.set_viewport_size({"width": 1024, "height": 900})
             assert page.evaluate("document.documentElement.scrollWidth") <= 1024
+            # the page that ships, as a clone has it: every image loads there too
+            page.goto((ROOT / "report" / "index.html").as_uri(), wait_until="load")
+            shipped = page.eval_on_selector_all("img", "is => is.map(i => [i.getAttribute('src'), i.complete, i.naturalWidth])")
+            assert len(shipped) >= 5 and [src for src, complete, width in shipped if not complete or width == 0] == []
+            assert "img/demo.gif" in {s for s, _, _ in shipped}
         finally:
             browser.close()
     assert problems == []
@@ -269,6 +275,20 @@ def test_the_report_command_builds_the_page_from_the_artefacts_it_finds(tmp_path
     assert missing["benchmarks/results/recordings.json"] == "tasktune bench record"
     assert missing["models/position"] == "tasktune train position --out models/position"
     assert not any(what.startswith("benchmarks/results/optimizers") for what in missing)  # it is there
+
+
+def test_a_benchmark_s_text_shows_as_written_two_tables_or_none():
+    """The baselines' text has two tables with a sentence before each, the judges' a sentence only: the page
+    shows them so, not the second table's header as a row of the first, nor an empty table."""
+    text = "note A\n\n| a | b |\n|---|---|\n| 1 | 2 |\n\nnote B\n\n| c |\n|---|\n| 3 |\n| 4 |\n"
+    assert markdown_table(text)["blocks"] == [{"note": "note A"}, {"header": ["a", "b"], "rows": [["1", "2"]]},
+                                              {"note": "note B"}, {"header": ["c"], "rows": [["3"], ["4"]]}]
+    assert markdown_table("one sentence.")["blocks"] == [{"note": "one sentence."}]
+    page = (ROOT / "report" / "index.html").read_text()
+    baselines = page.split("baselines that learned nothing", 1)[1].split("<h3>", 1)[0]
+    assert baselines.count("<table") == 2 and baselines.count("<th>model</th>") == 2
+    judges = page.split("The observable judge against the truth judge", 1)[1].split("<h3>", 1)[0]
+    assert "<table" not in judges and "agreed in" in judges
 
 
 def test_the_shipped_report_references_only_shipped_files():

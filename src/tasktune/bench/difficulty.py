@@ -1,7 +1,8 @@
 """`tasktune bench difficulty`: what makes each of the assembly's insertions hard here, beside the paper's
 order (its hexagon needs four times the container's and the lid's learning steps: the report's Table 2).
 
-Two properties of each part's shipped 1 mm insertion recording, and its model's measured figures (rl.json):
+Two properties of each part's shipped 1 mm insertion recording, and its model's measured figures: over its
+training seeds (seeds.json: the order itself, which one training can misstate) and the shipped model's (rl.json):
 - the success region: how many square millimetres of offsets seat the part, and how far their centre lies
   from the nominal offset (an off-centre region is one the programmed parameters start beside);
 - what one look tells: the offset of the recorded point whose wrench history, in the features the force
@@ -19,9 +20,10 @@ from typing import Any
 import numpy as np
 
 from ..forces.field import ForceField
-from ..paths import RL_JSON
+from ..paths import RL_JSON, SEEDS
 from ..rl.force_envs import HISTORY_LENGTH, wrench_features
 from ..rl.in_hand import shipped_recording
+from .intervals import spread_text, steps_text
 
 # part -> its recording (task, kind) and its model; the peg's insertion for scale
 PARTS = {"container": ("assembly", "container-insertion", "assembly-container-insertion"),
@@ -51,9 +53,9 @@ def one_look_error(field: ForceField) -> np.ndarray:
     return np.linalg.norm(offsets[nearest] - offsets, axis=1)
 
 
-def part_row(part: str, measured: dict[str, Any]) -> dict[str, Any]:
+def part_row(part: str, measured: dict[str, Any], seeds: dict[str, Any]) -> dict[str, Any]:
     task, kind, model = PARTS[part]
-    measured = measured.get(model, {})
+    measured, over_seeds = measured.get(model, {}), seeds.get(model, {})
     field = ForceField(shipped_recording(task, kind))
     step = field.grid.step
     success = field.outcomes["success"].astype(bool)
@@ -67,13 +69,18 @@ def part_row(part: str, measured: dict[str, Any]) -> dict[str, Any]:
         "learning_steps": measured.get("learning_steps"),
         "success_with_vision_error": measured.get("success_rate_with_vision_error"),
         "sim_success_rate": measured.get("sim_success_rate"),
+        "seeds": over_seeds.get("seeds"), "seeds_budget": over_seeds.get("steps"),
+        "seeds_learning_steps": over_seeds.get("learning_steps"),
+        "seeds_sim_success_rate": over_seeds.get("sim_success_rate"),
     }
 
 
 def run_difficulty(root: Path = Path(".")) -> dict[str, Any]:
     rl = json.loads((root / RL_JSON).read_text()) if (root / RL_JSON).is_file() else {"models": []}
     measured = {r["model"]: r for r in rl["models"]}
-    rows = [part_row(part, measured) for part in PARTS]
+    seeds_path = root / SEEDS / "seeds.json"
+    seeds = {r["model"]: r for r in json.loads(seeds_path.read_text())["rows"]} if seeds_path.is_file() else {}
+    rows = [part_row(part, measured, seeds) for part in PARTS]
     report = {"rows": rows}
     report["markdown"] = markdown(report)
     return report
@@ -85,18 +92,21 @@ def _rate(value) -> str:
 
 def markdown(report: dict[str, Any]) -> str:
     lines = ["| part | success region | its centre | one look: offset error, median / share confused | "
-             "learning steps | success with vision errors: fictitious / PyBullet |",
-             "|---|---|---|---|---|---|"]
+             "learning steps over seeds | PyBullet success over seeds | shipped model: learning steps | "
+             "shipped model: success with vision errors, fictitious / PyBullet |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in report["rows"]:
         centre = ", ".join(f"{v:+.1f}" for v in r["success_centre_mm"])
         steps = f"{r['learning_steps']:,}" if r["learning_steps"] else "not reached"
+        seeds = steps_text(r["seeds_learning_steps"], r["seeds_budget"]) if r["seeds_learning_steps"] else "-"
         lines.append(f"| {r['part']} | {r['success_region_mm2']:g} mm² | ({centre}) mm | "
-                     f"{r['one_look_error_median_mm']:g} mm / {100 * r['one_look_confused']:.1f} % | {steps} | "
-                     f"{_rate(r['success_with_vision_error'])} / "
-                     f"{_rate(r['sim_success_rate'])} |")
+                     f"{r['one_look_error_median_mm']:g} mm / {100 * r['one_look_confused']:.1f} % | {seeds} | "
+                     f"{spread_text(r['seeds_sim_success_rate'], 100, ' %')} | {steps} | "
+                     f"{_rate(r['success_with_vision_error'])} / {_rate(r['sim_success_rate'])} |")
     lines.append("")
     lines.append("Success region: the offsets of the part's 1 mm insertion recording that seat it. One look: the "
                  "offset of the recorded point whose wrench history (the force models' features) is nearest to "
                  "each point's own, against the true offset; confused: farther than the adjacent points of the 1 mm grid. "
-                 "Learning steps and success: rl.json.")
+                 "Over seeds: the median over the model's training seeds, their range in brackets (seeds.json; "
+                 "beyond the budget: never stayed at 100 %). The shipped model: rl.json.")
     return "\n".join(lines)

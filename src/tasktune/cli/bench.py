@@ -158,14 +158,14 @@ def bench_ablations(
     only: Optional[str] = typer.Option(None, "--only", help="Comma-separated ablations of bench/ablations.py "
                                        "(default: all of them; an unknown one is refused with their names)."),
     steps: int = typer.Option(30_000, "--steps", min=1, help="Learning steps of every training (the control's too)."),
-    seeds: str = typer.Option("0", "--seeds", help="Comma-separated training seeds."),
+    seeds: str = typer.Option("0,1", "--seeds", help="Comma-separated training seeds (the shipped table's)."),
     workers: int = typer.Option(2, "--workers", min=1, help="Trainings run in parallel (one CPU each)."),
     out: Path = typer.Option(paths.ABLATIONS, "--out", callback=output_directory,
                              help="Trainings, ablations.json and ablations.png."),
     json_out: JsonOut = False,
 ) -> None:
     """Each model ablation trained beside a control with the shipped hyperparameters, same seeds and steps
-    (about 30 min for the defaults on 2 workers; a finished training is read, an interrupted one resumes)."""
+    (10 to 30 min per ablation on 2 workers; a finished training is read, an interrupted one resumes)."""
     from ..bench.ablations import ABLATIONS, run_ablations
 
     names = listed(only, "--only") if only is not None else tuple(ABLATIONS)

@@ -56,21 +56,31 @@ def rl_json_command(names: list[str]) -> str:
 
 
 def markdown_table(text: str) -> dict:
-    """A Markdown table (the benchmarks' own `markdown`) as header, rows and the lines around it."""
-    header, rows, notes = [], [], []
+    """A Markdown text (the benchmarks' own `markdown`) as its first table's header and rows, every line
+    around the tables (notes), and its blocks in order: each paragraph a note, each table a header and
+    rows, so that a text with two tables, or none, is shown as written."""
+    blocks: list[dict] = []
     for line in text.splitlines():
         stripped = line.strip()
         if stripped.startswith("|"):
             cells = [c.strip() for c in stripped.strip("|").split("|")]
             if all(set(c) <= set("-: ") for c in cells):
                 continue
-            if header:
-                rows.append(cells)
+            if blocks and "header" in blocks[-1] and not blocks[-1].get("closed"):
+                blocks[-1]["rows"].append(cells)
             else:
-                header = cells
-        elif stripped:
-            notes.append(stripped)
-    return {"header": header, "rows": rows, "notes": notes}
+                blocks.append({"header": cells, "rows": []})
+        else:
+            if blocks and "header" in blocks[-1]:
+                blocks[-1]["closed"] = True
+            if stripped:
+                blocks.append({"note": stripped})
+    tables = [b for b in blocks if "header" in b]
+    for b in tables:
+        b.pop("closed", None)
+    first = tables[0] if tables else {"header": [], "rows": []}
+    return {"header": first["header"], "rows": first["rows"], "notes": [b["note"] for b in blocks if "note" in b],
+            "blocks": blocks}
 
 
 def read_json(path: Path) -> dict | list | None:
@@ -476,8 +486,7 @@ def other_reports(root: Path) -> tuple[list[dict], list[Missing]]:
     sections, missing = [], []
     for title, path, command, picture in OTHER_REPORTS:
         data = read_json(root / path)
-        section = {"title": title, "path": str(path), "command": command, "missing": None, "header": [], "rows": [],
-                   "notes": [], "picture_source": root / picture if picture and (root / picture).is_file() else None,
+        section = {"title": title, "path": str(path), "command": command, "missing": None, "blocks": [], "picture_source": root / picture if picture and (root / picture).is_file() else None,
                    "picture": None}
         if isinstance(data, dict) and isinstance(data.get("markdown"), str):
             section.update(markdown_table(data["markdown"]))
