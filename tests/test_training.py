@@ -68,6 +68,24 @@ def test_training_writes_model_config_logs_and_a_checkpoint(run_dir):
     assert list(np.load(run_dir / "evaluations.npz")["timesteps"]) == [100, 200, 300]
 
 
+def test_a_falling_learning_rate_reaches_its_final_value_at_the_last_step(tmp_path):
+    """learning_rate_final: SB3 measures progress per learn() call, the schedule runs over the training."""
+    import csv
+
+    from stable_baselines3 import TD3
+
+    train("position", tmp_path, steps=600, seed=1, progress=False, overrides=TINY | {"learning_rate_final": 0.0})
+    start = load_hyperparameters("position").learning_rate
+    with open(tmp_path / "logs" / "session_0" / "progress.csv") as f:
+        logged = [(int(r["time/total_timesteps"]), float(r["train/learning_rate"]))
+                  for r in csv.DictReader(f) if r.get("train/learning_rate")]
+    assert len(logged) >= 2 and logged[0][0] < 300 < logged[-1][0]  # logged in more than one chunk
+    for steps, rate in logged:
+        assert rate == pytest.approx(start * (1 - steps / 600), abs=start / 600), steps
+    final = TD3.load(tmp_path / "model.zip", device="cpu").actor.optimizer.param_groups[0]["lr"]
+    assert final <= start / 600
+
+
 @pytest.mark.parametrize("item, message", [
     ("learning_rat=0.1", "--set: learning_rat: unknown hyperparameter"),
     ("learning_rate=fast", "--set: learning_rate: Input should be a valid number"),

@@ -35,6 +35,9 @@ class Hyperparameters(BaseModel):
     total_timesteps: PositiveInt
     max_steps: PositiveInt = 20  # the episode's time limit (gym's max_episode_steps)
     learning_rate: PositiveFloat
+    # None keeps learning_rate throughout; a value makes it fall linearly to this at total_timesteps, so
+    # that the last evaluations judge a policy that has stopped moving
+    learning_rate_final: NonNegativeFloat | None = None
     buffer_size: PositiveInt
     learning_starts: NonNegativeInt
     batch_size: PositiveInt

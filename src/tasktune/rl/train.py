@@ -19,6 +19,7 @@ import pickle
 import random
 import shutil
 import time
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -216,6 +217,8 @@ def train(model: str, out: Path, steps: int | None = None, seed: int | None = No
                 learn_in_twin(agent, twin_env, state.setdefault("twin", {}), chunk, config.action_noise_std,
                               config.cloning_steps, config.batch_size, config.seed)
             else:
+                if config.learning_rate_final is not None:
+                    agent.lr_schedule = partial(_chunk_learning_rate, config, agent.num_timesteps + chunk)
                 agent.learn(chunk, callback=bar.callback(), reset_num_timesteps=False, log_interval=10)
             bar.progress.update(bar.task, completed=agent.num_timesteps)
             _evaluate_and_checkpoint(out, agent, env, eval_env, state, config, chunk_start, kept=twinned)
@@ -231,6 +234,13 @@ def train(model: str, out: Path, steps: int | None = None, seed: int | None = No
     env.close()
     eval_env.close()
     return summary
+
+
+def _chunk_learning_rate(config: Hyperparameters, chunk_end: int, progress_remaining: float) -> float:
+    """The training's linear learning-rate schedule over total_timesteps, as one learn() call sees it:
+    SB3's progress there is 1 - num_timesteps / chunk_end."""
+    done = (1.0 - progress_remaining) * chunk_end / config.total_timesteps
+    return config.learning_rate + min(done, 1.0) * (config.learning_rate_final - config.learning_rate)
 
 
 def _evaluate_and_checkpoint(out: Path, agent, env, eval_env, state: dict[str, Any], config: Hyperparameters,
