@@ -582,6 +582,12 @@ COMMANDS = {
         "--out": option("--out", [f"baselines-{UNIQUE}.json"]), "--json": JSON, "--sim": flag("--sim"),
         "--models": option("--models", ["position"], ["nope", ","]),
     }),
+    "bench conditions": Command(args={
+        "--models": option("--models", ["insertion-forces"], {",": "--models"}),
+        "--sim-episodes": option("--sim-episodes", ["1"], ["0", "x"]),
+        "--workers": option("--workers", ["1"], ["0", "x"]),
+        "--out": option("--out", [f"conditions-{UNIQUE}.json"]), "--json": JSON,
+    }),
     "bench search": Command(args={
         "--error": option("--error", ["0.004"], ["-1", "x", "0.5"]),
         "--scenarios": option("--scenarios", ["1"], ["0", "x"]),

@@ -291,6 +291,31 @@ def test_a_benchmark_s_text_shows_as_written_two_tables_or_none():
     assert "<table" not in judges and "agreed in" in judges
 
 
+def test_a_probe_is_shown_against_the_shipped_settings_and_the_same_seed_s_training(tmp_path):
+    """A probe's row says what its config changed, how far it trained, its learning steps by Table 2's
+    criterion, and where the same seed's shipped-settings training (bench seeds) stood at the same step."""
+    import yaml
+
+    from tasktune.report.artefacts import probe_rows
+    from tasktune.rl.hyperparams import load_hyperparameters
+
+    def evaluations(directory: Path, rates: list[float]) -> None:
+        directory.mkdir(parents=True)
+        successes = np.array([[1.0] * round(100 * r) + [0.0] * (100 - round(100 * r)) for r in rates])
+        np.savez(directory / "evaluations.npz", timesteps=np.array([2500, 5000, 7500]), results=successes - 1,
+                 ep_lengths=np.ones_like(successes), successes=successes)
+
+    probe = tmp_path / "benchmarks/results/probes/quieter/s0"
+    evaluations(probe, [0.5, 1.0, 1.0])
+    config = load_hyperparameters("insertion-forces", {"action_noise_std": 0.05, "seed": 0}).model_dump()
+    (probe / "config.yaml").write_text(yaml.safe_dump(config))
+    evaluations(tmp_path / "benchmarks/results/seeds/insertion-forces/s0", [0.2, 0.4, 0.9])
+    (row,) = probe_rows(tmp_path)
+    assert row["probe"] == "quieter/s0" and row["changed"] == "action_noise_std: 0.05"
+    assert row["trained"] == f"7,500 of {config['total_timesteps']:,} (stopped)"
+    assert row["learning_steps"] == "5,000" and row["last"] == "100 %" and row["control_last"] == "90 %"
+
+
 def test_the_shipped_report_references_only_shipped_files():
     """A clone shows the page complete: every picture and link of report/index.html is a file git tracks
     (an ignore rule once kept img/demo.gif out of every clone)."""

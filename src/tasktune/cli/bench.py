@@ -269,6 +269,27 @@ def bench_baselines(
     show(report, json_out, lambda r: r["markdown"])
 
 
+@bench_app.command("conditions")
+def bench_conditions(
+    models: Optional[str] = typer.Option(None, "--models", help="Comma-separated models of rl.json measured in "
+                                         "PyBullet (default: all of them)."),
+    sim_episodes: Optional[int] = typer.Option(None, "--sim-episodes", min=1, help="PyBullet episodes in the other "
+                                               "condition (default: rl.json's count; the same seeds)."),
+    workers: int = typer.Option(2, "--workers", min=1, help="Models measured in parallel (one CPU each)."),
+    out: Path = typer.Option(paths.RESULTS / "conditions.json", "--out", callback=output_file,
+                             help="Where the report is written; a model already measured there is read."),
+    json_out: JsonOut = False,
+) -> None:
+    """Success and required steps with and without vision errors, in the fictitious env and in PyBullet, failures
+    counted at the cap: Table 2's three conditions and PyBullet's other one, measured here (about 25 min for
+    every model at --sim-episodes 100 on 2 workers; an interrupted run resumes)."""
+    from ..bench.conditions import run_conditions
+
+    chosen = None if models is None else list(listed(models, "--models"))
+    show(run_conditions(chosen, sim_episodes, workers, out=out, progress=not json_out), json_out,
+         lambda r: r["markdown"])
+
+
 @bench_app.command("generalist")
 def bench_generalist(
     model: Path = typer.Option(paths.MODELS / "generic-insertion-forces", "--model", help="The generalist's model "

@@ -460,6 +460,8 @@ OTHER_REPORTS = [
      "tasktune bench production", PRODUCTION / "robot-time.png"),
     ("How hard each model's environment is: baselines that learned nothing", paths.RESULTS / "baselines.json",
      "tasktune bench baselines", None),
+    ("Required steps in four conditions: fictitious and PyBullet, with and without vision errors",
+     paths.RESULTS / "conditions.json", "tasktune bench conditions --sim-episodes 100", None),
     ("One execution: speed and physics agreement", paths.SIM_JSON, "tasktune bench sim", None),
     ("Simulator faults: the soak test", paths.SOAK_JSON, "tasktune bench soak --executions 10000", None),
     ("A standard client: RL Zoo", paths.ZOO / "report.json", "tasktune bench zoo", None),
@@ -482,6 +484,62 @@ OTHER_REPORTS = [
 ]
 
 
+PROBES = paths.RESULTS / "probes"
+
+
+def probe_rows(root: Path) -> list[dict]:
+    """Each training kept under probes/ (a lever tried and not shipped), against the shipped hyperparameters
+    and the same seed's shipped-settings training (seeds/MODEL/sS), from the evaluations it ships."""
+    import yaml
+
+    from ..rl.hyperparams import from_file, load_hyperparameters
+    from ..rl.train import learning_summary
+
+    rows = []
+    for evaluations in sorted((root / PROBES).glob("**/evaluations.npz")):
+        run = evaluations.parent
+        config = from_file(yaml.safe_load((run / "config.yaml").read_text()), str(run / "config.yaml")).model_dump()
+        shipped = load_hyperparameters(config["model"]).model_dump()
+        changed = [f"{k}: {v}" for k, v in config["env_kwargs"].items() if shipped["env_kwargs"].get(k) != v]
+        changed += [f"{k}: {v}" for k, v in config.items()
+                    if k not in ("model", "seed", "env_kwargs", "total_timesteps") and shipped.get(k) != v]
+        summary = learning_summary(run)
+        steps, rates = summary["eval_timesteps"], summary["eval_success_rate"]
+        learned = summary["learning_steps"]
+        control = root / paths.SEEDS / config["model"] / f"s{config['seed']}"
+        control_at = {}
+        if (control / "evaluations.npz").is_file():
+            c = learning_summary(control)
+            control_at = dict(zip(c["eval_timesteps"], c["eval_success_rate"]))
+        rows.append({
+            "probe": str(run.relative_to(root / PROBES)), "model": config["model"], "seed": config["seed"],
+            "changed": ", ".join(changed) or "none (the shipped settings)",
+            "trained": f"{steps[-1]:,}" + ("" if steps[-1] >= config["total_timesteps"]
+                                           else f" of {config['total_timesteps']:,} (stopped)"),
+            "learning_steps": f"{learned:,}" if learned else f"> {steps[-1]:,}",
+            "last": percent(rates[-1]), "best": percent(max(rates)),
+            "control_last": percent(control_at[steps[-1]]) if steps[-1] in control_at else "-"})
+    return rows
+
+
+def probes_section(root: Path) -> dict:
+    rows = probe_rows(root)
+    lines = ["| probe | model | seed | changed | steps trained | learning steps | success at the last evaluation | "
+             "best evaluation | the same seed with the shipped settings, at that step |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    lines += [f"| {r['probe']} | {r['model']} | {r['seed']} | {r['changed']} | {r['trained']} | {r['learning_steps']} | "
+              f"{r['last']} | {r['best']} | {r['control_last']} |" for r in rows]
+    lines += ["", "Each probe's own evaluations (100 fresh episodes of its model's environment every eval_freq steps), "
+              "as `tasktune train MODEL --seed S --set KEY=VALUE --out benchmarks/results/probes/NAME/sS` wrote them; "
+              "changed: what its config.yaml sets apart from hyperparams.yaml. Learning steps: the first evaluation "
+              "from which every later one succeeded fully. The control: bench seeds' training of the same model "
+              "and seed."]
+    section = {"title": "Probes: levers tried and not shipped, with their evaluations", "path": str(PROBES),
+               "command": "tasktune train MODEL --seed S --set KEY=VALUE", "missing": None, "picture_source": None,
+               "picture": None}
+    return section | markdown_table("\n".join(lines)) if rows else section | {"blocks": []}
+
+
 def other_reports(root: Path) -> tuple[list[dict], list[Missing]]:
     sections, missing = [], []
     for title, path, command, picture in OTHER_REPORTS:
@@ -495,7 +553,7 @@ def other_reports(root: Path) -> tuple[list[dict], list[Missing]]:
             missing.append(hint)
             section["missing"] = hint.as_dict()
         sections.append(section)
-    return sections, missing
+    return sections + [probes_section(root)], missing
 
 
 def recordings(root: Path) -> tuple[list[dict], list[Missing]]:

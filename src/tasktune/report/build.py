@@ -75,6 +75,9 @@ def regenerate_list(benches: list[dict], models: list[str]) -> list[dict]:
          "output": "recordings/peg-in-hole-KIND.h5, .png"},
         {"what": "the other measurements", "commands": [c for _, _, c, _ in artefacts.OTHER_REPORTS], "note": "",
          "output": "benchmarks/results/*.json"},
+        {"what": "a probe (a lever tried and not shipped)",
+         "commands": ["tasktune train MODEL --seed S --set KEY=VALUE --out benchmarks/results/probes/NAME/sS"],
+         "note": "its config.yaml says what was set; its evaluations ship", "output": "benchmarks/results/probes/"},
         {"what": "this page", "commands": ["tasktune report --out report"], "note": "",
          "output": "report/index.html, report/report.md, report/img/"},
     ]
