@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from tasktune.bench.baselines import policies_on, run_baselines
+from tasktune.bench.intervals import rate_cell
 from tasktune.rl.baselines import NearestRecordedPolicy, RandomPolicy, ZeroPolicy
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -40,7 +41,7 @@ def test_the_position_model_beats_what_its_environment_gives_away(tmp_path):
     report = run_baselines(episodes=5, models=("position",), root=ROOT / "models", out=tmp_path / "b.json",
                            progress=False)
     assert json.loads((tmp_path / "b.json").read_text())["rows"][0]["zero_success_rate"] == 0.0
-    assert "| position | no | 100 % (1) | 0 % |" in report["markdown"]
+    assert f"| position | no | {rate_cell(1.0, 5)} (1) | {rate_cell(0.0, 5)} |" in report["markdown"]  # Wilson
     stale = json.loads((tmp_path / "b.json").read_text())  # another model's rows, and the position's changed
     other = stale["rows"][0] | {"model": "grasp-forces", "model_success_rate": 0.25}
     stale["rows"] = [r | {"model_success_rate": 0.5} for r in stale["rows"]] + [other]
@@ -119,7 +120,8 @@ def test_bench_baselines_sets_the_recording_read_backwards_beside_the_model_in_p
     assert sim["model"] == "insertion-forces" and sim["episodes"] == 2 == sim["nearest"]["episodes"]
     assert sim["trained_model"]["success_rate"] == row["sim_success_rate"]
     assert sim["nearest"]["env_id"] == "tasktune/InsertionForcesSim-v0" and sim["nearest"]["seed"] == 12345
-    assert "| insertion-forces | 2 |" in report["markdown"] and "| position | no | 100 % (1) | 0 % |" in report["markdown"]
+    assert "| insertion-forces | 2 |" in report["markdown"]
+    assert f"| position | no | {rate_cell(1.0, 5)} (1) | {rate_cell(0.0, 5)} |" in report["markdown"]
 
 
 def test_the_recording_read_backwards_tunes_a_whole_peg_in_hole():

@@ -35,6 +35,7 @@ ARTEFACTS = {
     "production": lambda: (RESULTS / "production" / "table.md").read_text(),
     "the transfer": lambda: (RESULTS / "transfer" / "table.md").read_text(),
     "the ablations": lambda: json.loads((RESULTS / "ablations" / "ablations.json").read_text())["markdown"],
+    "RL Zoo's TD3": lambda: json.loads((RESULTS / "rl_zoo" / "report.json").read_text())["markdown"],
     "RL Zoo's SAC": lambda: json.loads((RESULTS / "rl_zoo-sac" / "report.json").read_text())["markdown"],
     "the difficulty order": lambda: json.loads((RESULTS / "difficulty.json").read_text())["markdown"],
     "Table 2 over seeds": lambda: json.loads((RESULTS / "seeds" / "seeds.json").read_text())["markdown"],

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import yaml
 
+from tasktune.bench.intervals import rate_cell
 from tasktune.rl.zoo import zoo_file, zoo_file_text, zoo_hyperparameters
 from tools import require_module
 
@@ -58,7 +59,7 @@ def test_bench_zoo_trains_and_evaluates_each_seed(tmp_path):
     assert_report_of(run, rollouts(agent, "tasktune/Position-v0", {"vision_error": False, "reward_offset": 0.0},
                                    20, 3, 101_000), 20)
     assert report["success_rate_mean"] == report["success_rate_min"] == run["success_rate"]
-    assert report["markdown"].splitlines()[2].startswith(f"| 1 | {100 * run['success_rate']:.1f} % of 3 |")
+    assert report["markdown"].splitlines()[2].startswith(f"| 1 | {rate_cell(run['success_rate'], 3)} of 3 |")
 
 
 def test_the_shipped_sac_file_is_the_settings_sac_shares_with_td3():

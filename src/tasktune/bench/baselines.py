@@ -116,11 +116,11 @@ def _pybullet_measurements(measured: Path) -> dict[str, dict]:
     return {r["model"]: r for r in json.loads(measured.read_text())["models"] if "sim_success_rate" in r}
 
 
-def _cell(rate: float | None, steps: float | None) -> str:
-    """'42 % (4)'; one episode in 200 is '0.5 %', not '0 %'; '-' where the policy does not apply."""
+def _cell(rate: float | None, steps: float | None, episodes: int) -> str:
+    """'42 % [35, 49] (4)'; one episode in 200 is '0.5 %', not '0 %'; '-' where the policy does not apply."""
     if rate is None:
         return "-"
-    return percent(rate) + ("" if steps is None else f" ({steps:g})")
+    return rate_cell(rate, episodes) + ("" if steps is None else f" ({steps:g})")
 
 
 def _pybullet_cell(r: dict, episodes: int) -> str:
@@ -132,16 +132,16 @@ def _pybullet_cell(r: dict, episodes: int) -> str:
 
 def markdown(report: dict) -> str:
     lines = [f"Each model's fictitious environment, {report['episodes']} seeded episodes per policy (the same "
-             "episodes for each): success rate (median required steps of the successful episodes, the first look "
-             "counted). The nearest recorded history is a force model's recording read backwards: the recorded "
+             "episodes for each): success rate with its Wilson 95 % interval (median required steps of the successful "
+             "episodes, the first look counted). The nearest recorded history is a force model's recording read backwards: the recorded "
              "point whose noise-free features are nearest to those observed is taken for the offset, and the move "
              "to the recorded success is proposed (no training).", "",
              "| model | vision error | trained model | zero action | random actions | nearest recorded history |",
              "|---|---|---|---|---|---|"]
     for r in report["rows"]:
         lines.append(f"| {r['model']} | {'yes' if r['vision_error'] else 'no'} | "
-                     + " | ".join(_cell(r.get(f"{p}_success_rate"), r.get(f"{p}_required_steps_median"))
-                                  for p in ("model", "zero", "random", NEAREST)) + " |")
+                     + " | ".join(_cell(r.get(f"{p}_success_rate"), r.get(f"{p}_required_steps_median"),
+                                        report["episodes"]) for p in ("model", "zero", "random", NEAREST)) + " |")
     if report.get("pybullet"):
         lines += ["", "In PyBullet (each model's simulator-backed twin, vision errors), on the episodes `tasktune "
                   "bench rl` measured the model on (rl.json: the same seeds): the trained model and the nearest "

@@ -23,7 +23,7 @@ from ..forces.field import ForceField
 from ..paths import RL_JSON, SEEDS
 from ..rl.force_envs import HISTORY_LENGTH, wrench_features
 from ..rl.in_hand import shipped_recording
-from .intervals import spread_text, steps_text
+from .intervals import rate_cell, spread_text, steps_text
 
 # part -> its recording (task, kind) and its model; the peg's insertion for scale
 PARTS = {"container": ("assembly", "container-insertion", "assembly-container-insertion"),
@@ -68,7 +68,8 @@ def part_row(part: str, measured: dict[str, Any], seeds: dict[str, Any]) -> dict
         "one_look_confused": round(float(np.mean(error > CONFUSED_MM)), 3),
         "learning_steps": measured.get("learning_steps"),
         "success_with_vision_error": measured.get("success_rate_with_vision_error"),
-        "sim_success_rate": measured.get("sim_success_rate"),
+        "episodes": measured.get("episodes"),
+        "sim_success_rate": measured.get("sim_success_rate"), "sim_episodes": measured.get("sim_episodes"),
         "seeds": over_seeds.get("seeds"), "seeds_budget": over_seeds.get("steps"),
         "seeds_learning_steps": over_seeds.get("learning_steps"),
         "seeds_sim_success_rate": over_seeds.get("sim_success_rate"),
@@ -86,8 +87,8 @@ def run_difficulty(root: Path = Path(".")) -> dict[str, Any]:
     return report
 
 
-def _rate(value) -> str:
-    return "-" if value is None else f"{100 * value:.1f} %"
+def _rate(value, trials: int | None) -> str:
+    return "-" if value is None else rate_cell(value, trials)
 
 
 def markdown(report: dict[str, Any]) -> str:
@@ -102,11 +103,12 @@ def markdown(report: dict[str, Any]) -> str:
         lines.append(f"| {r['part']} | {r['success_region_mm2']:g} mm² | ({centre}) mm | "
                      f"{r['one_look_error_median_mm']:g} mm / {100 * r['one_look_confused']:.1f} % | {seeds} | "
                      f"{spread_text(r['seeds_sim_success_rate'], 100, ' %')} | {steps} | "
-                     f"{_rate(r['success_with_vision_error'])} / {_rate(r['sim_success_rate'])} |")
+                     f"{_rate(r['success_with_vision_error'], r['episodes'])} / "
+                     f"{_rate(r['sim_success_rate'], r['sim_episodes'])} |")
     lines.append("")
     lines.append("Success region: the offsets of the part's 1 mm insertion recording that seat it. One look: the "
                  "offset of the recorded point whose wrench history (the force models' features) is nearest to "
                  "each point's own, against the true offset; confused: farther than the adjacent points of the 1 mm grid. "
                  "Over seeds: the median over the model's training seeds, their range in brackets (seeds.json; "
-                 "beyond the budget: never stayed at 100 %). The shipped model: rl.json.")
+                 "beyond the budget: never stayed at 100 %). The shipped model: rl.json, with Wilson 95 % intervals.")
     return "\n".join(lines)

@@ -21,7 +21,7 @@ from ..rl.evaluate import evaluate, evaluate_agent, load_config, sim_twin
 from ..forces.recording import summarize
 from ..rl.generic_insertion import Fit, training_recordings
 from ..spec.loader import load_task
-from .intervals import median_text, percent, rate_text
+from .intervals import median_text, rate_cell, rate_text
 from .trainings import in_workers
 
 MODEL = MODELS / "generic-insertion-forces"
@@ -100,11 +100,11 @@ def markdown(report: dict[str, Any]) -> str:
         n = r["episodes"]
         lines.append(f"| {Path(r['task']).name} | {r['profile']} | {r['width_mm']:g} mm | {r['clearance_mm']:g} mm | "
                      f"{rate_text(round(r['success_rate'] * n), n)} | {r['required_steps_median']:g} "
-                     f"({r['required_steps_max']}) | {percent(r['success_rate_within_5'])} | "
-                     f"{percent(r['programmed_success_rate'])} |")
+                     f"({r['required_steps_max']}) | {rate_cell(r['success_rate_within_5'], n)} | "
+                     f"{rate_cell(r['programmed_success_rate'], n)} |")
     p = report["pooled"]
     lines.append(f"| **all** | | | | {rate_text(p['successes'], p['episodes'])} | {p['required_steps_median']:g} "
-                 f"{p['required_steps_median_interval']} | {percent(p['success_rate_within_5'])} | |")
+                 f"{p['required_steps_median_interval']} | {rate_cell(p['success_rate_within_5'], p['episodes'])} | |")
     lines += ["", f"{report['model']} in PyBullet, {report['episodes']} episodes per task file (seeds "
               f"{report['seed']} on), with vision errors; required steps count the first look, the median of the "
               "successes with its 95 % interval for all; a round hole's clearance is to its polygon's corners."]

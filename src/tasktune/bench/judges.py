@@ -9,6 +9,7 @@ import numpy as np
 from ..optim.progress import track
 from ..spec.loader import load_task
 from ..task.execution import Executor
+from .intervals import rate_cell
 
 OFFSET, VISION = 0.003, 0.002  # m
 
@@ -41,8 +42,13 @@ def run_judge_agreement(executions: int = 500, seed: int = 0, task_name: str = "
               "reward_difference_median": round(float(np.median(np.abs(reward - truth_reward))), 5),
               "reward_difference_max": round(float(np.max(np.abs(reward - truth_reward))), 5),
               "disagreements": disagreements}
-    report["markdown"] = (f"Observable vs truth judge, {executions} boundary executions of {task_name}: success "
-                          f"agreed in {100 * report['agreement_on_success']:.1f} % (truth: "
-                          f"{100 * report['truth_success_rate']:.0f} % successes); |reward difference| median "
-                          f"{report['reward_difference_median']}, max {report['reward_difference_max']}.")
+    report["markdown"] = markdown(report)
     return report
+
+
+def markdown(report: dict) -> str:
+    n = report["executions"]
+    return (f"Observable vs truth judge, {n} boundary executions of {report['task']}: success agreed in "
+            f"{rate_cell(report['agreement_on_success'], n)} (truth: {rate_cell(report['truth_success_rate'], n)} "
+            f"successes; Wilson 95 % intervals); |reward difference| median {report['reward_difference_median']}, "
+            f"max {report['reward_difference_max']}.")

@@ -20,6 +20,7 @@ from ..rl.evaluate import evaluate_agent
 from ..rl.envs import REWARD_OFFSET
 from ..rl.ids import MAX_EPISODE_STEPS
 from ..rl.zoo import zoo_file
+from .intervals import rate_cell
 
 def train_with_zoo(env_id: str, steps: int, seed: int, log_folder: Path, extra: list[str] | None = None,
                    algo: str = "td3") -> Path:
@@ -63,9 +64,14 @@ def run_zoo_benchmark(steps: int = 30_000, seeds: tuple[int, ...] = (0, 1, 2), e
     summary = {"env_id": env_id, "algo": algo, "steps": steps, "episodes": episodes, "runs": runs,
                "reward_offset": kwargs.get("reward_offset", REWARD_OFFSET),
                "success_rate_mean": sum(rates) / len(rates), "success_rate_min": min(rates)}
-    summary["markdown"] = "\n".join(
-        ["| training seed | success on fresh episodes | required steps (median / max) | training wall time |",
-         "|---|---|---|---|"]
-        + [f"| {r['training_seed']} | {100 * r['success_rate']:.1f} % of {r['episodes']} | {r['required_steps_median']} / "
-           f"{r['required_steps_max']} | {r['train_wall_time_s']:.0f} s |" for r in runs])
+    summary["markdown"] = markdown(summary)
     return summary
+
+
+def markdown(summary: dict) -> str:
+    return "\n".join(
+        ["| training seed | success on fresh episodes (Wilson 95 %) | required steps (median / max) | "
+         "training wall time |", "|---|---|---|---|"]
+        + [f"| {r['training_seed']} | {rate_cell(r['success_rate'], r['episodes'])} of {r['episodes']} | "
+           f"{r['required_steps_median']} / {r['required_steps_max']} | {r['train_wall_time_s']:.0f} s |"
+           for r in summary["runs"]])
