@@ -439,12 +439,19 @@ def efficiency(bench: dict, table2_rows: list[dict] | None = None, measured: dic
     tof_all = _counts(list(reference.values()), "executions_to_success", budget)
     models = []
     for name, r in (measured or {}).items():
-        for where, key in (("fictitious", "required_steps_median"), ("PyBullet", "sim_required_steps_median")):
+        for where, prefix in (("fictitious", ""), ("PyBullet", "sim_")):
+            key = f"{prefix}required_steps_median"
             if r.get(key) is not None:
-                success = r.get("success_rate") if where == "fictitious" else r.get("sim_success_rate")
+                success = r.get(f"{prefix}success_rate")
+                trials = r.get("episodes") if where == "fictitious" else r.get("sim_episodes")
+                capped = r.get(f"{prefix}required_steps_median_counting_failures")
                 vision = False if where == "fictitious" else bool(r.get("sim_vision_error"))
                 models.append({"model": name, "where": where, "steps": float(r[key]), "success_rate": success,
-                               "vision_errors": vision, "efficiency": float(1.0 - float(r[key]) / np.median(tof_all))})
+                               "success": rate_cell(success, trials), "vision_errors": vision,
+                               "efficiency": float(1.0 - float(r[key]) / np.median(tof_all)),
+                               "steps_counting_failures": capped,
+                               "efficiency_counting_failures": None if capped is None else
+                               float(1.0 - float(capped) / np.median(tof_all))})
     out["models"] = models
     out["reference_median_all"] = float(np.median(tof_all))
     return out

@@ -112,6 +112,16 @@ EFFICIENCY_TEXT = ("RL models improve task optimization efficiency by 95 % (abst
 TABLE3_NOTE = ("The paper's Table 3 (TOF Algorithms 1-4, 20 processes each, at most 500 iterations) is not legible "
                "in our copy of the paper, so its numbers are not set beside ours.")
 
+# What our Table 2 figures mean (the paper defines none of them beyond its names).
+TABLE2_DEFINITIONS = (
+    "Learning steps: the first periodic evaluation (100 fresh episodes every eval_freq steps) from which every later "
+    "one, to the end of the training, succeeded in all its episodes; a training that never got there is beyond its "
+    "budget. Required steps: executions of the model's proposals until success, the first look counted for a force "
+    "model, in the fictitious env without vision errors: the median, mean and maximum of the successful episodes "
+    "(the paper's way), then the median with every failed episode counted at the episode cap. With vision errors "
+    "and in PyBullet, in either condition: the four conditions' table below. Success rates carry Wilson 95 % "
+    "intervals; figures over training seeds, the median and [min, max].")
+
 # Figure 3 (section III-C): the working environment at the task's three moments.
 FIGURE3_LABELS = ["(a) initial state", "(b) grasping", "(c) insertion"]
 
