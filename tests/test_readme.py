@@ -32,6 +32,7 @@ ARTEFACTS = {
     "the parallel methods": lambda: (RESULTS / "parallel-methods" / "table.md").read_text(),
     "Table 2": lambda: (RESULTS / "rl.md").read_text(),
     "the baselines": lambda: json.loads((RESULTS / "baselines.json").read_text())["markdown"],
+    "the four conditions": lambda: json.loads((RESULTS / "conditions.json").read_text())["markdown"],
     "production": lambda: (RESULTS / "production" / "table.md").read_text(),
     "the transfer": lambda: (RESULTS / "transfer" / "table.md").read_text(),
     "the ablations": lambda: json.loads((RESULTS / "ablations" / "ablations.json").read_text())["markdown"],
