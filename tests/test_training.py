@@ -69,12 +69,14 @@ def test_training_writes_model_config_logs_and_a_checkpoint(run_dir):
 
 
 def test_a_falling_learning_rate_reaches_its_final_value_at_the_last_step(tmp_path):
-    """learning_rate_final: SB3 measures progress per learn() call, the schedule runs over the training."""
+    """learning_rate_final: SB3 measures progress per learn() call, the schedule runs over the training.
+    (The run also sets TD3's target smoothing noise, which must reach the agent.)"""
     import csv
 
     from stable_baselines3 import TD3
 
-    train("position", tmp_path, steps=600, seed=1, progress=False, overrides=TINY | {"learning_rate_final": 0.0})
+    train("position", tmp_path, steps=600, seed=1, progress=False,
+          overrides=TINY | {"learning_rate_final": 0.0, "target_policy_noise": 0.05})
     start = load_hyperparameters("position").learning_rate
     with open(tmp_path / "logs" / "session_0" / "progress.csv") as f:
         logged = [(int(r["time/total_timesteps"]), float(r["train/learning_rate"]))
@@ -82,8 +84,9 @@ def test_a_falling_learning_rate_reaches_its_final_value_at_the_last_step(tmp_pa
     assert len(logged) >= 2 and logged[0][0] < 300 < logged[-1][0]  # logged in more than one chunk
     for steps, rate in logged:
         assert rate == pytest.approx(start * (1 - steps / 600), abs=start / 600), steps
-    final = TD3.load(tmp_path / "model.zip", device="cpu").actor.optimizer.param_groups[0]["lr"]
-    assert final <= start / 600
+    agent = TD3.load(tmp_path / "model.zip", device="cpu")
+    assert agent.actor.optimizer.param_groups[0]["lr"] <= start / 600
+    assert agent.target_policy_noise == 0.05 and load_hyperparameters("position").target_policy_noise == 0.2
 
 
 @pytest.mark.parametrize("item, message", [

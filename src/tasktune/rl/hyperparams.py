@@ -47,6 +47,7 @@ class Hyperparameters(BaseModel):
     gradient_steps: int = Field(ge=-1)
     policy_delay: PositiveInt
     action_noise_std: NonNegativeFloat  # Gaussian exploration noise, in action units ([-1, 1])
+    target_policy_noise: NonNegativeFloat = 0.2  # TD3's target smoothing noise (SB3's default), in action units
     net_arch: list[PositiveInt] = Field(min_length=1)
     eval_freq: PositiveInt  # learning steps between evaluations (and checkpoints)
     eval_episodes: PositiveInt

@@ -150,8 +150,8 @@ def _new_run(config: Hyperparameters):
         "MlpPolicy", env, learning_rate=config.learning_rate, buffer_size=config.buffer_size,
         learning_starts=config.learning_starts, batch_size=config.batch_size, tau=config.tau, gamma=config.gamma,
         train_freq=config.train_freq, gradient_steps=config.gradient_steps, policy_delay=config.policy_delay,
-        action_noise=noise, policy_kwargs={"net_arch": list(config.net_arch)}, seed=config.seed, device="cpu",
-        verbose=0,
+        target_policy_noise=config.target_policy_noise, action_noise=noise,
+        policy_kwargs={"net_arch": list(config.net_arch)}, seed=config.seed, device="cpu", verbose=0,
     )
     progress = {"evaluations": {"timesteps": [], "results": [], "lengths": [], "successes": [], "times": []},
                 "best_mean_reward": -np.inf, "wall_time_s": 0.0, "sessions": []}
