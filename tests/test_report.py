@@ -332,16 +332,17 @@ def test_the_shipped_report_references_only_shipped_files():
     assert untracked == []
 
 
-def test_the_saving_is_decomposed_step_by_step_on_the_same_scenarios():
+@pytest.mark.parametrize("task, directory", [("peg-in-hole", OPTIMIZERS), ("assembly", OPTIMIZERS.parent / "optimizers-assembly")])
+def test_the_saving_is_decomposed_step_by_step_on_the_same_scenarios(task, directory):
     """Where the saving over the hill climber comes from, recomputed here from Table 3's CSV: each step's
     per-scenario ratio to the step before, and shares (by logs of the medians' ratios) that add up to 1."""
     from tasktune.report import artefacts
 
-    bench = artefacts.optimizer_benchmark(OPTIMIZERS, ROOT)
+    bench = artefacts.optimizer_benchmark(directory, ROOT)
     result = artefacts.decomposition(bench)
     steps = result["steps"]
-    assert [s["entry"] for s in steps] == [e for _, e in artefacts.DECOMPOSITION["peg-in-hole"]]
-    with open(OPTIMIZERS / "runs.csv") as f:
+    assert [s["entry"] for s in steps] == [e for _, e in artefacts.DECOMPOSITION[task]]  # every step measured
+    with open(directory / "runs.csv") as f:
         rows = list(csv.DictReader(f))
 
     def executions(entry):
@@ -354,4 +355,4 @@ def test_the_saving_is_decomposed_step_by_step_on_the_same_scenarios():
         assert step["interval"][0] <= step["ratio"] <= step["interval"][1]
     assert sum(s["share"] for s in steps[1:]) == pytest.approx(1.0)
     assert result["saving"] == pytest.approx(1 - statistics.median(executions(steps[-1]["entry"]).values())
-                                             / statistics.median(executions("hill-climb").values()))
+                                             / statistics.median(executions(steps[0]["entry"]).values()))

@@ -60,24 +60,23 @@ def markdown_table(text: str) -> dict:
     around the tables (notes), and its blocks in order: each paragraph a note, each table a header and
     rows, so that a text with two tables, or none, is shown as written."""
     blocks: list[dict] = []
+    in_table = False
     for line in text.splitlines():
         stripped = line.strip()
-        if stripped.startswith("|"):
-            cells = [c.strip() for c in stripped.strip("|").split("|")]
-            if all(set(c) <= set("-: ") for c in cells):
-                continue
-            if blocks and "header" in blocks[-1] and not blocks[-1].get("closed"):
-                blocks[-1]["rows"].append(cells)
-            else:
-                blocks.append({"header": cells, "rows": []})
-        else:
-            if blocks and "header" in blocks[-1]:
-                blocks[-1]["closed"] = True
+        if not stripped.startswith("|"):
+            in_table = False
             if stripped:
                 blocks.append({"note": stripped})
+            continue
+        cells = [c.strip() for c in stripped.strip("|").split("|")]
+        if all(set(c) <= set("-: ") for c in cells):
+            continue
+        if in_table:
+            blocks[-1]["rows"].append(cells)
+        else:
+            blocks.append({"header": cells, "rows": []})
+            in_table = True
     tables = [b for b in blocks if "header" in b]
-    for b in tables:
-        b.pop("closed", None)
     first = tables[0] if tables else {"header": [], "rows": []}
     return {"header": first["header"], "rows": first["rows"], "notes": [b["note"] for b in blocks if "note" in b],
             "blocks": blocks}
@@ -344,7 +343,9 @@ DECOMPOSITION = {
                     ("the decomposition: by stages (a place stage told the squared distance)", "bobyqa:stages"),
                     ("the learning: the Position model's warm start", "rl+bobyqa:stages")],
     "assembly": [("the TOF hill climber by actions", "hill-climb:actions"),
-                 ("the optimizer and the stages: BOBYQA by stages", "bobyqa:stages"),
+                 ("the optimizer: BOBYQA by actions", "bobyqa:actions"),
+                 ("the decomposition: by stages (a pick told the grasp's squared distance, a place its seat's)",
+                  "bobyqa:stages"),
                  ("the learning: the parts' insertion models", "parts+bobyqa:stages")],
 }
 
@@ -551,7 +552,8 @@ def other_reports(root: Path) -> tuple[list[dict], list[Missing]]:
     sections, missing = [], []
     for title, path, command, picture in OTHER_REPORTS:
         data = read_json(root / path)
-        section = {"title": title, "path": str(path), "command": command, "missing": None, "blocks": [], "picture_source": root / picture if picture and (root / picture).is_file() else None,
+        section = {"title": title, "path": str(path), "command": command, "missing": None, "blocks": [],
+                   "picture_source": root / picture if picture and (root / picture).is_file() else None,
                    "picture": None}
         if isinstance(data, dict) and isinstance(data.get("markdown"), str):
             section.update(markdown_table(data["markdown"]))
