@@ -71,3 +71,17 @@ def test_every_relative_link_names_a_file_git_tracks(page):
     assert links, f"{page} links no file"
     broken = sorted({link for link in links if os.path.normpath(os.path.join(base, link)) not in tracked | folders})
     assert broken == [], f"{page} links files git does not track: {broken}"
+
+
+@pytest.mark.parametrize("artefact, module", [
+    ("baselines.json", "baselines"), ("generalist.json", "generalist"), ("judges.json", "judges"),
+    ("rl_zoo/report.json", "rl_zoo"), ("rl_zoo-sac/report.json", "rl_zoo"), ("rl_zoo-raw-eq6/report.json", "rl_zoo"),
+    ("conditions.json", "conditions"), ("difficulty.json", "difficulty"), ("seeds/seeds.json", "seeds"),
+])
+def test_an_artefact_s_text_is_what_its_benchmark_writes_from_its_figures(artefact, module):
+    """The text the README quotes is generated from the figures stored beside it, by the benchmark's own
+    code as it stands: a figure edited by hand, or a format changed without re-rendering, fails here."""
+    import importlib
+
+    report = json.loads((RESULTS / artefact).read_text())
+    assert importlib.import_module(f"tasktune.bench.{module}").markdown(report) == report["markdown"]

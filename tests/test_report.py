@@ -167,7 +167,8 @@ def test_report_in_a_browser(tmp_path):
             assert page.evaluate("document.documentElement.scrollWidth") <= 1024
             # the page that ships, as a clone has it: every image loads there too
             page.goto((ROOT / "report" / "index.html").as_uri(), wait_until="load")
-            shipped = page.eval_on_selector_all("img", "is => is.map(i => [i.getAttribute('src'), i.complete, i.naturalWidth])")
+            shipped = page.eval_on_selector_all(
+                "img", "is => is.map(i => [i.getAttribute('src'), i.complete, i.naturalWidth])")
             assert len(shipped) >= 5 and [src for src, complete, width in shipped if not complete or width == 0] == []
             assert "img/demo.gif" in {s for s, _, _ in shipped}
         finally:
@@ -332,7 +333,8 @@ def test_the_shipped_report_references_only_shipped_files():
     assert untracked == []
 
 
-@pytest.mark.parametrize("task, directory", [("peg-in-hole", OPTIMIZERS), ("assembly", OPTIMIZERS.parent / "optimizers-assembly")])
+@pytest.mark.parametrize("task, directory", [("peg-in-hole", OPTIMIZERS),
+                                             ("assembly", OPTIMIZERS.parent / "optimizers-assembly")])
 def test_the_saving_is_decomposed_step_by_step_on_the_same_scenarios(task, directory):
     """Where the saving over the hill climber comes from, recomputed here from Table 3's CSV: each step's
     per-scenario ratio to the step before, and shares (by logs of the medians' ratios) that add up to 1."""

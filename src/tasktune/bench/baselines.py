@@ -133,7 +133,8 @@ def _pybullet_cell(r: dict, episodes: int) -> str:
 def markdown(report: dict) -> str:
     lines = [f"Each model's fictitious environment, {report['episodes']} seeded episodes per policy (the same "
              "episodes for each): success rate with its Wilson 95 % interval (median required steps of the successful "
-             "episodes, the first look counted). The nearest recorded history is a force model's recording read backwards: the recorded "
+             "episodes, the first look counted). The nearest recorded history is a force model's recording read "
+             "backwards: the recorded "
              "point whose noise-free features are nearest to those observed is taken for the offset, and the move "
              "to the recorded success is proposed (no training).", "",
              "| model | vision error | trained model | zero action | random actions | nearest recorded history |",

@@ -58,9 +58,10 @@ def other_condition(run_dir: str, episodes: int, vision_error: bool) -> dict[str
 
 
 def run_conditions(models: list[str] | None = None, sim_episodes: int | None = None, workers: int = 2,
-                   root: Path = MODELS, out: Path = OUT, rl_json: Path = RL_JSON, progress: bool = True) -> dict[str, Any]:
-    """`sim_episodes`: PyBullet episodes in the other condition (default: rl.json's count, the same seeds; the
-    first of them if fewer)."""
+                   root: Path = MODELS, out: Path = OUT, rl_json: Path = RL_JSON,
+                   progress: bool = True) -> dict[str, Any]:
+    """`sim_episodes`: PyBullet episodes in the other condition; by default as many as rl.json's, on the same
+    seeds, and fewer are the first of those."""
     table_2 = measured_in_pybullet(rl_json)
     names = list(table_2) if models is None else models
     unknown = [name for name in names if name not in table_2]
@@ -78,7 +79,7 @@ def run_conditions(models: list[str] | None = None, sim_episodes: int | None = N
                           progress):
             rows[name] = {"model": name, "conditions": sorted(from_table_2(table_2[name]) + [futures[name].result()],
                                                               key=_order)}
-            _write(out, rows, table_2)  # each model as it finishes: an interruption loses none
+            _write(out, rows, table_2)  # each model in its turn: an interruption keeps every one written
     finally:
         pool.close()
     return _write(out, rows, table_2)

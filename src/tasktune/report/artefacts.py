@@ -535,8 +535,8 @@ def probes_section(root: Path) -> dict:
     lines = ["| probe | model | seed | changed | steps trained | learning steps | success at the last evaluation | "
              "best evaluation | the same seed with the shipped settings, at that step |",
              "|---|---|---|---|---|---|---|---|---|"]
-    lines += [f"| {r['probe']} | {r['model']} | {r['seed']} | {r['changed']} | {r['trained']} | {r['learning_steps']} | "
-              f"{r['last']} | {r['best']} | {r['control_last']} |" for r in rows]
+    lines += [f"| {r['probe']} | {r['model']} | {r['seed']} | {r['changed']} | {r['trained']} | "
+              f"{r['learning_steps']} | {r['last']} | {r['best']} | {r['control_last']} |" for r in rows]
     lines += ["", "Each probe's own evaluations (100 fresh episodes of its model's environment every eval_freq steps), "
               "as `tasktune train MODEL --seed S --set KEY=VALUE --out benchmarks/results/probes/NAME/sS` wrote them; "
               "changed: what its config.yaml sets apart from hyperparams.yaml. Learning steps: the first evaluation "
