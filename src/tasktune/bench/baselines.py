@@ -14,15 +14,14 @@ import gymnasium as gym
 from ..errors import TaskTuneError
 from ..optim.progress import progress_bar
 from ..paths import MODELS, RESULTS
-from ..rl.baselines import BASELINES, NearestRecordedPolicy
+from ..rl.baselines import BASELINES, NearestRecordedPolicy, reads_one_recording
 from ..rl.evaluate import evaluate_agent, load_config, load_run, sim_twin
-from ..rl.force_envs import ForceEnv
 from .intervals import number, percent, rate_cell
 from .rl_models import replace_rows
 
 MODEL_NAMES = ("position", "generic-position", "grasp-forces", "insertion-forces", "peg-in-hole-forces",
                "peg-in-hole-forces-cloned", "peg-in-hole-forces-twin", "assembly-container-insertion",
-               "assembly-hexagon-insertion", "assembly-lid-insertion")
+               "assembly-hexagon-insertion", "assembly-lid-insertion", "generic-insertion-forces")
 SEED = 12345  # the models' own evaluation seed (rl.evaluate), in PyBullet too (bench rl)
 NEAREST = "nearest"
 
@@ -33,7 +32,7 @@ def policies_on(run_dir: Path, episodes: int, vision_error: bool) -> dict:
     kwargs = dict(config.env_kwargs) | {"vision_error": vision_error}
     probe = gym.make(config.env_id, **kwargs)
     agents = {"model": load_run(run_dir)[0]} | {name: make(probe, SEED) for name, make in BASELINES.items()}
-    if isinstance(probe.unwrapped, ForceEnv):
+    if reads_one_recording(probe):
         agents[NEAREST] = NearestRecordedPolicy(probe)
     results = {name: evaluate_agent(agent, config.env_id, kwargs, config.max_steps, episodes, SEED, where=str(run_dir))
                for name, agent in agents.items()}

@@ -33,6 +33,11 @@ class RandomPolicy(ZeroPolicy):
         return self.action_space.sample(), None
 
 
+def reads_one_recording(env) -> bool:
+    """A force model's environment of one recording (not the generalist's many): one it can be read backwards."""
+    return isinstance(env.unwrapped, ForceEnv) and not isinstance(env.unwrapped, GenericInsertionForcesEnv)
+
+
 class NearestRecordedPolicy(ZeroPolicy):
     """The training-free inversion of the recording a force model learns from: the features of every
     recorded point, noise-free, as the model would observe them; the nearest to those observed is taken
@@ -43,7 +48,7 @@ class NearestRecordedPolicy(ZeroPolicy):
     def __init__(self, env, seed: int = 0):
         super().__init__(env)
         self.env = env.unwrapped
-        if not isinstance(self.env, ForceEnv) or isinstance(self.env, GenericInsertionForcesEnv):
+        if not reads_one_recording(env):
             raise ValueError("the nearest recorded history needs a force model's environment of one recording")
         u = self.env
         peg_in_hole = u.field.header.kind == "peg-in-hole" and u.source in COMPOSED
