@@ -34,6 +34,7 @@ ARTEFACTS = {
     "the baselines": lambda: json.loads((RESULTS / "baselines.json").read_text())["markdown"],
     "the four conditions": lambda: json.loads((RESULTS / "conditions.json").read_text())["markdown"],
     "production": lambda: (RESULTS / "production" / "table.md").read_text(),
+    "one execution": lambda: json.loads((RESULTS / "sim.json").read_text())["markdown"],
     "the transfer": lambda: (RESULTS / "transfer" / "table.md").read_text(),
     "the ablations": lambda: json.loads((RESULTS / "ablations" / "ablations.json").read_text())["markdown"],
     "RL Zoo's TD3": lambda: json.loads((RESULTS / "rl_zoo" / "report.json").read_text())["markdown"],
@@ -77,6 +78,8 @@ def test_every_relative_link_names_a_file_git_tracks(page):
     ("baselines.json", "baselines"), ("generalist.json", "generalist"), ("judges.json", "judges"),
     ("rl_zoo/report.json", "rl_zoo"), ("rl_zoo-sac/report.json", "rl_zoo"), ("rl_zoo-raw-eq6/report.json", "rl_zoo"),
     ("conditions.json", "conditions"), ("difficulty.json", "difficulty"), ("seeds/seeds.json", "seeds"),
+    ("production/production.json", "production"), ("sim.json", "sim_speed"), ("soak.json", "soak"),
+    ("scaling.json", "scaling"),
 ])
 def test_an_artefact_s_text_is_what_its_benchmark_writes_from_its_figures(artefact, module):
     """The text the README quotes is generated from the figures stored beside it, by the benchmark's own

@@ -28,6 +28,7 @@ from ..paths import MODELS, RESULTS
 from ..rl.evaluate import load_config
 from ..spec.loader import load_task
 from ..spec.scenario import Scenario, scenarios
+from .intervals import rate_cell
 from .rows import drop_other_models, matches, models_fingerprint, read_row_file
 
 TASK, SEARCH_TASK = "peg-in-hole", "peg-in-hole-search"
@@ -228,11 +229,14 @@ def markdown(report: dict) -> str:
             even = "fewer parts made"
         else:
             even = "never" if e["break_even_parts"] is None else f"{e['break_even_parts']} parts"
-        lines.append(f"| {name} | {100 * e['parts_made']:.0f} % | {_interval(e['executions_to_first_success'])} | "
+        lines.append(f"| {name} | {rate_cell(e['parts_made'], parts * report['settings']['runs'])} | "
+                     f"{_interval(e['executions_to_first_success'])} | "
                      f"{_interval(e['robot_time_to_first_success_s'], ' s')} | {_interval(e['robot_time_s'], ' s')} | "
                      f"{_interval(e['cycle_time_s'], ' s')} | {even} |")
-    lines += ["", "Executions and robot time to the first success: of the scenarios that made a part (a tuning entry "
-              "counts its tuning executions on the first part; the others, the parts tried until one was made)."]
+    lines += ["", "Parts made: of every part tried, with its Wilson 95 % interval (the parts of a scenario share its "
+              "errors, so it is narrower than one over scenarios would be). Executions and robot time to the first "
+              "success: of the scenarios that made a part (a tuning entry counts its tuning executions on the first "
+              "part; the others, the parts tried until one was made)."]
     return "\n".join(lines)
 
 

@@ -112,7 +112,7 @@ def run_scaling(backends=("pool", "ray"), workers=(1, 2), progress: bool = True,
                     print(rows[-1], flush=True)
     report = {"rows": rows, "startup_s": startups}
     report["projection"] = projection(rows)
-    report["markdown"] = to_markdown(report)
+    report["markdown"] = markdown(report)
     return report
 
 
@@ -128,7 +128,7 @@ def projection(rows: list[dict]) -> dict:
     return {f"{n} workers": round(4096 / (per_worker * n * (efficiency if n > 1 else 1.0)) / 60, 2) for n in (1, 8, 64)}
 
 
-def to_markdown(r: dict) -> str:
+def markdown(r: dict) -> str:
     lines = ["| workload | backend | workers | executions | wall time | executions per s | efficiency |",
              "|---|---|---|---|---|---|---|"]
     lines += [f"| {x['workload']} | {x['backend']} | {x['workers']} | {x['executions']} | {x['wall_time_s']:.1f} s | "

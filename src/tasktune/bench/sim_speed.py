@@ -12,6 +12,7 @@ from ..rl.calibrate import sample_cases
 from ..spec.loader import load_task
 from ..spec.scenario import scenarios
 from ..task.execution import Executor
+from .intervals import rate_cell
 
 # The fine reference the fast defaults (dt 1/240, 30 solver iterations) are checked against.
 REFERENCE = ["physics.time_step=0.004166666666666667", "physics.solver_iterations=150"]
@@ -142,11 +143,11 @@ def run_sim_benchmark(runs: int = 20, offsets: int = 120, seed: int = 0, progres
                                               "scenarios")
     mixed = sample_cases(load_task("peg-in-hole"), cases or max(50, offsets), seed + 7)
     report["agreement_mixed"] = agreement(mixed, progress, "training-like and near-success cases")
-    report["markdown"] = to_markdown(report)
+    report["markdown"] = markdown(report)
     return report
 
 
-def to_markdown(r: dict) -> str:
+def markdown(r: dict) -> str:
     b, s, m = r["agreement_boundary"], r["agreement_scenarios"], r["agreement_mixed"]
     return "\n".join([
         "| measure | value |",
@@ -161,9 +162,12 @@ def to_markdown(r: dict) -> str:
           f"it replaced | {1000 * c['rebuild_s']:.1f} ms against {1000 * c['respawn_s']:.1f} ms: an execution "
           f"{100 * c['slowdown']:+.1f} % ({c['execution_s']:.3f} s) |" for c in r.get("reset_cost", [])),
         f"| agreement with the reference, {b['cases']} boundary offsets (grasped and inserted) "
-        f"| {100 * b['outcome_agreement']:.1f} % ({b['inserted_reference']} inserted) |",
+        f"| {rate_cell(b['outcome_agreement'], b['cases'])} ({b['inserted_reference']} inserted) |",
         f"| agreement with the reference, {s['cases']} sampled scenarios (grasped and inserted) "
-        f"| {100 * s['outcome_agreement']:.1f} % ({s['inserted_reference']} inserted) |",
+        f"| {rate_cell(s['outcome_agreement'], s['cases'])} ({s['inserted_reference']} inserted) |",
         f"| agreement with the reference, {m['cases']} cases half anywhere, half near success "
-        f"| {100 * m['outcome_agreement']:.1f} % ({m['inserted_reference']} inserted) |",
+        f"| {rate_cell(m['outcome_agreement'], m['cases'])} ({m['inserted_reference']} inserted) |",
+        "",
+        "Agreement: the share of cases whose outcome (grasped and inserted) the fast settings judge as the fine "
+        "reference does, with its Wilson 95 % interval; inserted: the cases the reference inserts.",
     ])

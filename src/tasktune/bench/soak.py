@@ -108,11 +108,11 @@ def run_soak(executions: int = 10_000, seed: int = 0, workers: int = 1, progress
     totals["wall_time_s"] = round(time.perf_counter() - started, 1)
     totals["failures"] = dict(totals["failures"].most_common())
     totals["refused_reasons"] = dict(refused.most_common(8))
-    totals["markdown"] = to_markdown(totals)
+    totals["markdown"] = markdown(totals)
     return totals
 
 
-def to_markdown(r: dict) -> str:
+def markdown(r: dict) -> str:
     lines = ["| measure | value |", "|---|---|",
              f"| executions | {r['executions']} on {r['variants']} random task variants "
              f"({r['refused_variants']} more refused by the task-file validation) |",

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from .. import paths
 from ..bench.intervals import median_interval, percent, rate_cell, spread_text, steps_text
@@ -22,7 +23,8 @@ from ..bench.recordings import PAPER_MINUTES
 from ..bench.rl_models import counting_failures
 from ..errors import TaskTuneError
 from ..forces.recording import open_recording, read_header
-from ..rl.hyperparams import model_blocks
+from ..rl.hyperparams import from_file, load_hyperparameters, model_blocks
+from ..rl.train import learning_summary
 from . import paper
 
 RL_JSON, OPTIMIZERS_DIR, MODELS_DIR = paths.RL_JSON, paths.OPTIMIZERS, paths.MODELS
@@ -498,11 +500,6 @@ PROBES = paths.RESULTS / "probes"
 def probe_rows(root: Path) -> list[dict]:
     """Each training kept under probes/ (a lever tried and not shipped), against the shipped hyperparameters
     and the same seed's shipped-settings training (seeds/MODEL/sS), from the evaluations it ships."""
-    import yaml
-
-    from ..rl.hyperparams import from_file, load_hyperparameters
-    from ..rl.train import learning_summary
-
     rows = []
     for evaluations in sorted((root / PROBES).glob("**/evaluations.npz")):
         run = evaluations.parent
