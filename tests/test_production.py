@@ -8,6 +8,7 @@ import json
 import numpy as np
 import pytest
 
+from tasktune.bench.intervals import rate_cell
 from tasktune.bench.production import break_even, part_errors, read_rows, run_production
 from tasktune.spec.loader import load_task
 from tasktune.spec.scenario import scenarios
@@ -63,7 +64,7 @@ def test_tuning_on_the_first_part_makes_the_parts_the_programmed_parameters_miss
     # the first part pays the tuning's executions, each later part one execution of a few seconds
     assert times[0] > 2 * max(times[1:]) and all(1.0 < t < 10.0 for t in times[1:])
     assert float(rows["bobyqa:stages"]["robot_time_s"]) == pytest.approx(sum(times), abs=0.02)
-    share = f"| bobyqa:stages | {100 * sum(made) / 3:.0f} % |"
+    share = f"| bobyqa:stages | {rate_cell(sum(made) / 3, 3)} |"  # of the 3 parts tried, its Wilson interval
     assert (out / "robot-time.png").stat().st_size > 10_000 and share in report["markdown"]
 
 
