@@ -5,8 +5,9 @@ from __future__ import annotations
 from math import comb
 
 import numpy as np
+import pytest
 
-from tasktune.bench.intervals import median_interval, rate_cell, rate_interval, rate_text
+from tasktune.bench.intervals import mean_interval, median_interval, rate_cell, rate_interval, rate_text
 
 
 def test_wilson_interval_of_a_rate_including_the_edges():
@@ -35,3 +36,16 @@ def test_a_measured_rate_carries_its_wilson_interval_only_where_its_trials_are_k
     assert rate_cell(1.0, 200) == f"100 % [{100 * 200 / (200 + z * z):.0f}, 100]"  # Wilson's bound at 200 of 200
     assert rate_cell(0.83, 100) == "83 % [74, 89]"
     assert rate_cell(0.948, None) == "94.8 %"  # a row measured before the trials were kept: the rate alone
+
+
+def test_the_mean_interval_is_a_seeded_bootstrap_around_the_mean():
+    """The same counts give the same interval (a table re-rendered from its CSV does not change); it holds
+    the mean, widens with the spread, and is the value itself when every process took as long."""
+    rng = np.random.default_rng(3)
+    tight, wide = rng.normal(20, 1, 20), rng.normal(20, 10, 20)
+    low, high = mean_interval(wide)
+    assert (low, high) == mean_interval(wide) and low < wide.mean() < high
+    assert high - low > 5 * np.subtract(*mean_interval(tight)[::-1])
+    # a normal sample's interval is about the t interval, mean +- 2.09 s / sqrt(20)
+    assert high - low == pytest.approx(2 * 2.09 * wide.std(ddof=1) / np.sqrt(20), rel=0.25)
+    assert mean_interval([200.0] * 20) == (200.0, 200.0)

@@ -1,6 +1,7 @@
 """95 % intervals for the benchmarks' figures, so that a reader sees how far 20 processes pin them:
-Wilson's interval for a success rate (sound at 0 % and 100 %, where the normal one collapses), and
-the distribution-free order-statistic interval for a median (no bootstrap, so no seed)."""
+Wilson's interval for a success rate (sound at 0 % and 100 %, where the normal one collapses), the
+distribution-free order-statistic interval for a median (exact, no resampling), and a seeded percentile
+bootstrap for a mean (no exact interval exists for a mean of capped, skewed counts)."""
 
 from __future__ import annotations
 
@@ -26,6 +27,23 @@ def median_interval(values: Sequence[float]) -> tuple[float, float]:
     low = min(values) if not ci.low > float("-inf") else float(ci.low)
     high = max(values) if not ci.high < float("inf") else float(ci.high)
     return low, high
+
+
+BOOTSTRAP_SEED = 0  # the same resamples every time: a table re-rendered from its CSV is the same table
+BOOTSTRAP_RESAMPLES = 9999
+
+
+def mean_interval(values: Sequence[float]) -> tuple[float, float]:
+    """The 95 % percentile-bootstrap interval of the mean; equal values have their value for both ends."""
+    import numpy as np
+    from scipy import stats
+
+    data = np.asarray(values, dtype=float)
+    if np.ptp(data) == 0:
+        return float(data[0]), float(data[0])
+    ci = stats.bootstrap((data,), np.mean, confidence_level=LEVEL, n_resamples=BOOTSTRAP_RESAMPLES,
+                         method="percentile", rng=np.random.default_rng(BOOTSTRAP_SEED)).confidence_interval
+    return float(ci.low), float(ci.high)
 
 
 def percent(rate: float) -> str:

@@ -32,7 +32,7 @@ from ..paths import RESULTS
 from ..spec.loader import load_task
 from ..spec.scenario import scenarios
 from ..task.execution import default_judge
-from .intervals import median_text, rate_text
+from .intervals import mean_interval, median_text, rate_text
 from .rows import drop_other_models, matches, models_fingerprint, parse_row_file, read_row_file
 
 COLUMNS = ["optimizer", "mode", "run", "seed", "scenario_seed", "budget", "task", "task_hash", "vision_error",
@@ -270,10 +270,10 @@ def summary_table(rows: list[dict], optimizers: list[str], budget: int) -> str:
     per_action = len(actions) > 1
     lines = [
         "| optimizer | runs | success rate [95 % CI] | to centering: mean / median [Q1, Q3] "
-        "| to success: mean / median [Q1, Q3] | its median's 95 % CI "
+        "| to success: mean / median [Q1, Q3] | its median's 95 % CI | its mean's 95 % CI (bootstrap) "
         + (f"| each action's success, median ({' / '.join(actions)}) " if per_action else "")
         + "| wall time to success: median [Q1, Q3] | robot time of the successes: to success / cycle, median |",
-        "|---|---|---|---|---|---|---|---|" + ("---|" if per_action else ""),
+        "|---|---|---|---|---|---|---|---|---|" + ("---|" if per_action else ""),
     ]
     for name in optimizers:
         mine = [r for r in rows if r["optimizer"] == name]
@@ -288,9 +288,10 @@ def summary_table(rows: list[dict], optimizers: list[str], budget: int) -> str:
         seconds = _seconds(mine)
         timing = "-" if seconds is None else "{1:.1f} s [{0:.1f}, {2:.1f}]".format(*np.percentile(seconds, [25, 50, 75]))
         extra = f" {_per_action(mine, budget)} |" if per_action else ""
-        to_success = median_text(_counts(mine, "executions_to_success", budget))
-        lines.append(f"| {name} | {len(mine)} | {rate} | {cells[0]} | {cells[1]} | {to_success} |{extra} {timing} | "
-                     f"{_robot_time(mine)} |")
+        counts = _counts(mine, "executions_to_success", budget)
+        mean_low, mean_high = mean_interval(counts)
+        lines.append(f"| {name} | {len(mine)} | {rate} | {cells[0]} | {cells[1]} | {median_text(counts)} | "
+                     f"[{mean_low:.1f}, {mean_high:.1f}] |{extra} {timing} | {_robot_time(mine)} |")
     lines.append(f"\nA process that never reached a goal counts as {budget} executions (and its whole wall time); "
                  "'-': not measured by the run that made these rows. Robot time: simulated seconds of motion.")
     return "\n".join(lines)
