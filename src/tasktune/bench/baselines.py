@@ -16,13 +16,14 @@ from ..optim.progress import progress_bar
 from ..paths import MODELS, RESULTS
 from ..rl.baselines import BASELINES, NearestRecordedPolicy, reads_one_recording
 from ..rl.evaluate import evaluate_agent, load_config, load_run, sim_twin
+from ..rl.ids import EVALUATION_SEED
 from .intervals import number, percent, rate_cell
-from .rl_models import replace_rows
+from .rl_models import measured_in_pybullet, replace_rows
 
 MODEL_NAMES = ("position", "generic-position", "grasp-forces", "insertion-forces", "peg-in-hole-forces",
                "peg-in-hole-forces-cloned", "peg-in-hole-forces-twin", "assembly-container-insertion",
                "assembly-hexagon-insertion", "assembly-lid-insertion", "generic-insertion-forces")
-SEED = 12345  # the models' own evaluation seed (rl.evaluate), in PyBullet too (bench rl)
+SEED = EVALUATION_SEED  # the models' own evaluation episodes, in PyBullet too (bench rl)
 NEAREST = "nearest"
 
 
@@ -66,7 +67,7 @@ def run_baselines(episodes: int = 200, models: tuple[str, ...] = MODEL_NAMES, ro
     if update and not out.is_file():
         raise TaskTuneError(f"{out}: no such report to update (run `tasktune bench baselines` without --models first)")
     rows, sim_rows = [], []
-    in_pybullet = _pybullet_measurements(measured) if sim else {}  # read first: a missing file costs nothing
+    in_pybullet = measured_in_pybullet(measured) if sim else {}  # read first: a missing file costs nothing
     with progress_bar("{task.description}", progress) as bar:
         job = bar.add_task("models x vision error", total=2 * len(models))
         for name in models:
@@ -106,13 +107,6 @@ def _merged(old: dict, new: dict) -> dict:
     rows = in_order(replace_rows(old["rows"], new["rows"], key=lambda r: (r["model"], r["vision_error"])))
     pybullet = in_order(replace_rows(old.get("pybullet", []), new.get("pybullet", [])))
     return old | {"rows": rows} | ({"pybullet": pybullet} if pybullet else {})
-
-
-def _pybullet_measurements(measured: Path) -> dict[str, dict]:
-    """The rl.json rows of the models measured in PyBullet."""
-    if not measured.is_file():
-        raise TaskTuneError(f"{measured}: no such file (the models' PyBullet figures: `tasktune bench rl`)")
-    return {r["model"]: r for r in json.loads(measured.read_text())["models"] if "sim_success_rate" in r}
 
 
 def _cell(rate: float | None, steps: float | None, episodes: int) -> str:

@@ -18,18 +18,13 @@ from ..optim.pools import processes
 from ..optim.progress import track
 from ..paths import MODELS, RESULTS, RL_JSON
 from ..rl.evaluate import evaluate
+from ..rl.ids import EVALUATION_SEED
 from .intervals import number, rate_cell
+from .rl_models import measured_in_pybullet
 
 OUT = RESULTS / "conditions.json"
-SEED = 12345  # the models' own evaluation seed (rl.evaluate), as bench rl uses in PyBullet
+SEED = EVALUATION_SEED  # the models' own evaluation episodes, as bench rl measured them in PyBullet
 FIGURES = ("success_rate", "required_steps_median", "required_steps_median_counting_failures", "step_cap")
-
-
-def measured_in_pybullet(rl_json: Path = RL_JSON) -> dict[str, dict[str, Any]]:
-    """rl.json's rows of the models it measured in PyBullet, by model."""
-    if not rl_json.is_file():
-        raise TaskTuneError(f"{rl_json}: no such file (the models' Table 2: `tasktune bench rl`)")
-    return {r["model"]: r for r in json.loads(rl_json.read_text())["models"] if "sim_success_rate" in r}
 
 
 def from_table_2(row: dict[str, Any]) -> list[dict[str, Any]]:
@@ -87,8 +82,9 @@ def run_conditions(models: list[str] | None = None, sim_episodes: int | None = N
 
 def _current(row: dict[str, Any], measured: dict[str, Any], episodes: int | None) -> bool:
     """A row made from the rl.json row as it is now (its three conditions), its fourth on the episodes asked."""
-    fourth = [c for c in row["conditions"] if c not in from_table_2(measured)]
-    return (all(c in row["conditions"] for c in from_table_2(measured)) and len(fourth) == 1
+    three = from_table_2(measured)
+    fourth = [c for c in row["conditions"] if c not in three]
+    return (all(c in row["conditions"] for c in three) and len(fourth) == 1
             and fourth[0]["episodes"] == (episodes or measured["sim_episodes"]))
 
 

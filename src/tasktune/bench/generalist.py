@@ -20,6 +20,7 @@ from ..rl.baselines import BASELINES
 from ..rl.evaluate import evaluate, evaluate_agent, load_config, sim_twin
 from ..forces.recording import summarize
 from ..rl.generic_insertion import Fit, training_recordings
+from ..rl.ids import EVALUATION_SEED
 from ..spec.loader import load_task
 from .intervals import median_text, rate_cell, rate_text
 from .trainings import in_workers
@@ -27,7 +28,7 @@ from .trainings import in_workers
 MODEL = MODELS / "generic-insertion-forces"
 HELD_OUT = Path("examples/generic-insertion")
 OUT = RESULTS / "generalist.json"
-SEED = 12345  # tasktune evaluate's default
+SEED = EVALUATION_SEED  # tasktune evaluate's default
 
 
 def programmed_rate(model: Path, task: str, episodes: int, seed: int) -> float:

@@ -91,6 +91,13 @@ def counting_failures(row: dict, prefix: str = "") -> str:
     return "" if median is None else f" ({median:g} with failures counted at {row[f'{prefix}step_cap']})"
 
 
+def measured_in_pybullet(rl_json: Path) -> dict[str, dict]:
+    """Table 2's rows (rl.json) of the models it measured in PyBullet, by model."""
+    if not rl_json.is_file():
+        raise TaskTuneError(f"{rl_json}: no such file (the models' PyBullet figures: `tasktune bench rl`)")
+    return {r["model"]: r for r in json.loads(rl_json.read_text())["models"] if "sim_success_rate" in r}
+
+
 def replace_rows(kept: list[dict], rows: list[dict], key=lambda r: r.get("model")) -> list[dict]:
     """`kept` with each row replaced by its new one from `rows` (the same `key`: a model), in their
     order; new ones last."""

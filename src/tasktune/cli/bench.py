@@ -10,6 +10,7 @@ import typer
 
 from .. import paths
 from ..errors import TaskTuneError
+from ..rl.ids import EVALUATION_SEED
 from .options import (Cell, Judge, JsonOut, Ray, RayAddress, SET_HELP, TASK_HELP, action_models, cell_choice,
                       output_directory, output_file, publish_report, show)
 
@@ -297,7 +298,7 @@ def bench_generalist(
     tasks: list[Path] = typer.Option([], "--task", help="A held-out task file (repeatable; default: every file of "
                                      "examples/generic-insertion)."),
     episodes: int = typer.Option(100, "--episodes", min=1, help="PyBullet episodes per task file."),
-    seed: int = typer.Option(12345, "--seed", min=0),
+    seed: int = typer.Option(EVALUATION_SEED, "--seed", min=0),
     workers: int = typer.Option(2, "--workers", min=1, help="Task files evaluated in parallel."),
     out: Path = typer.Option(paths.RESULTS / "generalist.json", "--out", callback=output_file,
                              help="Where the report is written (its table beside it, .md)."),

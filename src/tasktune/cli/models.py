@@ -7,6 +7,7 @@ from typing import Optional
 
 import typer
 
+from ..rl.ids import EVALUATION_SEED
 from .options import (CELL_HELP, CellFile, JsonOut, Robot, cell_choice, cell_name, output_directory, output_file,
                       print_json, show)
 
@@ -36,7 +37,7 @@ def train(
 def evaluate(
     run_dir: Path = typer.Argument(..., help="A training run directory."),
     episodes: int = typer.Option(100, "--episodes", min=1),
-    seed: int = typer.Option(12345, "--seed", min=0),
+    seed: int = typer.Option(EVALUATION_SEED, "--seed", min=0),
     sim: bool = typer.Option(False, "--sim", help="Execute in the PyBullet cell instead of the fictitious one."),
     vision_error: Optional[bool] = typer.Option(None, "--vision-error/--no-vision-error",
                                                 help="Episodes with vision errors (default: as trained)."),

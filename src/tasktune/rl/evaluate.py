@@ -14,7 +14,7 @@ from ..errors import TaskTuneError
 from ..optim.progress import track
 from . import registration  # noqa: F401  (the ids, for gym.make)
 from .hyperparams import Hyperparameters, from_file
-from .ids import SIM_TWINS, TASK_FILE_IDS
+from .ids import EVALUATION_SEED, SIM_TWINS, TASK_FILE_IDS
 
 
 def model_path(run_dir: Path) -> Path:
@@ -56,7 +56,7 @@ def sim_twin(env_id: str) -> str:
     return SIM_TWINS[env_id]
 
 
-def evaluate(run_dir: Path, episodes: int = 100, seed: int = 12345, sim: bool = False,
+def evaluate(run_dir: Path, episodes: int = 100, seed: int = EVALUATION_SEED, sim: bool = False,
              vision_error: bool | None = None, max_steps: int | None = None, progress: bool = False,
              cell: str = "pybullet", task: Path | None = None, per_episode: bool = False) -> dict[str, Any]:
     """A training run's model on fresh seeded episodes of its environment (or of its twin, every step

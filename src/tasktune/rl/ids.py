@@ -5,6 +5,8 @@ every step executed in a cell (cell="pybullet"; `cell=NAME` to gym.make for anot
 from __future__ import annotations
 
 MAX_EPISODE_STEPS = 20  # every id's time limit (gym's max_episode_steps), the trainings' and evaluations'
+EVALUATION_SEED = 12345  # the first episode seed of a model's evaluation (tasktune evaluate, bench rl and the
+#                          benchmarks that set other policies or conditions on the same episodes)
 POSITION = "tasktune.rl.envs:PositionEnv"
 FORCES = "tasktune.rl.force_envs:ForceEnv"
 GENERIC_FORCES = "tasktune.rl.generic_force_env:GenericInsertionForcesEnv"
