@@ -8,6 +8,7 @@ import numpy as np
 import yaml
 
 from cli_helpers import json_output, tasktune_here
+from tasktune.bench.intervals import time_spread, time_text
 from tasktune.bench.seeds import median_seed
 from tasktune.rl.hyperparams import from_file
 
@@ -71,15 +72,40 @@ def test_table2_sets_the_seeds_median_and_range_beside_the_shipped_model(tmp_pat
     (results / "rl.json").write_text(json.dumps(shipped))
     row = {"model": "position", "steps": 30_000, "seeds": [0, 1, 2], "median_seed": 1,
            "learning_steps": figure(15_000, 30_001, 12_500), "success_rate": figure(1.0, 0.97, 1.0),
-           "success_rate_with_vision_error": figure(0.4, 0.35, 0.38), "sim_success_rate": figure(1.0, 0.9, 0.95)}
+           "success_rate_with_vision_error": figure(0.4, 0.35, 0.38), "sim_success_rate": figure(1.0, 0.9, 0.95),
+           "required_steps_median_counting_failures": figure(1, 2, 1),
+           "vision_required_steps_median_counting_failures": figure(20, 20, 18),
+           "learning_time_s": time_spread([90.0, None, 60.0])}
     (results / "seeds" / "seeds.json").write_text(json.dumps({"rows": [row]}))
     rows, _ = table2(tmp_path)
     ours = next(r for r in rows if r["model"] == "position")["ours"]
     assert ours["learning_steps"].endswith("3 seeds retrained: 15,000 [12,500, > 30,000]")
     assert ours["programming_error_goal"].endswith("3 seeds retrained: 100 % [97, 100]")
     assert ours["vision_error_goal"].endswith("3 seeds retrained: 38 % [35, 40]")
+    assert ours["learning_time"].endswith("3 seeds retrained: 1.5 [1, not reached] min")
+    assert ours["required_steps"].endswith("3 seeds retrained: median 1 [1, 2] counting failures, 20 [18, 20] "
+                                           "with vision errors")
     others = next(r for r in rows if r["model"] == "insertion-forces")["ours"]
     assert "seeds" not in others["learning_steps"]  # a model not retrained keeps its one seed's figure
+
+
+def test_a_time_over_seeds_ranks_a_seed_that_never_got_there_last():
+    assert time_spread([90.0, None, 60.0]) == {"values": [90.0, None, 60.0], "median": 90.0, "min": 60.0, "max": None}
+    assert time_spread([None, 60.0, None])["median"] is None
+    assert time_spread([60.0, 120.0])["median"] == 90.0 and time_spread([60.0, None])["median"] is None
+    assert time_text(time_spread([90.0, None, 60.0])) == "1.5 [1, not reached]"
+
+
+def test_the_shipped_seeds_table_is_what_bench_seeds_makes_of_each_seed_s_stored_indices():
+    """One source: every row of seeds.json is summarize() of the seeds' indices.json and evaluations.npz,
+    so a figure edited by hand, or a seed re-measured without re-summarizing, fails here."""
+    from tasktune.bench.seeds import INDICES, seed_dir, summarize
+
+    seeds = ROOT / "benchmarks" / "results" / "seeds"
+    for row in json.loads((seeds / "seeds.json").read_text())["rows"]:
+        per_seed = {s: json.loads((seed_dir(seeds, row["model"], s) / INDICES).read_text())["row"]
+                    for s in row["seeds"]}
+        assert summarize(row["model"], row["steps"], per_seed, seeds) == row, row["model"]
 
 
 def test_every_shipped_model_with_seeds_is_its_median_seed_s_training():

@@ -5,7 +5,7 @@ bootstrap for a mean (no exact interval exists for a mean of capped, skewed coun
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Any, Sequence
 
 LEVEL = 0.95
 
@@ -88,4 +88,27 @@ def steps_text(figure: dict, budget: int) -> str:
     """'15,000 [12,500, > 30,000]': learning steps over seeds, a seed that never got there beyond its budget."""
     def text(v: float) -> str:
         return f"> {budget:,}" if v > budget else f"{v:,.0f}"
+    return f"{text(figure['median'])} [{text(figure['min'])}, {text(figure['max'])}]"
+
+
+def time_spread(seconds: list[float | None]) -> dict[str, Any]:
+    """A time over seeds where a seed may never have got there (None): ranked after every time, so the
+    median and the max say "not reached" when that seed is the median or the worst."""
+    ranked = sorted(seconds, key=lambda v: (v is None, v or 0.0))
+    middle = len(ranked) // 2
+    if len(ranked) % 2:
+        median = ranked[middle]
+    else:
+        pair = ranked[middle - 1:middle + 1]
+        median = None if None in pair else (pair[0] + pair[1]) / 2
+    return {"values": list(seconds), "median": median, "min": ranked[0], "max": ranked[-1]}
+
+
+def time_text(figure: dict | None) -> str:
+    """'37.2 [35, not reached]': a time over seeds in minutes (time_spread's), a seed that never got there
+    'not reached'."""
+    if figure is None:
+        return "-"
+    def text(v: float | None) -> str:
+        return "not reached" if v is None else f"{v / 60:.3g}"
     return f"{text(figure['median'])} [{text(figure['min'])}, {text(figure['max'])}]"

@@ -21,7 +21,7 @@ from ..errors import TaskTuneError
 from ..paths import SEEDS as OUT
 from ..rl.hyperparams import load_hyperparameters, model_names
 from .rl_models import model_indices, replace_rows
-from .intervals import spread_text, steps_text
+from .intervals import spread_text, steps_text, time_spread, time_text
 from .trainings import Training, curve, in_workers, plot_curves, train_missing
 
 INDICES = "indices.json"
@@ -30,6 +30,9 @@ FIGURES = {
     "learning_steps": "learning steps (first evaluation from which every later one is 100 %)",
     "success_rate": "fictitious success, no vision error",
     "success_rate_with_vision_error": "fictitious success, vision errors",
+    "required_steps_median_counting_failures": "fictitious required steps, no vision error, median",
+    "vision_required_steps_median_counting_failures": "fictitious required steps, vision errors, median",
+    "learning_time_s": "learning time (min)",
     "sim_success_rate": "PyBullet success",
     "sim_required_steps_median_counting_failures": "PyBullet required steps, median, failures at the cap",
 }
@@ -88,6 +91,9 @@ def summarize(model: str, steps: int, per_seed: dict[int, dict[str, Any]], out: 
         values = [per_seed[s].get(figure) for s in seeds]
         if figure == "learning_steps":  # a seed that never stayed at 100 % counts as beyond its budget
             values = [steps + 1 if v is None else v for v in values]
+        if figure == "learning_time_s":  # a seed that never learned has no time: kept as None, ranked last
+            row[figure] = time_spread(values)
+            continue
         if any(v is None for v in values):
             continue
         row[figure] = {"values": values, "median": float(np.median(values)), "min": min(values), "max": max(values)}
@@ -113,8 +119,11 @@ def markdown(report: dict[str, Any]) -> str:
              "|---|---|" + "---|" * len(FIGURES) + "---|---|"]
     for r in report["rows"]:
         cells = [steps_text(r["learning_steps"], r["steps"])]
-        cells += [spread_text(r.get(f), 100, " %") for f in ("success_rate", "success_rate_with_vision_error",
-                                                          "sim_success_rate")]
+        cells += [spread_text(r.get(f), 100, " %") for f in ("success_rate", "success_rate_with_vision_error")]
+        cells += [spread_text(r.get(f)) for f in ("required_steps_median_counting_failures",
+                                                  "vision_required_steps_median_counting_failures")]
+        cells.append(time_text(r.get("learning_time_s")))
+        cells.append(spread_text(r.get("sim_success_rate"), 100, " %"))
         cells.append(spread_text(r.get("sim_required_steps_median_counting_failures")))
         cells.append(str(r["sim_episodes"]))
         lines.append(f"| {r['model']} | {r['steps']:,} | " + " | ".join(cells) + f" | {r['median_seed']} |")
@@ -122,8 +131,9 @@ def markdown(report: dict[str, Any]) -> str:
     seeds = ", ".join(map(str, report["seeds"]))
     lines.append(f"The median over training seeds {seeds}, their range in brackets; fictitious success on "
                  f"{report['episodes']} fresh episodes, PyBullet on the row's episodes in each model's own "
-                 "environment (vision errors for the force models, none for Position), failed episodes counted at "
-                 "the step cap. Learning steps beyond the budget: never stayed at 100 %.")
+                 "environment (vision errors for the force models, none for Position); required steps count failed "
+                 "episodes at the step cap. Learning steps beyond the budget: never stayed at 100 %; learning time is "
+                 "the wall time to the learning steps, \"not reached\" for a seed that never got there.")
     return "\n".join(lines)
 
 

@@ -17,7 +17,7 @@ import numpy as np
 import yaml
 
 from .. import paths
-from ..bench.intervals import median_interval, percent, rate_cell, spread_text, steps_text
+from ..bench.intervals import median_interval, percent, rate_cell, spread_text, steps_text, time_text
 from ..bench.optimizers import ACTION_MODELS, _counts, entry_order, parse_rows, row_judge, summary_table
 from ..bench.recordings import PAPER_MINUTES
 from ..bench.rl_models import counting_failures
@@ -179,6 +179,13 @@ def add_seeds(ours: dict, seeds: dict, sim: str | None) -> tuple[dict, str | Non
                                       f"{spread_text(seeds.get('success_rate'), 100, ' %')}",
             "vision_error_goal": f"{ours['vision_error_goal']}; {count}: "
                                  f"{spread_text(seeds.get('success_rate_with_vision_error'), 100, ' %')}"}
+    if seeds.get("learning_time_s"):
+        ours["learning_time"] = f"{ours['learning_time']}; {count}: {time_text(seeds['learning_time_s'])} min"
+    if seeds.get("required_steps_median_counting_failures"):
+        ours["required_steps"] = (f"{ours['required_steps']}; {count}: median "
+                                  f"{spread_text(seeds['required_steps_median_counting_failures'])} counting "
+                                  f"failures, {spread_text(seeds.get('vision_required_steps_median_counting_failures'))}"
+                                  " with vision errors")
     if sim and seeds.get("sim_success_rate"):
         sim += f"; {count}: {spread_text(seeds['sim_success_rate'], 100, ' %')} success"
     return ours, sim
