@@ -112,7 +112,8 @@ def test_bench_baselines_sets_the_recording_read_backwards_beside_the_model_in_p
     row = next(r for r in measured["models"] if r["model"] == "insertion-forces") | {"sim_episodes": 2}
     (tmp_path / "rl.json").write_text(json.dumps({"models": [row]}))
     report = run_baselines(episodes=5, models=("position", "insertion-forces"), root=ROOT / "models",
-                           out=tmp_path / "b.json", progress=False, sim=True, measured=tmp_path / "rl.json")
+                           out=tmp_path / "b.json", progress=False, sim=True, measured=tmp_path / "rl.json",
+                           sim_episodes=0)
     fictitious = {(r["model"], r["vision_error"]): r for r in report["rows"]}
     assert "nearest_success_rate" not in fictitious[("position", False)]
     assert fictitious[("insertion-forces", True)]["nearest_success_rate"] >= 0.8
@@ -141,3 +142,31 @@ def test_the_recording_read_backwards_tunes_a_whole_peg_in_hole():
     phases = action_warm_starts({"close_lid": "nearest@assembly-lid-insertion", "place_hexagon": "models/x"})
     assert (phases["close_lid"].optimizer, phases["close_lid"].options) == ("nearest", {"model": "assembly-lid-insertion"})
     assert (phases["place_hexagon"].optimizer, phases["place_hexagon"].options) == ("rl", {"model": "models/x"})
+
+
+def test_the_policies_that_learned_nothing_run_in_pybullet_once_per_twin_and_are_read_back(tmp_path):
+    """The zero action and random actions in PyBullet: two peg-in-hole force models share one twin, so it is
+    one row naming both; with vision errors the zero action (the corrupted programmed parameters, again and
+    again) fails where the model succeeds; a twin already in the report is read back by a re-run, not
+    measured again (its kept figures survive unchanged)."""
+    from tasktune.bench.baselines import UNTRAINED, markdown, untrained_rows
+
+    models = ["peg-in-hole-forces", "peg-in-hole-forces-twin"]
+    kept_along = []
+    [twin] = untrained_rows(models, ROOT / "models", 1, [], 2, False, kept_along.append)
+    assert twin["env_id"] == "tasktune/PegInHoleForcesSim-v0" and twin["models"] == models
+    assert twin["episodes"] == 1 and twin["env_kwargs"]["vision_error"] and set(UNTRAINED) <= set(twin)
+    assert twin["zero"]["success_rate"] == 0.0 and twin["zero"]["required_steps_median_counting_failures"] == 21
+    assert kept_along[-1] == [twin]  # handed over to be written the moment it was complete
+    text = markdown({"episodes": 1, "rows": [], "pybullet_untrained": [twin]})
+    assert "| tasktune/PegInHoleForcesSim-v0 | peg-in-hole-forces, peg-in-hole-forces-twin | 1 |" in text
+
+    measured = json.loads((ROOT / "benchmarks/results/rl.json").read_text())
+    (tmp_path / "rl.json").write_text(json.dumps({"models": [r | {"sim_episodes": 1} for r in measured["models"]
+                                                             if r["model"] == models[0]]}))
+    marked = twin | {"zero": twin["zero"] | {"success_rate": 0.5}}  # a re-measured twin would lose the mark
+    (tmp_path / "b.json").write_text(json.dumps({"episodes": 1, "rows": [], "pybullet_untrained": [marked]}))
+    again = run_baselines(episodes=1, models=(models[0],), root=ROOT / "models", out=tmp_path / "b.json",
+                          progress=False, sim=True, measured=tmp_path / "rl.json", sim_episodes=1)
+    assert again["pybullet_untrained"] == [marked | {"models": [models[0]]}]
+    assert json.loads((tmp_path / "b.json").read_text())["pybullet_untrained"] == again["pybullet_untrained"]

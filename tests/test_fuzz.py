@@ -581,6 +581,8 @@ COMMANDS = {
         "--episodes": option("--episodes", ["1"], ["0", "x"]),
         "--out": option("--out", [f"baselines-{UNIQUE}.json"]), "--json": JSON, "--sim": flag("--sim"),
         "--models": option("--models", ["position"], ["nope", ","]),
+        "--sim-episodes": option("--sim-episodes", ["0"], ["-1", "x"]),
+        "--workers": option("--workers", ["1"], ["0", "x"]),
     }),
     "bench conditions": Command(args={
         "--models": option("--models", ["insertion-forces"], {",": "--models"}),

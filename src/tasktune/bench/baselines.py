@@ -2,7 +2,10 @@
 (the zero action, uniform random actions, and for a force model its recording read backwards) beside
 the model itself, on the same seeded episodes, so that a model's success rate reads against what its
 environment gives away. With `sim`, the recording read backwards also executes in PyBullet, on the very
-episodes `bench rl` measured each force model on there (the same seeds and count, read from rl.json)."""
+episodes `bench rl` measured each force model on there (the same seeds and count, read from rl.json), and
+the zero action and random actions execute in each model's PyBullet twin on the first `sim_episodes` of
+them. Those two read no model, so a twin several models share is measured once, and each twin's result is
+kept the moment it exists: an interrupted run, or one re-run, measures only the twins missing."""
 
 from __future__ import annotations
 
@@ -19,12 +22,15 @@ from ..rl.evaluate import evaluate_agent, load_config, load_run, sim_twin
 from ..rl.ids import EVALUATION_SEED
 from .intervals import number, percent, rate_cell
 from .rl_models import measured_in_pybullet, replace_rows
+from .trainings import each_done
 
 MODEL_NAMES = ("position", "generic-position", "grasp-forces", "insertion-forces", "peg-in-hole-forces",
                "peg-in-hole-forces-cloned", "peg-in-hole-forces-twin", "assembly-container-insertion",
                "assembly-hexagon-insertion", "assembly-lid-insertion", "generic-insertion-forces")
 SEED = EVALUATION_SEED  # the models' own evaluation episodes, in PyBullet too (bench rl)
 NEAREST = "nearest"
+UNTRAINED = tuple(BASELINES)  # the policies that learned nothing and read nothing: the zero action, random actions
+SIM_EPISODES = 30  # of a twin's episodes, for the policies that learned nothing (about 0.9 s per assembly execution)
 
 
 def policies_on(run_dir: Path, episodes: int, vision_error: bool) -> dict:
@@ -59,13 +65,62 @@ def nearest_in_pybullet(run_dir: Path, measured: dict, progress: bool = False) -
             "vision_error": nearest["vision_error"], "trained_model": model, NEAREST: nearest}
 
 
+def twin_of(run_dir: Path, episodes: int) -> dict:
+    """What a policy that reads no model gets in a model's PyBullet twin depends on: the twin, its settings,
+    the episode cap and the seeded episodes."""
+    config = load_config(run_dir)
+    return {"env_id": sim_twin(config.env_id), "env_kwargs": dict(config.env_kwargs) | {"cell": "pybullet"},
+            "max_steps": config.max_steps, "episodes": episodes, "seed": SEED}
+
+
+def untrained_in_pybullet(twin: dict, policy: str) -> dict:
+    """One policy that learned nothing (the zero action, random actions) on a twin's seeded episodes."""
+    env = gym.make(twin["env_id"], **twin["env_kwargs"])
+    try:
+        agent = BASELINES[policy](env, SEED)
+    finally:
+        env.close()
+    result = evaluate_agent(agent, twin["env_id"], twin["env_kwargs"], twin["max_steps"], twin["episodes"], SEED,
+                            where=twin["env_id"])
+    return {key: result[key] for key in ("success_rate", "success_rate_within_5", "required_steps_median",
+                                         "required_steps_max", "required_steps_median_counting_failures")}
+
+
+def untrained_rows(models: list[str], root: Path, episodes: int, kept: list[dict], workers: int, progress: bool,
+                   keep) -> list[dict]:
+    """The zero action and random actions in the PyBullet twins of `models`: a row per twin, naming the
+    models on it; a row of `kept` with the same twin is read. `keep(rows)` is called whenever a twin is done."""
+    rows: list[dict] = []
+    for name in models:
+        twin = twin_of(root / name, episodes)
+        row = next((r for r in rows if _twin_key(r) == twin), None)
+        if row is None:
+            old = next((r for r in kept if _twin_key(r) == twin and all(p in r for p in UNTRAINED)), None)
+            rows.append(row := {**twin, "models": []} | ({p: old[p] for p in UNTRAINED} if old else {}))
+        row["models"].append(name)
+    calls = [(row, policy) for row in rows for policy in UNTRAINED if policy not in row]
+    for k, result in each_done("policies that learned nothing, in PyBullet", untrained_in_pybullet,
+                               [(_twin_key(row), policy) for row, policy in calls], workers, progress):
+        row, policy = calls[k]
+        row[policy] = result
+        keep([r for r in rows if all(p in r for p in UNTRAINED)])
+    return rows
+
+
+def _twin_key(row: dict) -> dict:
+    return {key: row[key] for key in ("env_id", "env_kwargs", "max_steps", "episodes", "seed")}
+
+
 def run_baselines(episodes: int = 200, models: tuple[str, ...] = MODEL_NAMES, root: Path = MODELS,
                   out: Path = RESULTS / "baselines.json", progress: bool = True, sim: bool = False,
-                  measured: Path = RESULTS / "rl.json", update: bool = False) -> dict:
+                  measured: Path = RESULTS / "rl.json", update: bool = False, sim_episodes: int = SIM_EPISODES,
+                  workers: int = 1) -> dict:
     """`update`: `out`'s rows of `models` replaced by these, its other rows kept (one model re-measured
     without the others' 25 min)."""
     if update and not out.is_file():
         raise TaskTuneError(f"{out}: no such report to update (run `tasktune bench baselines` without --models first)")
+    # the twins already measured: read again by a run in PyBullet, kept by an update
+    kept = json.loads(out.read_text()).get("pybullet_untrained", []) if out.is_file() and (sim or update) else []
     rows, sim_rows = [], []
     in_pybullet = measured_in_pybullet(measured) if sim else {}  # read first: a missing file costs nothing
     with progress_bar("{task.description}", progress) as bar:
@@ -88,10 +143,19 @@ def run_baselines(episodes: int = 200, models: tuple[str, ...] = MODEL_NAMES, ro
     report = {"episodes": episodes, "seed": SEED, "rows": rows} | ({"pybullet": sim_rows} if sim else {})
     if update:
         report = _merged(json.loads(out.read_text()), report)
-    report["markdown"] = markdown(report)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(report, indent=2))
-    return report
+
+    def keep(untrained: list[dict]) -> dict:
+        untrained_now = replace_rows(kept, untrained, key=lambda r: json.dumps(_twin_key(r), sort_keys=True))
+        written = report | ({"pybullet_untrained": untrained_now} if untrained_now else {})
+        written["markdown"] = markdown(written)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(written, indent=2))
+        return written
+
+    if sim and sim_episodes:
+        twins = [n for n in models if n in in_pybullet]
+        return keep(untrained_rows(twins, root, sim_episodes, kept, workers, progress, keep))
+    return keep([])
 
 
 def _merged(old: dict, new: dict) -> dict:
@@ -123,6 +187,12 @@ def _pybullet_cell(r: dict, episodes: int) -> str:
             f"{percent(r['success_rate_within_5'])} within 5")
 
 
+def _section(note: str, header: list[str], rows: list[list[str]]) -> list[str]:
+    """A sentence, then its table."""
+    return (["", note, "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+            + ["| " + " | ".join(row) + " |" for row in rows])
+
+
 def markdown(report: dict) -> str:
     lines = [f"Each model's fictitious environment, {report['episodes']} seeded episodes per policy (the same "
              "episodes for each): success rate with its Wilson 95 % interval (median required steps of the successful "
@@ -137,12 +207,20 @@ def markdown(report: dict) -> str:
                      + " | ".join(_cell(r.get(f"{p}_success_rate"), r.get(f"{p}_required_steps_median"),
                                         report["episodes"]) for p in ("model", "zero", "random", NEAREST)) + " |")
     if report.get("pybullet"):
-        lines += ["", "In PyBullet (each model's simulator-backed twin, vision errors), on the episodes `tasktune "
-                  "bench rl` measured the model on (rl.json: the same seeds): the trained model and the nearest "
-                  "recorded history. Success with its Wilson 95 % interval; required steps of the successes, and "
-                  "with every failure counted at the episode cap.", "",
-                  "| model | episodes | trained model | nearest recorded history |", "|---|---|---|---|"]
-        for r in report["pybullet"]:
-            lines.append(f"| {r['model']} | {r['episodes']} | {_pybullet_cell(r['trained_model'], r['episodes'])} | "
-                         f"{_pybullet_cell(r[NEAREST], r['episodes'])} |")
+        lines += _section("In PyBullet (each model's simulator-backed twin, vision errors), on the episodes `tasktune "
+                          "bench rl` measured the model on (rl.json: the same seeds): the trained model and the nearest "
+                          "recorded history. Success with its Wilson 95 % interval; required steps of the successes, "
+                          "and with every failure counted at the episode cap.",
+                          ["model", "episodes", "trained model", "nearest recorded history"],
+                          [[r["model"], str(r["episodes"]), _pybullet_cell(r["trained_model"], r["episodes"]),
+                            _pybullet_cell(r[NEAREST], r["episodes"])] for r in report["pybullet"]])
+    if report.get("pybullet_untrained"):
+        lines += _section("In PyBullet, the policies that learned nothing, in each model's twin (its settings: vision "
+                          "errors for the force models), on the first episodes of those above (the same seeds). A twin "
+                          "several models share is one row. The zero action executes the programmed parameters, "
+                          "corrupted, again and again.",
+                          ["twin", "models", "episodes", "zero action", "random actions"],
+                          [[r["env_id"], ", ".join(r["models"]), str(r["episodes"])]
+                           + [_pybullet_cell(r[p], r["episodes"]) for p in UNTRAINED]
+                           for r in report["pybullet_untrained"]])
     return "\n".join(lines)

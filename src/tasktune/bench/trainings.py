@@ -4,14 +4,15 @@ checkpoints, and a finished one is read, not redone, so an interrupted benchmark
 from __future__ import annotations
 
 import json
+from concurrent.futures import as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 import numpy as np
 
 from ..optim.pools import processes
-from ..optim.progress import track
+from ..optim.progress import progress_bar
 from ..rl.train import train
 
 
@@ -37,10 +38,22 @@ def _train(model: str, directory: str, steps: int, seed: int, overrides: dict[st
 def in_workers(label: str, function, calls: list[tuple], workers: int, progress: bool) -> list[Any]:
     """`function(*call)` for every call, `workers` processes at once, under one progress bar; the results in
     the calls' order."""
+    results = dict(each_done(label, function, calls, workers, progress))
+    return [results[k] for k in range(len(calls))]
+
+
+def each_done(label: str, function, calls: list[tuple], workers: int, progress: bool) -> Iterator[tuple[int, Any]]:
+    """(index, result) of `function(*call)` for every call, as each finishes, `workers` processes at once
+    under one progress bar: a caller can keep a result the moment it exists, so an interruption loses only
+    what was still running."""
     pool = processes(workers)
     try:
-        futures = [pool.submit(function, *call) for call in calls]
-        return [future.result() for future in track(futures, label, progress)]
+        futures = {pool.submit(function, *call): k for k, call in enumerate(calls)}
+        with progress_bar(enabled=progress) as bar:
+            job = bar.add_task(label, total=len(calls))
+            for future in as_completed(futures):
+                bar.advance(job)
+                yield futures[future], future.result()
     finally:
         pool.close()
 

@@ -259,6 +259,10 @@ def bench_baselines(
                              "`bench rl` measured each force model on (about 25 min on one core)."),
     models: Optional[str] = typer.Option(None, "--models", help="Comma-separated shipped models to re-measure; "
                                          "their rows in --out are replaced, the others kept (default: all)."),
+    sim_episodes: int = typer.Option(30, "--sim-episodes", min=0, help="With --sim: episodes of each PyBullet twin "
+                                     "for the zero action and random actions (0: none; about 40 min on 2 workers "
+                                     "for every twin at 30, the assembly's three most of it)."),
+    workers: int = typer.Option(1, "--workers", min=1, help="Processes for the PyBullet twins' policies."),
     json_out: JsonOut = False,
 ) -> None:
     """How hard each shipped model's environment is: the zero action, random actions and (force models) the
@@ -266,7 +270,8 @@ def bench_baselines(
     from ..bench.baselines import MODEL_NAMES, run_baselines
 
     names = MODEL_NAMES if models is None else listed(models, "--models", MODEL_NAMES)
-    report = run_baselines(episodes, names, out=out, progress=not json_out, sim=sim, update=models is not None)
+    report = run_baselines(episodes, names, out=out, progress=not json_out, sim=sim, update=models is not None,
+                           sim_episodes=sim_episodes, workers=workers)
     show(report, json_out, lambda r: r["markdown"])
 
 
