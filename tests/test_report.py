@@ -279,15 +279,16 @@ def test_the_report_command_builds_the_page_from_the_artefacts_it_finds(tmp_path
 
 
 def test_a_benchmark_s_text_shows_as_written_two_tables_or_none():
-    """The baselines' text has two tables with a sentence before each, the judges' a sentence only: the page
-    shows them so, not the second table's header as a row of the first, nor an empty table."""
+    """The baselines' text has three tables with a sentence before each, the judges' a sentence only: the
+    page shows them so, not a later table's header as a row of the one before, nor an empty table."""
     text = "note A\n\n| a | b |\n|---|---|\n| 1 | 2 |\n\nnote B\n\n| c |\n|---|\n| 3 |\n| 4 |\n"
     assert markdown_table(text)["blocks"] == [{"note": "note A"}, {"header": ["a", "b"], "rows": [["1", "2"]]},
                                               {"note": "note B"}, {"header": ["c"], "rows": [["3"], ["4"]]}]
     assert markdown_table("one sentence.")["blocks"] == [{"note": "one sentence."}]
     page = (ROOT / "report" / "index.html").read_text()
     baselines = page.split("baselines that learned nothing", 1)[1].split("<h3>", 1)[0]
-    assert baselines.count("<table") == 2 and baselines.count("<th>model</th>") == 2
+    assert baselines.count("<table") == 3 and baselines.count("<th>model</th>") == 2
+    assert baselines.count("<th>twin</th>") == 1
     judges = page.split("The observable judge against the truth judge", 1)[1].split("<h3>", 1)[0]
     assert "<table" not in judges and "agreed in" in judges
 

@@ -181,10 +181,13 @@ def _cell(rate: float | None, steps: float | None, episodes: int) -> str:
 
 
 def _pybullet_cell(r: dict, episodes: int) -> str:
-    """'99 % [95, 100], median 2 (2 counting failures), max 9, 97 % within 5'."""
-    return (f"{rate_cell(r['success_rate'], episodes)}, median {number(r['required_steps_median'])} "
-            f"({r['required_steps_median_counting_failures']:g} counting failures), max {r['required_steps_max']}, "
-            f"{percent(r['success_rate_within_5'])} within 5")
+    """'99 % [95, 100], median 2 (2 counting failures), max 9, 97 % within 5'; '0 % [0, 11], none succeeded
+    (21 counting failures)'."""
+    failures = f"({r['required_steps_median_counting_failures']:g} counting failures)"
+    if r["required_steps_median"] is None:
+        return f"{rate_cell(r['success_rate'], episodes)}, none succeeded {failures}"
+    return (f"{rate_cell(r['success_rate'], episodes)}, median {number(r['required_steps_median'])} {failures}, "
+            f"max {r['required_steps_max']}, {percent(r['success_rate_within_5'])} within 5")
 
 
 def _section(note: str, header: list[str], rows: list[list[str]]) -> list[str]:

@@ -476,7 +476,7 @@ OTHER_REPORTS = [
     ("Production: tuning once against the spiral search every cycle", PRODUCTION / "production.json",
      "tasktune bench production", PRODUCTION / "robot-time.png"),
     ("How hard each model's environment is: baselines that learned nothing", paths.RESULTS / "baselines.json",
-     "tasktune bench baselines", None),
+     "tasktune bench baselines --sim --workers 2", None),
     ("Required steps in four conditions: fictitious and PyBullet, with and without vision errors",
      paths.RESULTS / "conditions.json", "tasktune bench conditions --sim-episodes 100", None),
     ("One execution: speed and physics agreement", paths.SIM_JSON, "tasktune bench sim", None),
