@@ -383,3 +383,18 @@ def test_a_pick_the_arm_settles_short_of_is_aimed_again_and_held(assembly):
     with Executor(task) as ex:
         stiff = ex.execute({"container.grasp.x": -0.001}, {}, until_action=0)
     assert "unreachable" in stiff.failure and not stiff.actions[0].grasped
+
+
+@pytest.mark.parametrize("radius", [0.5, 2.0])
+def test_the_radius_ablation_s_task_files_change_bobyqa_s_first_radius_and_nothing_else(radius):
+    """examples/bobyqa-radius/ is an ablation only if the task executes as the shipped assembly: the same
+    execution hash (what one execution does), another content hash (how it is optimized)."""
+    from pathlib import Path
+
+    shipped = load_task("assembly")
+    examples = Path(__file__).parents[1] / "examples" / "bobyqa-radius"
+    ablation = load_task(str(examples / f"assembly-rhobeg-{radius}.yaml"))
+    assert ablation.execution_hash == shipped.execution_hash
+    assert ablation.content_hash != shipped.content_hash
+    assert ablation.spec.optimizers == {"bobyqa": {"rhobeg": radius}}
+    assert shipped.spec.optimizers == {"bobyqa": {"rhobeg": 1.0}}

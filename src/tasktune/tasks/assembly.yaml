@@ -75,8 +75,9 @@ parameters:
   lid.insert.z:       {default: 0.102, low: 0.08,  high: 0.15, delta_max: 0.01}
 
 # BOBYQA's first steps span the errors a stage corrects: 1.0 x delta_max (10 mm), about twice a
-# typical error per axis, where its quadratic model puts the minimum of eq. (6)'s cone right. Its
-# default (5 mm) took a median of 44.5 executions on the benchmark's first 10 scenarios, this 38.5.
+# typical error per axis. On the benchmark's 20 scenarios BOBYQA by stages takes a median of 24
+# executions [21, 26]; its default (5 mm) ties, 21 [21, 30] with a wider spread; 20 mm takes 28
+# (benchmarks/results/optimizers-assembly-rhobeg-*, examples/bobyqa-radius/).
 optimizers:
   bobyqa: {rhobeg: 1.0}
 
