@@ -116,7 +116,8 @@ def run_baselines(episodes: int = 200, models: tuple[str, ...] = MODEL_NAMES, ro
                   measured: Path = RESULTS / "rl.json", update: bool = False, sim_episodes: int = SIM_EPISODES,
                   workers: int = 1) -> dict:
     """`update`: `out`'s rows of `models` replaced by these, its other rows kept (one model re-measured
-    without the others' 25 min)."""
+    without the others' 25 min). `sim_episodes` (with `sim`): each twin's episodes for the policies that
+    learned nothing, `workers` of them at once; 0 measures none."""
     if update and not out.is_file():
         raise TaskTuneError(f"{out}: no such report to update (run `tasktune bench baselines` without --models first)")
     # the twins already measured: read again by a run in PyBullet, kept by an update

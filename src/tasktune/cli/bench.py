@@ -255,13 +255,14 @@ def bench_baselines(
     episodes: int = typer.Option(200, "--episodes", min=1, help="Fictitious episodes per model, policy and vision setting."),
     out: Path = typer.Option(paths.RESULTS / "baselines.json", "--out", callback=output_file,
                              help="Where the report is written."),
-    sim: bool = typer.Option(False, "--sim", help="Also the nearest recorded history in PyBullet, on the episodes "
-                             "`bench rl` measured each force model on (about 25 min on one core)."),
+    sim: bool = typer.Option(False, "--sim", help="Also in PyBullet: the nearest recorded history on the episodes "
+                             "`bench rl` measured each force model on (about 20 min on one core), and the zero "
+                             "action and random actions in each model's twin (--sim-episodes)."),
     models: Optional[str] = typer.Option(None, "--models", help="Comma-separated shipped models to re-measure; "
                                          "their rows in --out are replaced, the others kept (default: all)."),
     sim_episodes: int = typer.Option(30, "--sim-episodes", min=0, help="With --sim: episodes of each PyBullet twin "
-                                     "for the zero action and random actions (0: none; about 40 min on 2 workers "
-                                     "for every twin at 30, the assembly's three most of it)."),
+                                     "for the zero action and random actions (0: none; 34 min on 2 workers for "
+                                     "the nine twins at 30, the assembly's three most of it)."),
     workers: int = typer.Option(1, "--workers", min=1, help="Processes for the PyBullet twins' policies."),
     json_out: JsonOut = False,
 ) -> None:
