@@ -359,3 +359,22 @@ def test_the_saving_is_decomposed_step_by_step_on_the_same_scenarios(task, direc
     assert sum(s["share"] for s in steps[1:]) == pytest.approx(1.0)
     assert result["saving"] == pytest.approx(1 - statistics.median(executions(steps[-1]["entry"]).values())
                                              / statistics.median(executions(steps[0]["entry"]).values()))
+
+
+def test_an_ablation_of_training_free_entries_is_no_efficiency_benchmark_and_lacks_nothing():
+    """Section IV-C sets RL entries against the TOF hill climber. A benchmark with neither (the shipped
+    BOBYQA radius ablation) is said not to be one; one with only one side still names the missing entry."""
+    from tasktune.report.artefacts import efficiency, optimizer_benchmark
+
+    ablation = optimizer_benchmark(ROOT / "benchmarks/results/optimizers-assembly-rhobeg-0.5", ROOT)
+    assert ablation["entries"] == ["bobyqa:stages"] and ablation["missing"] is None
+    result = efficiency(ablation)
+    assert result["missing"] is None and "no TOF hill climber and no RL" in result["not_applicable"]
+    assembly = optimizer_benchmark(ROOT / "benchmarks/results/optimizers-assembly", ROOT)
+    rl_only = assembly | {"rows": [r for r in assembly["rows"] if r["optimizer"] != "hill-climb:actions"],
+                          "entries": [e for e in assembly["entries"] if e != "hill-climb:actions"]}
+    lacking = efficiency(rl_only)
+    assert lacking["not_applicable"] is None and lacking["missing"]["what"].startswith("hill-climb:actions in ")
+    assert efficiency(assembly)["best"] is not None
+    page = (ROOT / "report" / "report.md").read_text()
+    assert "optimizers-assembly-rhobeg-0.5/runs.csv" not in page.split("## Table 1", 1)[0]  # not listed as missing

@@ -417,10 +417,14 @@ def efficiency(bench: dict, table2_rows: list[dict] | None = None, measured: dic
     rows, budget = bench["rows"], bench.get("budget")
     reference_entry = TASK_REFERENCES.get(bench.get("task"), REFERENCE)
     out = {"reference": reference_entry, "paper": paper.EFFICIENCY, "paper_text": paper.EFFICIENCY_TEXT,
-           "budget": budget, "comparisons": [], "best": None, "missing": None}
+           "budget": budget, "comparisons": [], "best": None, "missing": None, "not_applicable": None}
     reference = {r["run"]: r for r in rows if r["optimizer"] == reference_entry}
     candidates = [e for e in bench["entries"] if is_rl_entry(e)]
     if not rows:
+        return out
+    if not reference and not candidates:  # an ablation of training-free entries: nothing is missing from it
+        out["not_applicable"] = ("no TOF hill climber and no RL or hybrid entry here: these entries are set "
+                                 "against each other in the table above, and against the task's own benchmark")
         return out
     if not reference or not candidates:
         lacking = [] if reference else [reference_entry]
