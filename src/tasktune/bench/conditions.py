@@ -14,13 +14,12 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import TaskTuneError
-from ..optim.pools import processes
-from ..optim.progress import track
 from ..paths import MODELS, RESULTS, RL_JSON
 from ..rl.evaluate import evaluate
 from ..rl.ids import EVALUATION_SEED
 from .intervals import number, rate_cell
 from .rl_models import measured_in_pybullet
+from .trainings import each_done
 
 OUT = RESULTS / "conditions.json"
 SEED = EVALUATION_SEED  # the models' own evaluation episodes, as bench rl measured them in PyBullet
@@ -66,17 +65,13 @@ def run_conditions(models: list[str] | None = None, sim_episodes: int | None = N
     old = {r["model"]: r for r in json.loads(out.read_text())["rows"]} if out.is_file() else {}
     rows = {name: r for name, r in old.items() if name not in names or _current(r, table_2[name], sim_episodes)}
     todo = [name for name in names if name not in rows]
-    pool = processes(workers)
-    try:
-        futures = {name: pool.submit(other_condition, str(root / name), sim_episodes or table_2[name]["sim_episodes"],
-                                     not table_2[name]["sim_vision_error"]) for name in todo}
-        for name in track(futures, f"models in PyBullet ({len(names) - len(todo)} of {len(names)} already done)",
-                          progress):
-            rows[name] = {"model": name, "conditions": sorted(from_table_2(table_2[name]) + [futures[name].result()],
-                                                              key=_order)}
-            _write(out, rows, table_2)  # each model in its turn: an interruption keeps every one written
-    finally:
-        pool.close()
+    calls = [(str(root / name), sim_episodes or table_2[name]["sim_episodes"], not table_2[name]["sim_vision_error"])
+             for name in todo]
+    for k, fourth in each_done(f"models in PyBullet ({len(names) - len(todo)} of {len(names)} already done)",
+                               other_condition, calls, workers, progress):
+        name = todo[k]
+        rows[name] = {"model": name, "conditions": sorted(from_table_2(table_2[name]) + [fourth], key=_order)}
+        _write(out, rows, table_2)  # each model as it finishes: an interruption keeps every one written
     return _write(out, rows, table_2)
 
 

@@ -450,24 +450,23 @@ def efficiency(bench: dict, table2_rows: list[dict] | None = None, measured: dic
         out["best"] = min(out["comparisons"], key=lambda c: (c["median"], c["mean"]))
     # The paper's own way: a trained model's steps per process (Table 2) against the hill climber's
     # executions. Not on the same scenarios: each model's evaluation episodes are its own.
-    tof_all = _counts(list(reference.values()), "executions_to_success", budget)
+    tof_median = float(np.median(_counts(list(reference.values()), "executions_to_success", budget)))
     models = []
     for name, r in (measured or {}).items():
         for where, prefix in (("fictitious", ""), ("PyBullet", "sim_")):
             key = f"{prefix}required_steps_median"
             if r.get(key) is not None:
                 success = r.get(f"{prefix}success_rate")
-                trials = r.get("episodes") if where == "fictitious" else r.get("sim_episodes")
                 capped = r.get(f"{prefix}required_steps_median_counting_failures")
                 vision = False if where == "fictitious" else bool(r.get("sim_vision_error"))
                 models.append({"model": name, "where": where, "steps": float(r[key]), "success_rate": success,
-                               "success": rate_cell(success, trials), "vision_errors": vision,
-                               "efficiency": float(1.0 - float(r[key]) / np.median(tof_all)),
+                               "success": rate_cell(success, r.get(f"{prefix}episodes")), "vision_errors": vision,
+                               "efficiency": 1.0 - float(r[key]) / tof_median,
                                "steps_counting_failures": capped,
                                "efficiency_counting_failures": None if capped is None else
-                               float(1.0 - float(capped) / np.median(tof_all))})
+                               1.0 - float(capped) / tof_median})
     out["models"] = models
-    out["reference_median_all"] = float(np.median(tof_all))
+    out["reference_median_all"] = tof_median
     return out
 
 
